@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.20)
+# C is needed: VTK's MPI target (pulled in by PCL) fails to generate without it.
+project(opo VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OPO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(OPO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(cmake/Dependencies.cmake)
+include(cmake/OpoModule.cmake)
+
+# Module order (DESIGN.md §2): core <- robot <- ... <- apps; eval depends only on core.
+add_subdirectory(core)
+add_subdirectory(robot)
+add_subdirectory(apps)
+
+if(OPO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OPO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,29 @@
+// Registry of `opo` sub-commands. Each command file defines one make_*_command().
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "opo/core/status.h"
+
+namespace opo::apps {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<CLI::App*(CLI::App&)> setup;  // adds the sub-command and its flags
+  std::function<int(std::ostream&, std::ostream&)> run;
+};
+
+Command make_fk_command();
+Command make_project_command();
+
+std::vector<Command> all_commands();
+
+// Prints "opo CMD: message" and returns the exit code for the status (2 usage, 1 processing).
+int report_error(std::ostream& err, const std::string& command, const Status& status);
+
+}  // namespace opo::apps

@@ -1,0 +1,8 @@
+# Google Benchmark programs. Run: build/bin/bench_<name> (see README "Performance").
+function(opo_add_bench name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endfunction()
+
+opo_add_bench(bench_kinematics kinematics_bench.cpp opo::robot)

@@ -1,0 +1,29 @@
+// File helpers: atomic writes (temp file + rename) so a crash never leaves half a result.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "opo/core/status.h"
+
+namespace opo {
+
+// Writes content to path via "<path>.tmp.<pid>" and rename(2). The directory must exist.
+Status write_file_atomic(const std::string& path, const std::string& content);
+
+// Whole file as a string.
+Result<std::string> read_text_file(const std::string& path);
+
+// Creates the directory (and parents) if missing; fails with a clear message when it is not
+// writable or a file of that name exists.
+Status ensure_output_directory(const std::string& dir);
+
+// Strictly parses whitespace-separated finite numbers ("1 2.5 -3"). `what` names the input in
+// error messages ("--joints"). With expected_count >= 0 the count must match.
+Result<std::vector<double>> parse_number_list(const std::string& text, const std::string& what,
+                                              int expected_count = -1);
+
+// Formats a double with the shortest representation that round-trips ("0.1", "1e-07").
+std::string format_double(double v);
+
+}  // namespace opo

@@ -1,0 +1,86 @@
+#include "opo/robot/kinematics.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "opo/core/geometry.h"
+
+namespace opo {
+
+Eigen::Isometry3d dh_transform(const DhRow& row, double q) {
+  const double th = q + row.theta_offset_rad;
+  const double ct = std::cos(th), st = std::sin(th);
+  const double ca = std::cos(row.alpha_rad), sa = std::sin(row.alpha_rad);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // Rz(th) Tz(d) Tx(a) Rx(alpha)
+  T.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  T.translation() << row.a_m * ct, row.a_m * st, row.d_m;
+  return T;
+}
+
+const Eigen::Isometry3d& KinematicState::frame(int index) const {
+  if (index == kChassisFrame) return T_world_chassis;
+  if (index < 0 || index > kNumJoints) {
+    throw std::out_of_range("KinematicState::frame: no frame " + std::to_string(index));
+  }
+  return T_world_frame[static_cast<std::size_t>(index)];
+}
+
+Kinematics::Kinematics(RobotModel robot) : robot_(std::move(robot)) {}
+
+void Kinematics::compute(const RobotConfig& c, bool with_jacobians, KinematicState* s) const {
+  s->T_world_chassis = se2_to_se3(c[0], c[1], c[2]);
+  s->T_world_frame[0] = s->T_world_chassis * robot_.chassis.T_base_arm;
+  for (int k = 1; k <= kNumJoints; ++k) {
+    s->T_world_frame[k] = s->T_world_frame[k - 1] * dh_transform(robot_.arm.dh[k - 1], c[2 + k]);
+  }
+  s->T_world_camera = s->T_world_frame[kNumJoints] * robot_.camera.T_ee_camera;
+  s->sphere_centers_world.resize(robot_.spheres.size());
+  for (std::size_t i = 0; i < robot_.spheres.size(); ++i) {
+    const auto& sp = robot_.spheres[i];
+    s->sphere_centers_world[i] = s->frame(sp.frame) * sp.center;
+  }
+  if (!with_jacobians) return;
+  s->J_camera = frame_jacobian(*s, kNumJoints, s->T_world_camera.translation());
+  s->J_spheres.resize(robot_.spheres.size());
+  for (std::size_t i = 0; i < robot_.spheres.size(); ++i) {
+    s->J_spheres[i] = point_jacobian(*s, robot_.spheres[i].frame, s->sphere_centers_world[i]);
+  }
+}
+
+KinematicState Kinematics::compute(const RobotConfig& c, bool with_jacobians) const {
+  KinematicState s;
+  compute(c, with_jacobians, &s);
+  return s;
+}
+
+Eigen::Isometry3d Kinematics::camera_pose(const RobotConfig& c) const {
+  Eigen::Isometry3d T = se2_to_se3(c[0], c[1], c[2]) * robot_.chassis.T_base_arm;
+  for (int k = 1; k <= kNumJoints; ++k) T = T * dh_transform(robot_.arm.dh[k - 1], c[2 + k]);
+  return T * robot_.camera.T_ee_camera;
+}
+
+FrameJacobian Kinematics::frame_jacobian(const KinematicState& s, int frame,
+                                         const Eigen::Vector3d& p) const {
+  FrameJacobian J = FrameJacobian::Zero();
+  const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
+  J(0, 0) = 1.0;  // d/dx
+  J(1, 1) = 1.0;  // d/dy
+  J.block<3, 1>(0, 2) = ez.cross(p - s.T_world_chassis.translation());
+  J.block<3, 1>(3, 2) = ez;
+  // Joint k rotates everything after it about the z axis of frame k-1.
+  for (int k = 1; k <= std::min(frame, kNumJoints); ++k) {
+    const Eigen::Isometry3d& T = s.T_world_frame[k - 1];
+    const Eigen::Vector3d z = T.linear().col(2);
+    J.block<3, 1>(0, 2 + k) = z.cross(p - T.translation());
+    J.block<3, 1>(3, 2 + k) = z;
+  }
+  return J;
+}
+
+PointJacobian Kinematics::point_jacobian(const KinematicState& s, int frame,
+                                         const Eigen::Vector3d& p) const {
+  return frame_jacobian(s, frame, p).topRows<3>();
+}
+
+}  // namespace opo
