@@ -1,0 +1,150 @@
+// Factors of the observation-pose factor graph (paper §3-6). Each factor is a small class with
+// its residual and analytic Jacobian, independent of the solver (the Ceres adapter lives in
+// planner.cpp). Jacobians are row-major (num_residuals x kStateDim) per state, like Ceres.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "opo/core/box.h"
+#include "opo/core/camera.h"
+#include "opo/core/ellipsoid.h"
+#include "opo/planning/distance_field.h"
+#include "opo/planning/planner_config.h"
+#include "opo/planning/trajectory.h"
+#include "opo/robot/kinematics.h"
+
+namespace opo {
+
+// What the factors need to know about the problem; owned by the planner, shared by factors.
+struct PlanningContext {
+  std::shared_ptr<const Kinematics> kinematics;
+  Ellipsoid target;            // the object model the camera must see completely
+  GravityBox target_box;       // the object's box (kept out of by every sphere)
+  ImageBox fov;                // image shrunk by the robot's FOV margins
+  PlannerConfig config;
+  std::shared_ptr<const DistanceField> obstacles;  // may be null: no map
+  const PinholeCamera& camera() const { return kinematics->robot().camera.intrinsics; }
+};
+
+class Factor {
+ public:
+  explicit Factor(std::shared_ptr<const PlanningContext> ctx) : ctx_(std::move(ctx)) {}
+  virtual ~Factor() = default;
+  virtual const char* name() const = 0;
+  virtual int num_residuals() const = 0;
+  virtual int num_states() const { return 1; }  // 1, or 2 consecutive states
+  // states[k]: kStateDim doubles. jacobians may be null, or jacobians[k] may be null.
+  virtual void evaluate(const double* const* states, double* residuals,
+                        double** jacobians) const = 0;
+
+ protected:
+  std::shared_ptr<const PlanningContext> ctx_;
+};
+
+// Object completeness (eq. 19): box of the projected ellipsoid vs the FOV box, either fitted to
+// the predicted aspect ratio (4 residuals) or as a hinge "inside and at least this full" (5).
+// Projection failures (behind / inside / not an ellipse) give a bounded residual whose gradient
+// turns the camera toward the object and backs it away.
+class CompletenessFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "completeness"; }
+  int num_residuals() const override;
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Self-observation prevention (eq. 21-24): every sphere strictly below the bottom FOV plane:
+// E_i = D_i + r_i + e_p, residual max(0, E_i) / sigma. Penetration from FCL (sphere vs
+// halfspace, contacts on) where the cheap signed-distance test says the hinge is active.
+class SelfObservationFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "self_observation"; }
+  int num_residuals() const override;
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Constant-velocity GP prior between consecutive states (eq. 25-27), chassis and arm.
+class SmoothnessFactor : public Factor {
+ public:
+  SmoothnessFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s);
+  const char* name() const override { return "smoothness"; }
+  int num_residuals() const override { return 2 * (3 + kNumJoints); }
+  int num_states() const override { return 2; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  double dt_;
+};
+
+// Pose (and optionally velocity) of a state pulled to a target (start / end factors).
+class StatePriorFactor : public Factor {
+ public:
+  StatePriorFactor(std::shared_ptr<const PlanningContext> ctx, StateVector target,
+                   bool include_velocity, double sigma);
+  const char* name() const override { return "end"; }
+  int num_residuals() const override { return include_velocity_ ? kStateDim : 3 + kNumJoints; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  StateVector target_;
+  bool include_velocity_;
+  double sigma_;
+};
+
+// Joint limits (with a margin) as hinges, 2 per joint.
+class JointLimitFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "joint_limits"; }
+  int num_residuals() const override { return 2 * kNumJoints; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Speed limits as hinges: joints (7), chassis linear and angular (2), camera linear and
+// angular (2; what the SLAM front end tolerates).
+class SpeedLimitFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "speed_limits"; }
+  int num_residuals() const override { return kNumJoints + 4; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Differential drive: no lateral velocity in the body frame.
+class NonholonomicFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "nonholonomic"; }
+  int num_residuals() const override { return 1; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Every sphere against the occupancy map's distance field and the target object's box:
+// max(0, r + safety - d) / sigma, 2 residuals per sphere.
+class ObstacleFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "obstacles"; }
+  int num_residuals() const override;
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Optional: the camera's x axis horizontal (authors' extra factor).
+class CameraHorizontalFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "camera_horizontal"; }
+  int num_residuals() const override { return 1; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// FCL adapter: penetration depth of a sphere into the halfspace {x : n·x + d > 0} (the side
+// the plane normal points to), or a negative number when they do not touch.
+double fcl_sphere_halfspace_penetration(const Eigen::Vector3d& center, double radius,
+                                        const Eigen::Vector3d& normal, double offset);
+
+}  // namespace opo

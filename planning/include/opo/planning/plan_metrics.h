@@ -1,0 +1,46 @@
+// Plan metrics from an evaluator that shares no code with the factors: it samples the
+// time-parameterised trajectory (>= 10 points per state interval) and checks each sample with
+// the core geometry (projection, frustum planes, box corners) and the robot's kinematics.
+#pragma once
+
+#include <vector>
+
+#include "opo/planning/distance_field.h"
+#include "opo/planning/planner.h"
+#include "opo/planning/timing.h"
+
+namespace opo {
+
+struct PlanMetrics {
+  int samples = 0;
+  // Fraction of samples whose object (ellipsoid and the 8 box corners) is inside the full
+  // image and whose ellipsoid box fills at least half the FOV box in its limiting dimension.
+  double completeness_rate = 0.0;
+  // Fraction of samples where any robot sphere intersects the full camera frustum.
+  double self_observation_rate = 0.0;
+  int collision_count = 0;  // samples with a sphere inside occupied space (map or object box)
+  double max_camera_speed_mps = 0.0, mean_camera_speed_mps = 0.0;
+  double max_camera_angular_speed_radps = 0.0, mean_camera_angular_speed_radps = 0.0;
+  double max_camera_accel_mps2 = 0.0, max_camera_angular_accel_radps2 = 0.0;
+  double chassis_path_length_m = 0.0;
+  double execution_time_s = 0.0;
+  double planning_time_s = 0.0;
+  bool joint_limits_ok = true;
+  // Per state (sampled at the state itself), for figures.
+  std::vector<bool> state_complete, state_self_observed;
+  std::vector<double> state_camera_speed_mps;
+};
+
+PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
+                          const TimedTrajectory& timing, const ObservationTarget& target,
+                          const DistanceField* map, double planning_time_s,
+                          int samples_per_interval = 10);
+
+// Single-pose checks used by the evaluator (exposed for tests and the simulator).
+bool object_completely_in_view(const PinholeCamera& cam, const ImageBox& fov,
+                               const Eigen::Isometry3d& T_world_camera,
+                               const ObservationTarget& target);
+bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_world_camera,
+                       const Eigen::Vector3d& center_world, double radius_m);
+
+}  // namespace opo

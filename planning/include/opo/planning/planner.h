@@ -1,0 +1,71 @@
+// Observation pose optimizer (paper §3-6) and the orbiting baseline (paper §7.2).
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "opo/core/box.h"
+#include "opo/core/ellipsoid.h"
+#include "opo/planning/distance_field.h"
+#include "opo/planning/planner_config.h"
+#include "opo/planning/trajectory.h"
+#include "opo/robot/kinematics.h"
+
+namespace opo {
+
+struct ObservationTarget {
+  GravityBox box;       // gravity-aligned object box
+  Ellipsoid ellipsoid;  // the object model the camera must see completely
+  // From a box alone: the ellipsoid through its corners (it contains the box).
+  static ObservationTarget from_box(const GravityBox& box);
+};
+
+enum class PlanMethod { kOpo, kOrbit };
+const char* plan_method_name(PlanMethod m);
+
+struct PlanRequest {
+  ObservationTarget target;
+  // Robot's current chassis pose (x, y, yaw); nullopt = start on the circle's south point.
+  std::optional<Eigen::Vector3d> start_pose;
+  std::optional<JointVector> start_joints;  // nullopt = the look-at posture of the circle
+  std::shared_ptr<const DistanceField> map;  // may be null
+};
+
+struct SolverSummary {
+  bool ran = false;
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  std::map<std::string, double> initial_factor_cost;
+  std::map<std::string, double> final_factor_cost;
+  double time_s = 0.0;
+  std::string termination;
+  std::string jacobians;  // analytic | numeric
+  std::string brief_report() const;
+};
+
+struct Plan {
+  PlanMethod method = PlanMethod::kOpo;
+  Trajectory trajectory;
+  double circle_radius_m = 0.0;  // radius of the (initial) circle
+  SolverSummary solver;
+  double planning_time_s = 0.0;
+};
+
+// Shrunk-FOV circle radius of the paper: R = ((l + w) / 4) / sin(theta_x / 2).
+double paper_circle_radius(const RobotModel& robot, const GravityBox& box);
+
+// Arm joints that point the camera at `target_world` from the chassis pose (x, y, yaw), camera
+// x axis kept horizontal, starting from `seed` (damped least squares, joint limits respected).
+JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base_pose,
+                           const Eigen::Vector3d& target_world, const JointVector& seed);
+
+// Plans an observation trajectory. Infeasible requests return kInfeasible; bad input
+// kInvalidArgument.
+Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanRequest& request,
+                              const PlannerConfig& config, PlanMethod method);
+
+}  // namespace opo

@@ -1,0 +1,71 @@
+// Planner configuration: one plain struct with documented defaults, a validator and a YAML
+// loader (unknown keys are errors). Sigmas are the residual scales of each factor: a factor's
+// whitened residual is (raw value) / sigma, so a smaller sigma means a stiffer factor.
+#pragma once
+
+#include <string>
+
+#include "opo/core/status.h"
+
+namespace opo {
+
+enum class CompletenessMode { kAspectFit, kHinge };
+enum class EndMode { kPose, kPoseAndZeroVelocity };
+enum class JacobianMode { kAnalytic, kNumeric };
+
+struct PlannerConfig {
+  // Trajectory.
+  int num_states = 240;                 // N, including the start state
+  double initial_radius_scale = 0.85;   // optimised method's initial circle (paper)
+  double orbit_radius_scale = 0.95;     // orbiting baseline's circle (paper)
+  double min_clearance_m = 0.15;        // chassis footprint to object box, for any circle
+
+  // Object completeness (paper eq. 19).
+  CompletenessMode completeness_mode = CompletenessMode::kAspectFit;
+  double sigma_completeness_px = 20.0;
+  double hinge_fill_ratio = 0.8;        // hinge mode: limiting dimension >= this * FOV box
+  double completeness_saturation_px = 1500.0;  // residuals saturate smoothly (tanh) beyond this
+
+  // Self-observation prevention (paper eq. 21-24): spheres below the bottom FOV plane.
+  double self_observation_margin_m = 0.1;  // e_p (paper 0.1, authors' code 0.05)
+  double sigma_self_observation_m = 0.005;
+
+  // Camera motion smoothness (paper eq. 25-27): constant-velocity GP prior, Q = Qc * ...
+  double qc_chassis = 0.05;   // power spectral density of chassis acceleration (x, y, yaw)
+  double qc_arm = 0.05;       // per joint
+
+  // Start / end (paper Fig. 2).
+  EndMode end_mode = EndMode::kPose;
+  double sigma_end = 0.01;    // m or rad
+  bool start_at_rest = false; // also fix the start velocity to zero
+
+  // Limits.
+  double joint_limit_margin_rad = 0.02;
+  double sigma_joint_limit_rad = 0.002;
+  double sigma_speed = 0.005;        // m/s or rad/s over a speed limit
+  double sigma_nonholonomic_mps = 0.002;
+
+  // Obstacles (distance field of the occupancy map) and the target object itself.
+  double obstacle_safety_m = 0.1;
+  double object_safety_m = 0.1;
+  double sigma_obstacle_m = 0.005;
+  double map_resolution_m = 0.05;    // distance-field grid
+  double floor_clearance_m = 0.08;   // occupied voxels below this height are floor, not obstacles
+
+  // Optional: camera x axis horizontal (authors' extra factor).
+  bool camera_horizontal = false;
+  double sigma_camera_horizontal = 0.05;
+
+  // Solver.
+  int max_iterations = 60;
+  double function_tolerance = 1e-6;
+  JacobianMode jacobians = JacobianMode::kAnalytic;
+
+  Status validate() const;
+};
+
+Result<PlannerConfig> load_planner_config(const std::string& path);
+Result<PlannerConfig> parse_planner_config(const std::string& text, const std::string& source);
+std::string planner_config_to_yaml(const PlannerConfig& c);
+
+}  // namespace opo

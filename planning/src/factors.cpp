@@ -1,0 +1,400 @@
+#include "opo/planning/factors.h"
+
+#include <ceres/jet.h>
+
+#include <cmath>
+
+#include "opo/core/plane.h"
+
+namespace opo {
+namespace {
+
+using Jet6 = ceres::Jet<double, 6>;
+using RowJ = Eigen::Matrix<double, Eigen::Dynamic, kStateDim, Eigen::RowMajor>;
+
+// Copies a config-space Jacobian (rows x 10) into state columns (pose 0..2, joints 6..12).
+void config_to_state_jacobian(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, kConfigDim>>& Jc,
+                              double* J_state) {
+  Eigen::Map<RowJ> J(J_state, Jc.rows(), kStateDim);
+  J.setZero();
+  J.leftCols<3>() = Jc.leftCols<3>();
+  J.middleCols<kNumJoints>(kStateJoints) = Jc.rightCols<kNumJoints>();
+}
+
+// S * asinh(r / S): linear near 0, logarithmic beyond S, gradient never vanishes.
+template <typename T>
+T soft_saturate(const T& r, double S) {
+  using std::log;
+  using std::sqrt;
+  const T x = r / S;
+  const T ax = x < T(0.0) ? T(-x) : x;
+  const T a = log(ax + sqrt(ax * ax + 1.0));
+  return S * (x < T(0.0) ? T(-a) : a);
+}
+
+// Completeness residuals for a camera pose (R_wc, t_wc); T is double or a Jet.
+template <typename T>
+void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Matrix<T, 3, 1>& t_wc,
+                            const PlanningContext& ctx, T* r) {
+  using std::atan2;
+  using std::sqrt;
+  const PlannerConfig& cfg = ctx.config;
+  const PinholeCamera& cam = ctx.camera();
+  const Ellipsoid& e = ctx.target;
+  const int n = cfg.completeness_mode == CompletenessMode::kHinge ? 5 : 4;
+  const double S = cfg.completeness_saturation_px;
+  const double inv_sigma = 1.0 / cfg.sigma_completeness_px;
+
+  const Eigen::Matrix3d M_world =
+      e.rotation * e.radii.cwiseProduct(e.radii).asDiagonal() * e.rotation.transpose();
+  const Eigen::Matrix<T, 3, 1> c = R_wc.transpose() * (e.center.cast<T>() - t_wc);
+  const Eigen::Matrix<T, 3, 3> M = R_wc.transpose() * M_world.cast<T>() * R_wc;
+  const Eigen::Matrix<T, 3, 3> K = cam.K().cast<T>();
+  const Eigen::Matrix<T, 3, 3> C = K * (M - c * c.transpose()) * K.transpose();
+  // The branch is decided on scalar parts only; inside test: cᵀ M⁻¹ c <= 1.
+  const double c33 = ceres::internal::AsScalar(C(2, 2));
+  const double cz = ceres::internal::AsScalar(c(2));
+  Eigen::Vector3d c_scalar(ceres::internal::AsScalar(c(0)), ceres::internal::AsScalar(c(1)), cz);
+  Eigen::Matrix3d Mc;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Mc(i, j) = ceres::internal::AsScalar(M(i, j));
+  const double m = c_scalar.dot(Mc.ldlt().solve(c_scalar));
+  const T disc_x = C(0, 2) * C(0, 2) - C(0, 0) * C(2, 2);
+  const T disc_y = C(1, 2) * C(1, 2) - C(1, 1) * C(2, 2);
+  const bool ok = m > 1.0 && cz > 0.0 && c33 < 0.0 && ceres::internal::AsScalar(disc_x) > 0.0 &&
+                  ceres::internal::AsScalar(disc_y) > 0.0;
+  if (!ok) {
+    // Bounded fallback: bearing to the object centre, plus backing away along the optical axis
+    // (h - c_z > 0 in every failure state, h = support of the ellipsoid along the axis).
+    const T h = sqrt(M(2, 2));
+    r[0] = cam.fx * atan2(c(0), c(2)) * inv_sigma;
+    r[1] = cam.fy * atan2(c(1), c(2)) * inv_sigma;
+    r[2] = (3.0 * S + cam.fx * (h - c(2))) * inv_sigma;
+    for (int i = 3; i < n; ++i) r[i] = T(3.0 * S * inv_sigma);
+    return;
+  }
+  const T sx = sqrt(disc_x), sy = sqrt(disc_y);
+  const T x0 = (C(0, 2) + sx) / C(2, 2), x1 = (C(0, 2) - sx) / C(2, 2);
+  const T y0 = (C(1, 2) + sy) / C(2, 2), y1 = (C(1, 2) - sy) / C(2, 2);
+  const ImageBox& f = ctx.fov;
+  if (cfg.completeness_mode == CompletenessMode::kAspectFit) {
+    const T w = x1 - x0, hgt = y1 - y0;
+    const double W = f.width(), H = f.height();
+    const Eigen::Vector2d fc = f.center();
+    T tw, th;
+    if (ceres::internal::AsScalar(w) * H >= ceres::internal::AsScalar(hgt) * W) {
+      tw = T(W);
+      th = W * hgt / w;
+    } else {
+      th = T(H);
+      tw = H * w / hgt;
+    }
+    r[0] = soft_saturate(T(x0 - (fc.x() - 0.5 * tw)), S) * inv_sigma;
+    r[1] = soft_saturate(T(y0 - (fc.y() - 0.5 * th)), S) * inv_sigma;
+    r[2] = soft_saturate(T(x1 - (fc.x() + 0.5 * tw)), S) * inv_sigma;
+    r[3] = soft_saturate(T(y1 - (fc.y() + 0.5 * th)), S) * inv_sigma;
+  } else {
+    auto hinge = [](const T& v) { return v > T(0.0) ? v : T(0.0); };
+    r[0] = soft_saturate(hinge(f.x_min - x0), S) * inv_sigma;
+    r[1] = soft_saturate(hinge(f.y_min - y0), S) * inv_sigma;
+    r[2] = soft_saturate(hinge(x1 - f.x_max), S) * inv_sigma;
+    r[3] = soft_saturate(hinge(y1 - f.y_max), S) * inv_sigma;
+    const T fill_x = (x1 - x0) / f.width(), fill_y = (y1 - y0) / f.height();
+    const T fill = fill_x > fill_y ? fill_x : fill_y;
+    r[4] = hinge(cfg.hinge_fill_ratio - fill) * f.width() * inv_sigma;
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- completeness
+int CompletenessFactor::num_residuals() const {
+  return ctx_->config.completeness_mode == CompletenessMode::kHinge ? 5 : 4;
+}
+
+void CompletenessFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotConfig q = state_config(s[0]);
+  const int n = num_residuals();
+  if (!J || !J[0]) {
+    const Eigen::Isometry3d T = ctx_->kinematics->camera_pose(q);
+    completeness_residuals<double>(T.linear(), T.translation(), *ctx_, r);
+    return;
+  }
+  KinematicState ks;
+  ctx_->kinematics->compute(q, false, &ks);
+  const FrameJacobian Jcam =
+      ctx_->kinematics->frame_jacobian(ks, kNumJoints, ks.T_world_camera.translation());
+  // Perturb the camera by a world-frame twist (dv, dw): t' = t + dv, R' = (I + [dw]x) R.
+  Eigen::Matrix<Jet6, 3, 1> t;
+  Eigen::Matrix<Jet6, 3, 3> R;
+  const Eigen::Matrix3d R0 = ks.T_world_camera.linear();
+  for (int i = 0; i < 3; ++i) t(i) = Jet6(ks.T_world_camera.translation()(i), i);
+  Eigen::Matrix<Jet6, 3, 3> W;
+  W << Jet6(0.0), -Jet6(0.0, 5), Jet6(0.0, 4), Jet6(0.0, 5), Jet6(0.0), -Jet6(0.0, 3),
+      -Jet6(0.0, 4), Jet6(0.0, 3), Jet6(0.0);
+  R = (Eigen::Matrix<Jet6, 3, 3>::Identity() + W) * R0.cast<Jet6>();
+  Jet6 rj[5];
+  completeness_residuals<Jet6>(R, t, *ctx_, rj);
+  Eigen::Matrix<double, Eigen::Dynamic, 6> Jtw(n, 6);
+  for (int i = 0; i < n; ++i) {
+    r[i] = rj[i].a;
+    Jtw.row(i) = rj[i].v.transpose();
+  }
+  config_to_state_jacobian(Jtw * Jcam, J[0]);
+}
+
+// ---------------------------------------------------------------- self-observation
+int SelfObservationFactor::num_residuals() const {
+  return static_cast<int>(ctx_->kinematics->robot().spheres.size());
+}
+
+void SelfObservationFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  const bool want_J = J && J[0];
+  KinematicState ks;
+  ctx_->kinematics->compute(state_config(s[0]), want_J, &ks);
+  const Plane bottom_c = bottom_fov_plane(ctx_->camera(), ctx_->camera().height);
+  const Plane bottom_w = transform_plane(ks.T_world_camera, bottom_c);
+  const double ep = ctx_->config.self_observation_margin_m;
+  const double inv_sigma = 1.0 / ctx_->config.sigma_self_observation_m;
+  const int n = num_residuals();
+  Eigen::Matrix<double, Eigen::Dynamic, kConfigDim> Jc;
+  if (want_J) Jc.setZero(n, kConfigDim);
+  const Eigen::Vector3d t = ks.T_world_camera.translation();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& c = ks.sphere_centers_world[i];
+    const double inflated = robot.spheres[i].radius_m + ep;
+    const double E_cheap = bottom_w.signed_distance(c) + inflated;
+    if (E_cheap <= 0.0) {
+      r[i] = 0.0;
+      continue;
+    }
+    // Active: the penetration depth of the inflated sphere into the in-view halfspace (FCL).
+    double E = fcl_sphere_halfspace_penetration(c, inflated, bottom_w.normal, bottom_w.offset);
+    if (!(E > 0.0)) E = E_cheap;  // contact reported no depth (tangency): keep the analytic value
+    r[i] = E * inv_sigma;
+    if (want_J) {
+      const Eigen::Vector3d& nw = bottom_w.normal;
+      const Eigen::Vector3d p = c - t;
+      Jc.row(i) = (nw.transpose() * ks.J_spheres[i] - nw.transpose() * ks.J_camera.topRows<3>() -
+                   p.cross(nw).transpose() * ks.J_camera.bottomRows<3>()) *
+                  inv_sigma;
+    }
+  }
+  if (want_J) config_to_state_jacobian(Jc, J[0]);
+}
+
+// ---------------------------------------------------------------- smoothness
+SmoothnessFactor::SmoothnessFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s)
+    : Factor(std::move(ctx)), dt_(dt_s) {
+  if (!(dt_s > 0.0)) throw std::invalid_argument("SmoothnessFactor: dt must be positive");
+}
+
+void SmoothnessFactor::evaluate(const double* const* s, double* r, double** J) const {
+  // Q⁻¹ = [[12/dt³, -6/dt²], [-6/dt², 4/dt]] ⊗ Qc⁻¹ = Uᵀ U with
+  // U = [[sqrt(12/dt³), -sqrt(3/dt)], [0, sqrt(1/dt)]].
+  const double u11 = std::sqrt(12.0 / (dt_ * dt_ * dt_)), u12 = -std::sqrt(3.0 / dt_),
+               u22 = std::sqrt(1.0 / dt_);
+  const double* a = s[0];
+  const double* b = s[1];
+  Eigen::Map<RowJ> Ja(J && J[0] ? J[0] : nullptr, J && J[0] ? num_residuals() : 0, kStateDim);
+  Eigen::Map<RowJ> Jb(J && J[1] ? J[1] : nullptr, J && J[1] ? num_residuals() : 0, kStateDim);
+  if (J && J[0]) Ja.setZero();
+  if (J && J[1]) Jb.setZero();
+  for (int d = 0; d < 3 + kNumJoints; ++d) {
+    const int p = d < 3 ? kStatePose + d : kStateJoints + (d - 3);
+    const int v = d < 3 ? kStateVel + d : kStateJointVel + (d - 3);
+    const double w = 1.0 / std::sqrt(d < 3 ? ctx_->config.qc_chassis : ctx_->config.qc_arm);
+    const double ep = a[p] + dt_ * a[v] - b[p];
+    const double ev = a[v] - b[v];
+    r[2 * d] = w * (u11 * ep + u12 * ev);
+    r[2 * d + 1] = w * u22 * ev;
+    if (J && J[0]) {
+      Ja(2 * d, p) = w * u11;
+      Ja(2 * d, v) = w * (u11 * dt_ + u12);
+      Ja(2 * d + 1, v) = w * u22;
+    }
+    if (J && J[1]) {
+      Jb(2 * d, p) = -w * u11;
+      Jb(2 * d, v) = -w * u12;
+      Jb(2 * d + 1, v) = -w * u22;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- start / end
+StatePriorFactor::StatePriorFactor(std::shared_ptr<const PlanningContext> ctx, StateVector target,
+                                   bool include_velocity, double sigma)
+    : Factor(std::move(ctx)), target_(std::move(target)), include_velocity_(include_velocity),
+      sigma_(sigma) {}
+
+void StatePriorFactor::evaluate(const double* const* s, double* r, double** J) const {
+  int row = 0;
+  if (J && J[0]) Eigen::Map<RowJ>(J[0], num_residuals(), kStateDim).setZero();
+  for (int k = 0; k < kStateDim; ++k) {
+    const bool is_vel = (k >= kStateVel && k < kStateJoints) || k >= kStateJointVel;
+    if (is_vel && !include_velocity_) continue;
+    r[row] = (s[0][k] - target_[k]) / sigma_;
+    if (J && J[0]) J[0][row * kStateDim + k] = 1.0 / sigma_;
+    ++row;
+  }
+}
+
+// ---------------------------------------------------------------- joint limits
+void JointLimitFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const auto& lim = ctx_->kinematics->robot().arm.joint_limits;
+  const double m = ctx_->config.joint_limit_margin_rad, is = 1.0 / ctx_->config.sigma_joint_limit_rad;
+  if (J && J[0]) Eigen::Map<RowJ>(J[0], num_residuals(), kStateDim).setZero();
+  for (int k = 0; k < kNumJoints; ++k) {
+    const double q = s[0][kStateJoints + k];
+    const double over = q - (lim[k].upper_rad - m), under = (lim[k].lower_rad + m) - q;
+    r[2 * k] = over > 0 ? over * is : 0.0;
+    r[2 * k + 1] = under > 0 ? under * is : 0.0;
+    if (J && J[0]) {
+      if (over > 0) J[0][(2 * k) * kStateDim + kStateJoints + k] = is;
+      if (under > 0) J[0][(2 * k + 1) * kStateDim + kStateJoints + k] = -is;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- speed limits
+namespace {
+Eigen::Vector2d camera_speeds(const Kinematics& kin, const RobotConfig& q, const RobotConfig& rate,
+                              FrameJacobian* Jcam_out) {
+  KinematicState ks;
+  kin.compute(q, false, &ks);
+  const FrameJacobian Jc = kin.frame_jacobian(ks, kNumJoints, ks.T_world_camera.translation());
+  if (Jcam_out) *Jcam_out = Jc;
+  const Eigen::Matrix<double, 6, 1> tw = Jc * rate;
+  return {tw.head<3>().norm(), tw.tail<3>().norm()};
+}
+}  // namespace
+
+void SpeedLimitFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  const double is = 1.0 / ctx_->config.sigma_speed;
+  const bool want_J = J && J[0];
+  Eigen::Map<RowJ> Jm(want_J ? J[0] : nullptr, want_J ? num_residuals() : 0, kStateDim);
+  if (want_J) Jm.setZero();
+  for (int k = 0; k < kNumJoints; ++k) {
+    const double w = s[0][kStateJointVel + k];
+    const double over = std::abs(w) - robot.arm.max_joint_speed_radps[k];
+    r[k] = over > 0 ? over * is : 0.0;
+    if (want_J && over > 0) Jm(k, kStateJointVel + k) = (w > 0 ? 1.0 : -1.0) * is;
+  }
+  const double vx = s[0][kStateVel], vy = s[0][kStateVel + 1], wz = s[0][kStateVel + 2];
+  const double v = std::hypot(vx, vy);
+  const double over_v = v - robot.chassis.max_linear_speed_mps;
+  const double over_w = std::abs(wz) - robot.chassis.max_angular_speed_radps;
+  r[kNumJoints] = over_v > 0 ? over_v * is : 0.0;
+  r[kNumJoints + 1] = over_w > 0 ? over_w * is : 0.0;
+  if (want_J && over_v > 0 && v > 0) {
+    Jm(kNumJoints, kStateVel) = vx / v * is;
+    Jm(kNumJoints, kStateVel + 1) = vy / v * is;
+  }
+  if (want_J && over_w > 0) Jm(kNumJoints + 1, kStateVel + 2) = (wz > 0 ? 1.0 : -1.0) * is;
+
+  const RobotConfig q = state_config(s[0]);
+  const RobotConfig rate = state_config_rate(s[0]);
+  FrameJacobian Jc;
+  const Eigen::Vector2d cs = camera_speeds(*ctx_->kinematics, q, rate, &Jc);
+  const double limits[2] = {robot.camera.max_linear_speed_mps, robot.camera.max_angular_speed_radps};
+  for (int a = 0; a < 2; ++a) {
+    const double over = cs[a] - limits[a];
+    r[kNumJoints + 2 + a] = over > 0 ? over * is : 0.0;
+    if (!want_J || !(over > 0) || !(cs[a] > 0)) continue;
+    const Eigen::Matrix<double, 3, kConfigDim> Ja = Jc.middleRows<3>(3 * a);
+    const Eigen::Vector3d tw = Ja * rate;
+    // d|J(q) q̇| / d q̇ = (tw/|tw|)ᵀ J; d/dq by central differences (only while active).
+    const Eigen::Matrix<double, 1, kConfigDim> d_rate = tw.transpose() / cs[a] * Ja;
+    Eigen::Matrix<double, 1, kConfigDim> d_q;
+    constexpr double h = 1e-6;
+    for (int j = 0; j < kConfigDim; ++j) {
+      RobotConfig qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      d_q[j] = (camera_speeds(*ctx_->kinematics, qp, rate, nullptr)[a] -
+                camera_speeds(*ctx_->kinematics, qm, rate, nullptr)[a]) / (2 * h);
+    }
+    const int row = kNumJoints + 2 + a;
+    for (int j = 0; j < 3; ++j) {
+      Jm(row, kStatePose + j) = d_q[j] * is;
+      Jm(row, kStateVel + j) = d_rate[j] * is;
+    }
+    for (int k = 0; k < kNumJoints; ++k) {
+      Jm(row, kStateJoints + k) = d_q[3 + k] * is;
+      Jm(row, kStateJointVel + k) = d_rate[3 + k] * is;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- nonholonomic
+void NonholonomicFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const double yaw = s[0][2], vx = s[0][kStateVel], vy = s[0][kStateVel + 1];
+  const double is = 1.0 / ctx_->config.sigma_nonholonomic_mps;
+  const double c = std::cos(yaw), sn = std::sin(yaw);
+  r[0] = (-sn * vx + c * vy) * is;
+  if (J && J[0]) {
+    Eigen::Map<RowJ>(J[0], 1, kStateDim).setZero();
+    J[0][2] = (-c * vx - sn * vy) * is;
+    J[0][kStateVel] = -sn * is;
+    J[0][kStateVel + 1] = c * is;
+  }
+}
+
+// ---------------------------------------------------------------- obstacles
+int ObstacleFactor::num_residuals() const {
+  return 2 * static_cast<int>(ctx_->kinematics->robot().spheres.size());
+}
+
+void ObstacleFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  const bool want_J = J && J[0];
+  KinematicState ks;
+  ctx_->kinematics->compute(state_config(s[0]), want_J, &ks);
+  const int ns = static_cast<int>(robot.spheres.size());
+  const double is = 1.0 / ctx_->config.sigma_obstacle_m;
+  Eigen::Matrix<double, Eigen::Dynamic, kConfigDim> Jc;
+  if (want_J) Jc.setZero(2 * ns, kConfigDim);
+  for (int i = 0; i < ns; ++i) {
+    const Eigen::Vector3d& c = ks.sphere_centers_world[i];
+    const double rad = robot.spheres[i].radius_m;
+    // Map.
+    r[2 * i] = 0.0;
+    if (ctx_->obstacles && !ctx_->obstacles->empty()) {
+      Eigen::Vector3d g;
+      const double d = ctx_->obstacles->distance(c, &g);
+      const double pen = rad + ctx_->config.obstacle_safety_m - d;
+      if (pen > 0) {
+        r[2 * i] = pen * is;
+        if (want_J) Jc.row(2 * i) = -g.transpose() * ks.J_spheres[i] * is;
+      }
+    }
+    // Target object box.
+    Eigen::Vector3d g;
+    const double d = ctx_->target_box.signed_distance(c, &g);
+    const double pen = rad + ctx_->config.object_safety_m - d;
+    r[2 * i + 1] = pen > 0 ? pen * is : 0.0;
+    if (want_J && pen > 0) Jc.row(2 * i + 1) = -g.transpose() * ks.J_spheres[i] * is;
+  }
+  if (want_J) config_to_state_jacobian(Jc, J[0]);
+}
+
+// ---------------------------------------------------------------- camera horizontal
+void CameraHorizontalFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const double is = 1.0 / ctx_->config.sigma_camera_horizontal;
+  const bool want_J = J && J[0];
+  KinematicState ks;
+  ctx_->kinematics->compute(state_config(s[0]), false, &ks);
+  const Eigen::Vector3d x = ks.T_world_camera.linear().col(0);
+  r[0] = x.z() * is;
+  if (want_J) {
+    const FrameJacobian Jcam =
+        ctx_->kinematics->frame_jacobian(ks, kNumJoints, ks.T_world_camera.translation());
+    Eigen::Matrix<double, 1, 6> dz;
+    dz << 0, 0, 0, x.y(), -x.x(), 0;
+    config_to_state_jacobian(dz * Jcam * is, J[0]);
+  }
+}
+
+}  // namespace opo

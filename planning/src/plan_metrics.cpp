@@ -1,0 +1,129 @@
+#include "opo/planning/plan_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "opo/core/geometry.h"
+#include "opo/core/plane.h"
+
+namespace opo {
+
+namespace {
+constexpr double kNearPlaneM = 0.05;  // the camera housing: anything closer is "in view"
+}
+
+bool object_completely_in_view(const PinholeCamera& cam, const ImageBox& fov,
+                               const Eigen::Isometry3d& T_wc, const ObservationTarget& target) {
+  const ProjectedBox pb = project_ellipsoid(target.ellipsoid, cam, T_wc);
+  if (!pb.ok()) return false;
+  const ImageBox image{0.0, 0.0, double(cam.width), double(cam.height)};
+  if (!image.contains(pb.box)) return false;
+  const Eigen::Isometry3d T_cw = T_wc.inverse();
+  for (const auto& corner : target.box.corners()) {
+    const auto uv = cam.project(T_cw * corner);
+    if (!uv || !cam.in_image(*uv)) return false;
+  }
+  const double fill = std::max(pb.box.width() / fov.width(), pb.box.height() / fov.height());
+  return fill >= 0.5;
+}
+
+bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_wc,
+                       const Eigen::Vector3d& c_world, double r) {
+  const Eigen::Vector3d c = T_wc.inverse() * c_world;
+  if (c.z() < kNearPlaneM - r) return false;
+  const ImageBox image{0.0, 0.0, double(cam.width), double(cam.height)};
+  for (const Plane& p : frustum_planes(cam, image)) {
+    if (p.signed_distance(c) < -r) return false;
+  }
+  return true;
+}
+
+PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
+                          const TimedTrajectory& timing, const ObservationTarget& target,
+                          const DistanceField* map, double planning_time_s,
+                          int samples_per_interval) {
+  PlanMetrics m;
+  const RobotModel& robot = kin.robot();
+  const PinholeCamera& cam = robot.camera.intrinsics;
+  const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
+  m.chassis_path_length_m = traj.chassis_path_length_m();
+  m.execution_time_s = timing.execution_time_s;
+  m.planning_time_s = planning_time_s;
+  if (traj.states.empty()) return m;
+
+  auto check = [&](const RobotConfig& c, bool* complete, bool* self_obs, bool* collide) {
+    const KinematicState s = kin.compute(c);
+    *complete = object_completely_in_view(cam, fov, s.T_world_camera, target);
+    *self_obs = false;
+    *collide = false;
+    for (std::size_t i = 0; i < robot.spheres.size(); ++i) {
+      const double r = robot.spheres[i].radius_m;
+      const Eigen::Vector3d& p = s.sphere_centers_world[i];
+      *self_obs = *self_obs || sphere_in_frustum(cam, s.T_world_camera, p, r);
+      const bool hit_object = target.box.signed_distance(p) < r;
+      const bool hit_map = map && !map->empty() && map->cell_distance(p) < r;
+      *collide = *collide || hit_object || hit_map;
+    }
+    return s.T_world_camera;
+  };
+
+  int n_complete = 0, n_self = 0;
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<double> times;
+  const int n = traj.size();
+  for (int i = 0; i < n; ++i) {
+    const JointVector q = state_config(traj.states[i]).tail<kNumJoints>();
+    m.joint_limits_ok = m.joint_limits_ok && robot.within_joint_limits(q, 1e-6);
+    const int subs = (i + 1 < n) ? samples_per_interval : 1;
+    for (int k = 0; k < subs; ++k) {
+      const double t = timing.t_s[i] + (i + 1 < n ? (timing.t_s[i + 1] - timing.t_s[i]) * k / subs : 0.0);
+      const RobotConfig c = (i + 1 < n) ? timing.config_at(traj, t) : state_config(traj.states[i]);
+      bool complete, self_obs, collide;
+      poses.push_back(check(c, &complete, &self_obs, &collide));
+      times.push_back(t);
+      n_complete += complete;
+      n_self += self_obs;
+      m.collision_count += collide;
+      if (k == 0) {
+        m.state_complete.push_back(complete);
+        m.state_self_observed.push_back(self_obs);
+      }
+    }
+  }
+  m.samples = static_cast<int>(poses.size());
+  m.completeness_rate = double(n_complete) / m.samples;
+  m.self_observation_rate = double(n_self) / m.samples;
+
+  // Camera speeds and accelerations by finite differences over executed time.
+  std::vector<double> v(poses.size(), 0.0), w(poses.size(), 0.0);
+  double sum_v = 0.0, sum_w = 0.0;
+  int count = 0;
+  for (std::size_t i = 1; i < poses.size(); ++i) {
+    const double dt = times[i] - times[i - 1];
+    if (dt <= 1e-9) continue;
+    v[i] = (poses[i].translation() - poses[i - 1].translation()).norm() / dt;
+    w[i] = rotation_angle_between(poses[i - 1].linear(), poses[i].linear()) / dt;
+    m.max_camera_speed_mps = std::max(m.max_camera_speed_mps, v[i]);
+    m.max_camera_angular_speed_radps = std::max(m.max_camera_angular_speed_radps, w[i]);
+    sum_v += v[i];
+    sum_w += w[i];
+    ++count;
+    if (i >= 2 && times[i - 1] - times[i - 2] > 1e-9) {
+      const double dta = 0.5 * (times[i] - times[i - 2]);
+      m.max_camera_accel_mps2 = std::max(m.max_camera_accel_mps2, std::abs(v[i] - v[i - 1]) / dta);
+      m.max_camera_angular_accel_radps2 =
+          std::max(m.max_camera_angular_accel_radps2, std::abs(w[i] - w[i - 1]) / dta);
+    }
+  }
+  if (count > 0) {
+    m.mean_camera_speed_mps = sum_v / count;
+    m.mean_camera_angular_speed_radps = sum_w / count;
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::size_t idx = static_cast<std::size_t>(std::min(i * samples_per_interval + 1, m.samples - 1));
+    m.state_camera_speed_mps.push_back(v[idx]);
+  }
+  return m;
+}
+
+}  // namespace opo

@@ -1,0 +1,55 @@
+#include "opo/planning/timing.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "opo/core/geometry.h"
+
+namespace opo {
+
+double segment_time_s(const Kinematics& kin, const RobotConfig& a, const RobotConfig& b,
+                      int substeps) {
+  const RobotModel& r = kin.robot();
+  double total = 0.0;
+  Eigen::Isometry3d prev = kin.camera_pose(a);
+  for (int s = 1; s <= substeps; ++s) {
+    const RobotConfig c0 = a + (b - a) * (double(s - 1) / substeps);
+    const RobotConfig c1 = a + (b - a) * (double(s) / substeps);
+    const Eigen::Isometry3d cur = kin.camera_pose(c1);
+    double t = (c1.head<2>() - c0.head<2>()).norm() / r.chassis.max_linear_speed_mps;
+    t = std::max(t, std::abs(c1[2] - c0[2]) / r.chassis.max_angular_speed_radps);
+    for (int k = 0; k < kNumJoints; ++k) {
+      t = std::max(t, std::abs(c1[3 + k] - c0[3 + k]) / r.arm.max_joint_speed_radps[k]);
+    }
+    t = std::max(t, (cur.translation() - prev.translation()).norm() / r.camera.max_linear_speed_mps);
+    t = std::max(t, rotation_angle_between(prev.linear(), cur.linear()) /
+                        r.camera.max_angular_speed_radps);
+    total += t;
+    prev = cur;
+  }
+  return total;
+}
+
+TimedTrajectory time_parameterize(const Kinematics& kin, const Trajectory& traj, int substeps) {
+  TimedTrajectory out;
+  out.t_s.assign(traj.states.size(), 0.0);
+  for (int i = 1; i < traj.size(); ++i) {
+    out.t_s[i] = out.t_s[i - 1] + segment_time_s(kin, state_config(traj.states[i - 1]),
+                                                 state_config(traj.states[i]), substeps);
+  }
+  out.execution_time_s = out.t_s.empty() ? 0.0 : out.t_s.back();
+  return out;
+}
+
+RobotConfig TimedTrajectory::config_at(const Trajectory& traj, double t) const {
+  if (traj.states.empty()) return RobotConfig::Zero();
+  if (t <= 0.0 || traj.size() == 1) return state_config(traj.states.front());
+  if (t >= t_s.back()) return state_config(traj.states.back());
+  const auto it = std::upper_bound(t_s.begin(), t_s.end(), t);
+  const int i = static_cast<int>(it - t_s.begin()) - 1;
+  const double span = t_s[i + 1] - t_s[i];
+  const double a = span > 0 ? (t - t_s[i]) / span : 0.0;
+  return (1 - a) * state_config(traj.states[i]) + a * state_config(traj.states[i + 1]);
+}
+
+}  // namespace opo

@@ -1,0 +1,236 @@
+// Every factor's analytic Jacobian against central finite differences of its own residuals.
+#include "opo/planning/factors.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "opo/core/geometry.h"
+#include "planning_test_util.h"
+
+namespace opo {
+namespace {
+
+constexpr double kFdStep = 1e-6;
+// Residuals are whitened (O(1)..O(1e3)); relative error of a central difference ~1e-8 plus
+// round-off of ~1e-10 / kFdStep.
+constexpr double kRelTol = 1e-4;
+
+// Returns the number of residual rows that were compared (rows with a non-zero residual, so
+// hinges are tested where they are active).
+int check_jacobian(const Factor& f, std::vector<StateVector> states, bool only_active_rows = true) {
+  const int nr = f.num_residuals(), ns = f.num_states();
+  std::vector<const double*> p(ns);
+  for (int k = 0; k < ns; ++k) p[k] = states[k].data();
+  std::vector<double> r(nr), rp(nr), rm(nr);
+  std::vector<std::vector<double>> J(ns, std::vector<double>(nr * kStateDim));
+  std::vector<double*> Jp(ns);
+  for (int k = 0; k < ns; ++k) Jp[k] = J[k].data();
+  f.evaluate(p.data(), r.data(), Jp.data());
+  std::vector<double> r_only(nr);
+  f.evaluate(p.data(), r_only.data(), nullptr);
+  for (int i = 0; i < nr; ++i) EXPECT_NEAR(r[i], r_only[i], 1e-9 * std::max(1.0, std::abs(r[i])));
+  int compared_rows = 0;
+  for (int i = 0; i < nr; ++i) compared_rows += !only_active_rows || r[i] != 0.0;
+  for (int k = 0; k < ns; ++k) {
+    for (int j = 0; j < kStateDim; ++j) {
+      const double keep = states[k][j];
+      states[k][j] = keep + kFdStep;
+      f.evaluate(p.data(), rp.data(), nullptr);
+      states[k][j] = keep - kFdStep;
+      f.evaluate(p.data(), rm.data(), nullptr);
+      states[k][j] = keep;
+      for (int i = 0; i < nr; ++i) {
+        if (only_active_rows && r[i] == 0.0) continue;
+        const double fd = (rp[i] - rm[i]) / (2 * kFdStep);
+        const double an = J[k][i * kStateDim + j];
+        EXPECT_NEAR(an, fd, kRelTol * std::max(1.0, std::abs(fd)))
+            << f.name() << ": residual " << i << ", state " << k << ", variable " << j;
+      }
+    }
+  }
+  return compared_rows;
+}
+
+StateVector state_near(const RobotConfig& c, std::mt19937& rng, double noise) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  RobotConfig q = c, rate;
+  for (int i = 0; i < kConfigDim; ++i) {
+    q[i] += noise * n(rng);
+    rate[i] = 0.3 * n(rng);
+  }
+  return make_state(q, rate);
+}
+
+// A configuration on a circle around the box, camera aimed at it.
+RobotConfig looking_config(const GravityBox& box, double R, double phi) {
+  const Eigen::Vector3d base(box.center.x() + R * std::cos(phi), box.center.y() + R * std::sin(phi),
+                             phi + kPi / 2);
+  JointVector seed;
+  seed << kPi / 2, 0, 0, 0.3, 0, 0, 0;
+  RobotConfig c;
+  c << base, look_at_joints(*test::bundled_kinematics(), base, box.center, seed);
+  return c;
+}
+
+TEST(Factors, CompletenessAspectFitJacobian) {
+  const GravityBox box = test::make_box(2, 1, 1.0, 0.6, 0.8);
+  auto ctx = test::make_context(box);
+  CompletenessFactor f(ctx);
+  std::mt19937 rng(1);
+  int rows = 0;
+  for (int t = 0; t < 40; ++t) {
+    const StateVector s = state_near(looking_config(box, 2.0, 0.3 * t), rng, 0.05);
+    rows += check_jacobian(f, {s});
+  }
+  EXPECT_GT(rows, 100);
+}
+
+TEST(Factors, CompletenessHingeJacobian) {
+  const GravityBox box = test::make_box(2, 1, 1.0, 0.6, 0.8);
+  PlannerConfig cfg;
+  cfg.completeness_mode = CompletenessMode::kHinge;
+  auto ctx = test::make_context(box, cfg);
+  CompletenessFactor f(ctx);
+  EXPECT_EQ(f.num_residuals(), 5);
+  std::mt19937 rng(2);
+  int rows = 0;
+  for (int t = 0; t < 40; ++t) {
+    // Too close and too far, so that both the containment and the fill hinges are active.
+    const StateVector s = state_near(looking_config(box, t % 2 ? 1.2 : 6.0, 0.3 * t), rng, 0.05);
+    rows += check_jacobian(f, {s});
+  }
+  EXPECT_GT(rows, 20);
+}
+
+TEST(Factors, CompletenessFailureStatesAreBoundedAndTurnTheCamera) {
+  const GravityBox box = test::make_box(2, 0, 1.0, 1.0, 1.0);
+  auto ctx = test::make_context(box);
+  CompletenessFactor f(ctx);
+  // Camera looking away from the object: behind.
+  RobotConfig away = looking_config(box, 3.0, 0.0);
+  away[2] += kPi;  // turn the chassis around
+  std::vector<double> r(4), J(4 * kStateDim);
+  const StateVector s = make_state(away, RobotConfig::Zero());
+  const double* p = s.data();
+  double* Jp = J.data();
+  f.evaluate(&p, r.data(), &Jp);
+  double rnorm = 0, jnorm = 0;
+  for (double v : r) rnorm += v * v;
+  for (double v : J) jnorm += v * v;
+  EXPECT_GT(std::sqrt(rnorm), 10.0);
+  EXPECT_LT(std::sqrt(rnorm), 1e3);
+  EXPECT_GT(std::sqrt(jnorm), 1.0);  // never a zero Jacobian with a large residual
+  // A small gradient step reduces the cost (the gradient points back toward the object).
+  Eigen::Map<Eigen::Matrix<double, 4, kStateDim, Eigen::RowMajor>> Jm(J.data());
+  const Eigen::Map<Eigen::Vector4d> rv(r.data());
+  const StateVector g = Jm.transpose() * rv;
+  StateVector s2 = s - 1e-4 * g / g.norm();
+  std::vector<double> r2(4);
+  const double* p2 = s2.data();
+  f.evaluate(&p2, r2.data(), nullptr);
+  EXPECT_LT(Eigen::Map<Eigen::Vector4d>(r2.data()).squaredNorm(), rv.squaredNorm());
+  // Failure-state Jacobians also match finite differences.
+  std::mt19937 rng(3);
+  check_jacobian(f, {state_near(away, rng, 0.02)});
+  // Camera inside the ellipsoid.
+  RobotConfig inside = looking_config(box, 3.0, kPi);
+  inside[0] = box.center.x() - 0.2;
+  inside[1] = box.center.y();
+  check_jacobian(f, {make_state(inside, RobotConfig::Zero())});
+}
+
+TEST(Factors, SelfObservationJacobianAndFcl) {
+  PlannerConfig cfg;
+  cfg.self_observation_margin_m = 0.3;  // make many spheres active
+  auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1), cfg);
+  SelfObservationFactor f(ctx);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int rows = 0;
+  const auto& lim = ctx->kinematics->robot().arm.joint_limits;
+  for (int t = 0; t < 60; ++t) {
+    RobotConfig c;
+    c[0] = u(rng);
+    c[1] = u(rng);
+    c[2] = kPi * u(rng);
+    for (int k = 0; k < kNumJoints; ++k) c[3 + k] = 0.5 * (lim[k].lower_rad + lim[k].upper_rad) + 0.45 * (lim[k].upper_rad - lim[k].lower_rad) * u(rng);
+    rows += check_jacobian(f, {make_state(c, RobotConfig::Zero())});
+  }
+  EXPECT_GT(rows, 50);
+  // FCL's penetration depth equals the analytic one.
+  const Eigen::Vector3d n = Eigen::Vector3d(0.2, -0.5, 0.8).normalized();
+  const double pen = fcl_sphere_halfspace_penetration(Eigen::Vector3d(0.1, 0.2, 0.3), 0.5, n, -0.1);
+  EXPECT_NEAR(pen, n.dot(Eigen::Vector3d(0.1, 0.2, 0.3)) - 0.1 + 0.5, 1e-9);
+  EXPECT_LT(fcl_sphere_halfspace_penetration(Eigen::Vector3d(0, 0, -2), 0.5, Eigen::Vector3d::UnitZ(), 0.0), 0.0);
+}
+
+TEST(Factors, SmoothnessJacobianAndWhitening) {
+  auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
+  const double dt = 0.3;
+  SmoothnessFactor f(ctx, dt);
+  std::mt19937 rng(5);
+  for (int t = 0; t < 10; ++t) {
+    check_jacobian(f, {state_near(RobotConfig::Zero(), rng, 1.0), state_near(RobotConfig::Zero(), rng, 1.0)}, false);
+  }
+  // Whitened cost equals eᵀ Q⁻¹ e with Q = [[dt³/3, dt²/2], [dt²/2, dt]] Qc for one dof.
+  StateVector a = StateVector::Zero(), b = StateVector::Zero();
+  a[0] = 0.1;
+  a[kStateVel] = 0.4;
+  b[0] = 0.3;
+  b[kStateVel] = 0.2;
+  const double* p[2] = {a.data(), b.data()};
+  std::vector<double> r(f.num_residuals());
+  f.evaluate(p, r.data(), nullptr);
+  Eigen::Matrix2d Q;
+  Q << dt * dt * dt / 3, dt * dt / 2, dt * dt / 2, dt;
+  Q *= ctx->config.qc_chassis;
+  const Eigen::Vector2d e(0.1 + dt * 0.4 - 0.3, 0.4 - 0.2);
+  EXPECT_NEAR(r[0] * r[0] + r[1] * r[1], e.dot(Q.inverse() * e), 1e-9);
+}
+
+TEST(Factors, LimitAndConstraintJacobians) {
+  auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
+  std::mt19937 rng(6);
+  std::normal_distribution<double> n(0, 1);
+  JointLimitFactor jl(ctx);
+  SpeedLimitFactor sl(ctx);
+  NonholonomicFactor nh(ctx);
+  CameraHorizontalFactor ch(ctx);
+  int rows_jl = 0, rows_sl = 0;
+  for (int t = 0; t < 30; ++t) {
+    StateVector s;
+    for (int i = 0; i < kStateDim; ++i) s[i] = 3.0 * n(rng);  // beyond limits, fast
+    rows_jl += check_jacobian(jl, {s});
+    rows_sl += check_jacobian(sl, {s});
+    check_jacobian(nh, {s}, false);
+    check_jacobian(ch, {s}, false);
+  }
+  EXPECT_GT(rows_jl, 30);
+  EXPECT_GT(rows_sl, 30);
+  StatePriorFactor pr(ctx, StateVector::Ones(), true, 0.1);
+  check_jacobian(pr, {StateVector::Zero()}, false);
+}
+
+TEST(Factors, ObstacleJacobian) {
+  std::vector<Eigen::Vector3d> wall;
+  for (double y = -2; y <= 2; y += 0.05)
+    for (double z = 0; z <= 2; z += 0.05) wall.emplace_back(0.5, y, z);
+  auto ctx = test::make_context(test::make_box(-0.6, 0, 0.6, 0.6, 1.0));
+  ctx->obstacles = std::make_shared<DistanceField>(wall, Eigen::Vector3d(-3, -3, -0.5),
+                                                   Eigen::Vector3d(3, 3, 2.5), 0.05);
+  ObstacleFactor f(ctx);
+  std::mt19937 rng(7);
+  int rows = 0;
+  for (int t = 0; t < 30; ++t) {
+    RobotConfig c = RobotConfig::Zero();
+    c[2] = 0.3 * t;
+    c[3] = 0.2 * t;
+    c[4] = 0.5;
+    rows += check_jacobian(f, {state_near(c, rng, 0.1)});
+  }
+  EXPECT_GT(rows, 30);
+}
+
+}  // namespace
+}  // namespace opo
