@@ -20,6 +20,7 @@ struct Command {
 
 Command make_fk_command();
 Command make_project_command();
+Command make_plan_command();
 
 std::vector<Command> all_commands();
 

@@ -33,6 +33,8 @@ T soft_saturate(const T& r, double S) {
 }
 
 // Completeness residuals for a camera pose (R_wc, t_wc); T is double or a Jet.
+// Rows: the paper's term (4 aspect-fit or 5 hinge rows), then 4 "in image" hinges that keep the
+// union of the ellipsoid's box and the object box's projected corners inside the full image.
 template <typename T>
 void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Matrix<T, 3, 1>& t_wc,
                             const PlanningContext& ctx, T* r) {
@@ -41,9 +43,11 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
   const PlannerConfig& cfg = ctx.config;
   const PinholeCamera& cam = ctx.camera();
   const Ellipsoid& e = ctx.target;
-  const int n = cfg.completeness_mode == CompletenessMode::kHinge ? 5 : 4;
+  const int n_main = cfg.completeness_mode == CompletenessMode::kHinge ? 5 : 4;
+  const int n = n_main + 4;
   const double S = cfg.completeness_saturation_px;
   const double inv_sigma = 1.0 / cfg.sigma_completeness_px;
+  const double inv_sigma_img = 1.0 / cfg.sigma_in_image_px;
 
   const Eigen::Matrix3d M_world =
       e.rotation * e.radii.cwiseProduct(e.radii).asDiagonal() * e.rotation.transpose();
@@ -61,8 +65,15 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
   const double m = c_scalar.dot(Mc.ldlt().solve(c_scalar));
   const T disc_x = C(0, 2) * C(0, 2) - C(0, 0) * C(2, 2);
   const T disc_y = C(1, 2) * C(1, 2) - C(1, 1) * C(2, 2);
-  const bool ok = m > 1.0 && cz > 0.0 && c33 < 0.0 && ceres::internal::AsScalar(disc_x) > 0.0 &&
-                  ceres::internal::AsScalar(disc_y) > 0.0;
+  bool ok = m > 1.0 && cz > 0.0 && c33 < 0.0 && ceres::internal::AsScalar(disc_x) > 0.0 &&
+            ceres::internal::AsScalar(disc_y) > 0.0;
+  // Box corners in the camera; a corner at or behind the camera counts as a failure too.
+  const auto corners = ctx.target_box.corners();
+  Eigen::Matrix<T, 3, 1> pc[8];
+  for (int k = 0; k < 8; ++k) {
+    pc[k] = R_wc.transpose() * (corners[k].cast<T>() - t_wc);
+    ok = ok && ceres::internal::AsScalar(pc[k](2)) > 0.05;
+  }
   if (!ok) {
     // Bounded fallback: bearing to the object centre, plus backing away along the optical axis
     // (h - c_z > 0 in every failure state, h = support of the ellipsoid along the axis).
@@ -77,6 +88,7 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
   const T x0 = (C(0, 2) + sx) / C(2, 2), x1 = (C(0, 2) - sx) / C(2, 2);
   const T y0 = (C(1, 2) + sy) / C(2, 2), y1 = (C(1, 2) - sy) / C(2, 2);
   const ImageBox& f = ctx.fov;
+  auto hinge = [](const T& v) { return v > T(0.0) ? v : T(0.0); };
   if (cfg.completeness_mode == CompletenessMode::kAspectFit) {
     const T w = x1 - x0, hgt = y1 - y0;
     const double W = f.width(), H = f.height();
@@ -94,7 +106,6 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
     r[2] = soft_saturate(T(x1 - (fc.x() + 0.5 * tw)), S) * inv_sigma;
     r[3] = soft_saturate(T(y1 - (fc.y() + 0.5 * th)), S) * inv_sigma;
   } else {
-    auto hinge = [](const T& v) { return v > T(0.0) ? v : T(0.0); };
     r[0] = soft_saturate(hinge(f.x_min - x0), S) * inv_sigma;
     r[1] = soft_saturate(hinge(f.y_min - y0), S) * inv_sigma;
     r[2] = soft_saturate(hinge(x1 - f.x_max), S) * inv_sigma;
@@ -103,13 +114,28 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
     const T fill = fill_x > fill_y ? fill_x : fill_y;
     r[4] = hinge(cfg.hinge_fill_ratio - fill) * f.width() * inv_sigma;
   }
+  // Union of the ellipsoid box and the projected corners inside the full image (with a margin).
+  T ux0 = x0, ux1 = x1, uy0 = y0, uy1 = y1;
+  for (int k = 0; k < 8; ++k) {
+    const T u = cam.fx * pc[k](0) / pc[k](2) + cam.cx;
+    const T v = cam.fy * pc[k](1) / pc[k](2) + cam.cy;
+    if (u < ux0) ux0 = u;
+    if (u > ux1) ux1 = u;
+    if (v < uy0) uy0 = v;
+    if (v > uy1) uy1 = v;
+  }
+  const double mg = cfg.in_image_margin_px;
+  r[n_main + 0] = soft_saturate(hinge(mg - ux0), S) * inv_sigma_img;
+  r[n_main + 1] = soft_saturate(hinge(mg - uy0), S) * inv_sigma_img;
+  r[n_main + 2] = soft_saturate(hinge(ux1 - (cam.width - mg)), S) * inv_sigma_img;
+  r[n_main + 3] = soft_saturate(hinge(uy1 - (cam.height - mg)), S) * inv_sigma_img;
 }
 
 }  // namespace
 
 // ---------------------------------------------------------------- completeness
 int CompletenessFactor::num_residuals() const {
-  return ctx_->config.completeness_mode == CompletenessMode::kHinge ? 5 : 4;
+  return (ctx_->config.completeness_mode == CompletenessMode::kHinge ? 5 : 4) + 4;
 }
 
 void CompletenessFactor::evaluate(const double* const* s, double* r, double** J) const {
@@ -133,7 +159,7 @@ void CompletenessFactor::evaluate(const double* const* s, double* r, double** J)
   W << Jet6(0.0), -Jet6(0.0, 5), Jet6(0.0, 4), Jet6(0.0, 5), Jet6(0.0), -Jet6(0.0, 3),
       -Jet6(0.0, 4), Jet6(0.0, 3), Jet6(0.0);
   R = (Eigen::Matrix<Jet6, 3, 3>::Identity() + W) * R0.cast<Jet6>();
-  Jet6 rj[5];
+  Jet6 rj[9];
   completeness_residuals<Jet6>(R, t, *ctx_, rj);
   Eigen::Matrix<double, Eigen::Dynamic, 6> Jtw(n, 6);
   for (int i = 0; i < n; ++i) {
@@ -165,7 +191,9 @@ void SelfObservationFactor::evaluate(const double* const* s, double* r, double**
     const Eigen::Vector3d& c = ks.sphere_centers_world[i];
     const double inflated = robot.spheres[i].radius_m + ep;
     const double E_cheap = bottom_w.signed_distance(c) + inflated;
-    if (E_cheap <= 0.0) {
+    const bool fixed = i < static_cast<int>(ctx_->sphere_fixed_in_camera.size()) &&
+                       ctx_->sphere_fixed_in_camera[i];
+    if (E_cheap <= 0.0 || fixed) {
       r[i] = 0.0;
       continue;
     }
@@ -185,8 +213,9 @@ void SelfObservationFactor::evaluate(const double* const* s, double* r, double**
 }
 
 // ---------------------------------------------------------------- smoothness
-SmoothnessFactor::SmoothnessFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s)
-    : Factor(std::move(ctx)), dt_(dt_s) {
+SmoothnessFactor::SmoothnessFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s,
+                                   Body body)
+    : Factor(std::move(ctx)), dt_(dt_s), body_(body) {
   if (!(dt_s > 0.0)) throw std::invalid_argument("SmoothnessFactor: dt must be positive");
 }
 
@@ -201,10 +230,12 @@ void SmoothnessFactor::evaluate(const double* const* s, double* r, double** J) c
   Eigen::Map<RowJ> Jb(J && J[1] ? J[1] : nullptr, J && J[1] ? num_residuals() : 0, kStateDim);
   if (J && J[0]) Ja.setZero();
   if (J && J[1]) Jb.setZero();
-  for (int d = 0; d < 3 + kNumJoints; ++d) {
-    const int p = d < 3 ? kStatePose + d : kStateJoints + (d - 3);
-    const int v = d < 3 ? kStateVel + d : kStateJointVel + (d - 3);
-    const double w = 1.0 / std::sqrt(d < 3 ? ctx_->config.qc_chassis : ctx_->config.qc_arm);
+  const bool chassis = body_ == Body::kChassis;
+  const int dofs = chassis ? 3 : kNumJoints;
+  const double w = 1.0 / std::sqrt(chassis ? ctx_->config.qc_chassis : ctx_->config.qc_arm);
+  for (int d = 0; d < dofs; ++d) {
+    const int p = (chassis ? kStatePose : kStateJoints) + d;
+    const int v = (chassis ? kStateVel : kStateJointVel) + d;
     const double ep = a[p] + dt_ * a[v] - b[p];
     const double ev = a[v] - b[v];
     r[2 * d] = w * (u11 * ep + u12 * ev);
@@ -219,6 +250,18 @@ void SmoothnessFactor::evaluate(const double* const* s, double* r, double** J) c
       Jb(2 * d, v) = -w * u12;
       Jb(2 * d + 1, v) = -w * u22;
     }
+  }
+}
+
+// ---------------------------------------------------------------- path efficiency
+void ChassisSpeedPriorFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const double is = 1.0 / ctx_->config.sigma_chassis_speed_mps;
+  r[0] = s[0][kStateVel] * is;
+  r[1] = s[0][kStateVel + 1] * is;
+  if (J && J[0]) {
+    Eigen::Map<RowJ>(J[0], 2, kStateDim).setZero();
+    J[0][kStateVel] = is;
+    J[0][kStateDim + kStateVel + 1] = is;
   }
 }
 

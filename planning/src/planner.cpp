@@ -11,12 +11,15 @@
 #include "opo/core/geometry.h"
 #include "opo/core/log.h"
 #include "opo/planning/factors.h"
+#include "opo/planning/plan_metrics.h"
 #include "opo/planning/timing.h"
 
 namespace opo {
 
-ObservationTarget ObservationTarget::from_box(const GravityBox& box) {
-  return {box, box.circumscribed_ellipsoid()};
+ObservationTarget ObservationTarget::from_box(const GravityBox& box, double ellipsoid_scale) {
+  Ellipsoid e = box.circumscribed_ellipsoid();
+  e.radii *= ellipsoid_scale / std::sqrt(3.0);
+  return {box, e};
 }
 
 const char* plan_method_name(PlanMethod m) { return m == PlanMethod::kOpo ? "opo" : "orbit"; }
@@ -36,24 +39,32 @@ double paper_circle_radius(const RobotModel& robot, const GravityBox& box) {
 }
 
 JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base,
-                           const Eigen::Vector3d& target, const JointVector& seed) {
+                           const Eigen::Vector3d& target, const JointVector& seed,
+                           const Eigen::Vector2d* camera_yz_in_base, double* residual_norm) {
   const RobotModel& robot = kin.robot();
   JointVector q = seed;
+  const Eigen::Isometry3d T_world_base = se2_to_se3(base.x(), base.y(), base.z());
+  constexpr double kPositionWeight = 0.3;  // a wish, not a must: the aim matters more
   auto residual = [&](const JointVector& qq) {
     RobotConfig c;
     c << base, qq;
     const Eigen::Isometry3d T = kin.camera_pose(c);
     const Eigen::Vector3d p = T.inverse() * target;
-    Eigen::Vector3d r;
+    Eigen::Matrix<double, 5, 1> r;
     r << p.x() / std::max(p.z(), 0.05), p.y() / std::max(p.z(), 0.05),
-        T.linear().col(0).z();  // x axis horizontal
+        T.linear().col(0).z(), 0.0, 0.0;  // aim; x axis horizontal
     if (p.z() < 0.05) r.head<2>() *= 10.0;
+    if (camera_yz_in_base) {
+      const Eigen::Vector3d cb = T_world_base.inverse() * T.translation();
+      r[3] = kPositionWeight * (cb.y() - camera_yz_in_base->x());
+      r[4] = kPositionWeight * (cb.z() - camera_yz_in_base->y());
+    }
     return r;
   };
   constexpr double kReg = 1e-3;  // stay near the seed posture
-  for (int it = 0; it < 50; ++it) {
-    const Eigen::Vector3d r = residual(q);
-    Eigen::Matrix<double, 3, kNumJoints> J;
+  for (int it = 0; it < 60; ++it) {
+    const Eigen::Matrix<double, 5, 1> r = residual(q);
+    Eigen::Matrix<double, 5, kNumJoints> J;
     for (int k = 0; k < kNumJoints; ++k) {
       JointVector qp = q, qm = q;
       qp[k] += 1e-6;
@@ -70,6 +81,7 @@ JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base,
     }
     if (step.norm() < 1e-9) break;
   }
+  if (residual_norm) *residual_norm = residual(q).head<3>().norm();
   return q;
 }
 
@@ -77,52 +89,106 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Adapter: one of our factors as a Ceres cost function (analytic, or central differences over
-// the same residuals for the --jacobians numeric reference).
+// Adapter: one of our factors as a Ceres cost function over the state parts it reads
+// (analytic, or central differences over the same residuals for the --jacobians numeric
+// reference).
 class CeresFactor : public ceres::CostFunction {
  public:
-  CeresFactor(std::shared_ptr<const Factor> f, bool numeric) : f_(std::move(f)), numeric_(numeric) {
+  CeresFactor(std::shared_ptr<const Factor> f, bool numeric)
+      : f_(std::move(f)), numeric_(numeric), parts_(f_->parts()) {
     set_num_residuals(f_->num_residuals());
-    for (int i = 0; i < f_->num_states(); ++i) mutable_parameter_block_sizes()->push_back(kStateDim);
+    for (int i = 0; i < f_->num_states(); ++i)
+      for (int p = 0; p < 4; ++p)
+        if (parts_[p]) mutable_parameter_block_sizes()->push_back(kStatePartSize[p]);
   }
+  // Parameter block pointers of the given states, in the order of parameter_block_sizes().
+  std::vector<double*> blocks(const std::vector<double*>& states) const {
+    std::vector<double*> out;
+    for (double* s : states)
+      for (int p = 0; p < 4; ++p)
+        if (parts_[p]) out.push_back(s + kStatePartOffset[p]);
+    return out;
+  }
+
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
-    if (!numeric_ || !jacobians) {
-      f_->evaluate(params, residuals, jacobians);
+    const int ns = f_->num_states(), nr = num_residuals();
+    // Assemble full states (undeclared parts are zero: the factor does not read them).
+    StateVector full[2];
+    int b = 0;
+    for (int k = 0; k < ns; ++k) {
+      full[k].setZero();
+      for (int p = 0; p < 4; ++p)
+        if (parts_[p]) {
+          std::copy(params[b], params[b] + kStatePartSize[p], full[k].data() + kStatePartOffset[p]);
+          ++b;
+        }
+    }
+    const double* sp[2] = {full[0].data(), full[1].data()};
+    if (!jacobians) {
+      f_->evaluate(sp, residuals, nullptr);
       return true;
     }
-    f_->evaluate(params, residuals, nullptr);
-    const int nr = num_residuals();
-    std::vector<double> rp(nr), rm(nr);
-    for (int b = 0; b < f_->num_states(); ++b) {
-      if (!jacobians[b]) continue;
-      std::vector<std::vector<double>> copies(f_->num_states());
-      std::vector<const double*> ptrs(f_->num_states());
-      for (int k = 0; k < f_->num_states(); ++k) {
-        copies[k].assign(params[k], params[k] + kStateDim);
-        ptrs[k] = copies[k].data();
-      }
-      for (int j = 0; j < kStateDim; ++j) {
-        const double h = 1e-6 * std::max(1.0, std::abs(params[b][j]));
-        copies[b][j] = params[b][j] + h;
-        f_->evaluate(ptrs.data(), rp.data(), nullptr);
-        copies[b][j] = params[b][j] - h;
-        f_->evaluate(ptrs.data(), rm.data(), nullptr);
-        copies[b][j] = params[b][j];
-        for (int i = 0; i < nr; ++i) jacobians[b][i * kStateDim + j] = (rp[i] - rm[i]) / (2 * h);
-      }
+    std::vector<double> J(static_cast<std::size_t>(ns) * nr * kStateDim, 0.0);
+    double* Jp[2] = {J.data(), ns > 1 ? J.data() + nr * kStateDim : nullptr};
+    if (!numeric_) {
+      f_->evaluate(sp, residuals, Jp);
+    } else {
+      f_->evaluate(sp, residuals, nullptr);
+      std::vector<double> rp(nr), rm(nr);
+      for (int k = 0; k < ns; ++k)
+        for (int p = 0; p < 4; ++p) {
+          if (!parts_[p]) continue;
+          for (int j = kStatePartOffset[p]; j < kStatePartOffset[p] + kStatePartSize[p]; ++j) {
+            const double keep = full[k][j];
+            const double h = 1e-6 * std::max(1.0, std::abs(keep));
+            full[k][j] = keep + h;
+            f_->evaluate(sp, rp.data(), nullptr);
+            full[k][j] = keep - h;
+            f_->evaluate(sp, rm.data(), nullptr);
+            full[k][j] = keep;
+            for (int i = 0; i < nr; ++i) Jp[k][i * kStateDim + j] = (rp[i] - rm[i]) / (2 * h);
+          }
+        }
     }
+    b = 0;
+    for (int k = 0; k < ns; ++k)
+      for (int p = 0; p < 4; ++p) {
+        if (!parts_[p]) continue;
+        if (jacobians[b]) {
+          const int w = kStatePartSize[p];
+          for (int i = 0; i < nr; ++i)
+            for (int j = 0; j < w; ++j)
+              jacobians[b][i * w + j] = Jp[k][i * kStateDim + kStatePartOffset[p] + j];
+        }
+        ++b;
+      }
     return true;
   }
 
  private:
   std::shared_ptr<const Factor> f_;
   bool numeric_;
+  PartMask parts_;
 };
 
 struct Circle {
   double radius_m;
   JointVector joints;  // look-at posture (identical on every point of the circle by symmetry)
+  // Optional loop shape: radius per azimuth (kLoopSamples, azimuth 2*pi*k/kLoopSamples from the
+  // object's +x axis); empty = a circle of radius_m.
+  std::vector<double> shape;
+  double radius_at(double phi) const;
 };
+constexpr int kLoopSamples = 72;
+
+double Circle::radius_at(double phi) const {
+  if (shape.empty()) return radius_m;
+  double u = std::fmod(phi / (2 * kPi) * kLoopSamples, double(kLoopSamples));
+  if (u < 0) u += kLoopSamples;
+  const int i = static_cast<int>(u) % kLoopSamples;
+  const double a = u - std::floor(u);
+  return (1 - a) * shape[i] + a * shape[(i + 1) % kLoopSamples];
+}
 
 JointVector default_posture() {
   JointVector q;
@@ -171,6 +237,130 @@ double circle_radius(const RobotModel& robot, const ObservationTarget& t, const 
   return std::max({cfg.initial_radius_scale * R_paper, std::min(d_needed, 1.3 * R_paper), footprint});
 }
 
+// The optimised method's initial circle: for a few arm postures (camera toward the object, above
+// the chassis, or leaning out behind it; high or low), the smallest radius from which every
+// direction sees the object completely (box corners in the image, ellipsoid filling the FOV
+// box at least half) without seeing the robot. Handles tall and flat objects alike because it
+// tests the real views. Falls back to the paper's circle when no posture works.
+std::optional<Circle> search_initial_circle(const Kinematics& kin, const ObservationTarget& t,
+                                            const PlannerConfig& cfg, double R_min, double R_max) {
+  const RobotModel& robot = kin.robot();
+  const PinholeCamera& cam = robot.camera.intrinsics;
+  const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
+  constexpr int kAzimuths = 24;
+  auto feasible = [&](double R, const Eigen::Vector2d& yz, JointVector* q_out) {
+    const Eigen::Vector3d base0 = circle_pose(t.box, R, -kPi / 2);
+    double res = 1.0;
+    const JointVector q = look_at_joints(kin, base0, t.box.center, default_posture(), &yz, &res);
+    if (res > 0.02) return false;
+    for (int i = 0; i < kAzimuths; ++i) {
+      RobotConfig c;
+      c << circle_pose(t.box, R, 2 * kPi * i / kAzimuths), q;
+      const KinematicState s = kin.compute(c);
+      if (!object_completely_in_view(cam, fov, s.T_world_camera, t)) return false;
+      for (std::size_t k = 0; k < robot.spheres.size(); ++k) {
+        if (sphere_in_frustum(cam, s.T_world_camera, s.sphere_centers_world[k],
+                              robot.spheres[k].radius_m + 0.5 * cfg.self_observation_margin_m)) {
+          return false;
+        }
+      }
+    }
+    *q_out = q;
+    return true;
+  };
+  std::optional<Circle> best;
+  for (double lateral : {0.15, -0.15, -0.35}) {
+    for (double height : {1.0, 1.3}) {
+      const Eigen::Vector2d yz(lateral, height);
+      // Feasible radii form an interval (too close: corners leave the image; too far: the
+      // object no longer fills the FOV box): scan up in 8% steps, then bisect the first step.
+      JointVector q, q_hi;
+      const double limit = best ? std::min(best->radius_m, R_max) : R_max;
+      double lo = R_min, hi = -1.0;
+      if (feasible(lo, yz, &q)) {
+        hi = lo;
+        q_hi = q;
+      } else {
+        for (double R = R_min * 1.08; R <= limit; R *= 1.08) {
+          if (feasible(R, yz, &q)) {
+            hi = R;
+            q_hi = q;
+            break;
+          }
+          lo = R;
+        }
+        if (hi < 0) {
+          log::debug(log::cat("initial circle: camera (lateral ", lateral, ", height ", height,
+                              ") infeasible up to R = ", limit, " m"));
+          continue;
+        }
+        for (int it = 0; it < 4; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          if (feasible(mid, yz, &q)) {
+            hi = mid;
+            q_hi = q;
+          } else {
+            lo = mid;
+          }
+        }
+      }
+      log::debug(log::cat("initial circle: camera (lateral ", lateral, ", height ", height,
+                          ") -> R = ", hi, " m"));
+      if (!best || hi < best->radius_m) best = Circle{hi, q_hi, {}};
+    }
+  }
+  return best;
+}
+
+// Shapes the loop: per azimuth, the smallest radius (down to R_min) from which the view is
+// still complete and free of the robot, with the circle's posture; then a conservative
+// smoothing (window maximum, then mean). Elongated objects get an elongated loop.
+void shape_loop(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
+                double R_min, Circle* circle) {
+  const RobotModel& robot = kin.robot();
+  const PinholeCamera& cam = robot.camera.intrinsics;
+  const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
+  auto ok = [&](double phi, double r) {
+    RobotConfig c;
+    c << circle_pose(t.box, r, phi), circle->joints;
+    const KinematicState s = kin.compute(c);
+    if (!object_completely_in_view(cam, fov, s.T_world_camera, t)) return false;
+    for (std::size_t k = 0; k < robot.spheres.size(); ++k) {
+      if (sphere_in_frustum(cam, s.T_world_camera, s.sphere_centers_world[k],
+                            robot.spheres[k].radius_m + 0.5 * cfg.self_observation_margin_m)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  std::vector<double> r(kLoopSamples);
+  for (int k = 0; k < kLoopSamples; ++k) {
+    const double phi = 2 * kPi * k / kLoopSamples;
+    double lo = R_min, hi = circle->radius_m;
+    if (ok(phi, lo)) {
+      r[k] = lo;
+      continue;
+    }
+    for (int it = 0; it < 7; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (ok(phi, mid) ? hi : lo) = mid;
+    }
+    r[k] = hi;
+  }
+  constexpr int kMaxWindow = 3, kMeanWindow = 2;  // samples of 5 degrees
+  std::vector<double> m(kLoopSamples), out(kLoopSamples);
+  for (int k = 0; k < kLoopSamples; ++k) {
+    m[k] = r[k];
+    for (int d = -kMaxWindow; d <= kMaxWindow; ++d) m[k] = std::max(m[k], r[(k + d + kLoopSamples) % kLoopSamples]);
+  }
+  for (int k = 0; k < kLoopSamples; ++k) {
+    double sum = 0;
+    for (int d = -kMeanWindow; d <= kMeanWindow; ++d) sum += m[(k + d + kLoopSamples) % kLoopSamples];
+    out[k] = std::min(circle->radius_m, 1.01 * sum / (2 * kMeanWindow + 1));
+  }
+  circle->shape = out;
+}
+
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
                               int N, double* entry_phi_out) {
   const GravityBox& box = req.target.box;
@@ -208,11 +398,23 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     phi0 = entry.z() - kPi / 2;  // continue the unwrapped heading
   }
   const int n_loop = N - n_approach;
+  // Loop points, then headings along the path; joint 1 turns the other way by the same angle,
+  // so the arm (and the camera) keeps the orientation it has on the circle.
+  std::vector<Eigen::Vector2d> pts(n_loop);
   for (int i = 0; i < n_loop; ++i) {
     const double phi = phi0 + 2 * kPi * i / (n_loop - 1);
+    const double r = circle.radius_at(phi);
+    pts[i] = box.center.head<2>() + r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+  }
+  for (int i = 0; i < n_loop; ++i) {
+    const double phi = phi0 + 2 * kPi * i / (n_loop - 1);
+    const Eigen::Vector2d d = pts[(i + 1) % (n_loop - 1)] - pts[(i + n_loop - 2) % (n_loop - 1)];
+    const double tangent = phi + kPi / 2;
+    const double heading = circle.shape.empty() ? tangent
+                                                : tangent + wrap_angle(std::atan2(d.y(), d.x()) - tangent);
     RobotConfig c;
-    c << box.center.x() + R * std::cos(phi), box.center.y() + R * std::sin(phi), phi + kPi / 2,
-        circle.joints;
+    c << pts[i], heading, circle.joints;
+    c[3] -= heading - tangent;
     configs.push_back(c);
   }
   Trajectory traj;
@@ -285,9 +487,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   // Circle: radius, then the look-at posture, then free space; grow the radius while blocked.
   auto make_circle = [&](PlanMethod m, double R0) -> Result<Circle> {
     for (double scale = 1.0; scale <= 1.61; scale += 0.1) {
-      Circle c{R0 * scale, {}};
+      Circle c{R0 * scale, {}, {}};
       const Eigen::Vector3d base = circle_pose(box, c.radius_m, -kPi / 2);
-      c.joints = look_at_joints(*kin, base, box.center, default_posture());
+      c.joints = look_at_joints(*kin, base, box.center, default_posture(), nullptr, nullptr);
       if (circle_clear_fraction(*kin, box, c.radius_m, c.joints, req.map.get(), 0.0) >= 0.999 ||
           m == PlanMethod::kOrbit) {
         if (scale > 1.0) log::info(log::cat("circle blocked at R = ", R0, " m; using ", c.radius_m, " m"));
@@ -299,7 +501,22 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
        << 1.6 * R0 << " m collides with the map";
     return Status::infeasible(os.str());
   };
-  auto opo_circle = make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
+  Result<Circle> opo_circle = Status::internal("unset");
+  if (method == PlanMethod::kOpo) {
+    const double R_paper = paper_circle_radius(robot, box);
+    const double R_min = 0.5 * box.extent.head<2>().norm() + robot.chassis.footprint_radius_m +
+                         cfg.object_safety_m;
+    auto searched = search_initial_circle(*kin, req.target, cfg,
+                                          std::max(R_min, cfg.initial_radius_scale * R_paper),
+                                          std::max(R_min, 2.5 * R_paper));
+    if (searched) shape_loop(*kin, req.target, cfg, R_min, &*searched);
+    opo_circle = searched && circle_clear_fraction(*kin, box, searched->radius_m, searched->joints,
+                                                   req.map.get(), 0.0) >= 0.999
+                     ? Result<Circle>(*searched)
+                     : make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
+  } else {
+    opo_circle = make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
+  }
   if (!opo_circle) return opo_circle.status();
   auto orbit_circle = make_circle(PlanMethod::kOrbit, circle_radius(robot, req.target, cfg, PlanMethod::kOrbit));
   if (!orbit_circle) return orbit_circle.status();
@@ -330,6 +547,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   ctx->fov = fov_box(robot.camera.intrinsics, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
   ctx->config = cfg;
   ctx->obstacles = req.map;
+  ctx->sphere_fixed_in_camera = spheres_fixed_in_camera(*kin);
 
   Trajectory traj = init_opo;
   const int N = traj.size();
@@ -338,30 +556,36 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(popts);
   std::map<std::string, std::vector<ceres::ResidualBlockId>> blocks;
-  auto add = [&](std::shared_ptr<const Factor> f, std::vector<double*> params) {
-    blocks[f->name()].push_back(problem.AddResidualBlock(new CeresFactor(f, numeric), nullptr, params));
+  auto add = [&](std::shared_ptr<const Factor> f, std::vector<double*> states) {
+    auto* cf = new CeresFactor(f, numeric);
+    blocks[f->name()].push_back(problem.AddResidualBlock(cf, nullptr, cf->blocks(states)));
   };
   for (int i = 0; i < N; ++i) {
     double* s = traj.states[i].data();
-    problem.AddParameterBlock(s, kStateDim);
+    for (int p = 0; p < 4; ++p) problem.AddParameterBlock(s + kStatePartOffset[p], kStatePartSize[p]);
     add(std::make_shared<CompletenessFactor>(ctx), {s});
+    add(std::make_shared<ChassisSpeedPriorFactor>(ctx), {s});
     add(std::make_shared<SelfObservationFactor>(ctx), {s});
     add(std::make_shared<JointLimitFactor>(ctx), {s});
     add(std::make_shared<SpeedLimitFactor>(ctx), {s});
     add(std::make_shared<NonholonomicFactor>(ctx), {s});
     add(std::make_shared<ObstacleFactor>(ctx), {s});
     if (cfg.camera_horizontal) add(std::make_shared<CameraHorizontalFactor>(ctx), {s});
-    if (i > 0) add(std::make_shared<SmoothnessFactor>(ctx, dt), {traj.states[i - 1].data(), s});
+    if (i > 0) {
+      add(std::make_shared<SmoothnessFactor>(ctx, dt, SmoothnessFactor::Body::kChassis),
+          {traj.states[i - 1].data(), s});
+      add(std::make_shared<SmoothnessFactor>(ctx, dt, SmoothnessFactor::Body::kArm),
+          {traj.states[i - 1].data(), s});
+    }
   }
   // Start: the robot's current state (pose and joints held; velocity too when at rest).
+  problem.SetParameterBlockConstant(traj.states[0].data() + kStatePose);
+  problem.SetParameterBlockConstant(traj.states[0].data() + kStateJoints);
   if (cfg.start_at_rest) {
     traj.states[0].segment<3>(kStateVel).setZero();
     traj.states[0].segment<kNumJoints>(kStateJointVel).setZero();
-    problem.SetParameterBlockConstant(traj.states[0].data());
-  } else {
-    std::vector<int> fixed = {0, 1, 2};
-    for (int k = 0; k < kNumJoints; ++k) fixed.push_back(kStateJoints + k);
-    problem.SetManifold(traj.states[0].data(), new ceres::SubsetManifold(kStateDim, fixed));
+    problem.SetParameterBlockConstant(traj.states[0].data() + kStateVel);
+    problem.SetParameterBlockConstant(traj.states[0].data() + kStateJointVel);
   }
   // End: close the observation loop at the circle's entry pose.
   {
@@ -396,6 +620,10 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   opts.sparse_linear_algebra_library_type =
       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
                                                                             : ceres::EIGEN_SPARSE;
+  if (const char* lib = std::getenv("OPO_SPARSE")) {
+    if (std::string(lib) == "eigen") opts.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    if (std::string(lib) == "post") opts.use_postordering = true;
+  }
   opts.max_num_iterations = cfg.max_iterations;
   opts.function_tolerance = cfg.function_tolerance;
   opts.num_threads = 1;
@@ -404,12 +632,23 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   ceres::Solver::Summary summary;
   const auto t_solve = Clock::now();
   ceres::Solve(opts, &problem, &summary);
+  if (std::getenv("OPO_CERES_REPORT")) std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
   plan.solver.time_s = std::chrono::duration<double>(Clock::now() - t_solve).count();
   plan.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
   plan.solver.initial_cost = summary.initial_cost;
   plan.solver.final_cost = summary.final_cost;
   plan.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
   plan.solver.final_factor_cost = factor_costs();
+  if (std::getenv("OPO_DEBUG_SELF")) {
+    SelfObservationFactor f(ctx);
+    std::vector<double> r(f.num_residuals());
+    for (int i = 0; i < N; ++i) {
+      const double* p = traj.states[i].data();
+      f.evaluate(&p, r.data(), nullptr);
+      for (int k = 0; k < f.num_residuals(); ++k)
+        if (r[k] > 0) std::fprintf(stderr, "state %d sphere %d r %g\n", i, k, r[k]);
+    }
+  }
   if (summary.termination_type == ceres::FAILURE) {
     return Status::internal("the optimiser failed: " + summary.message);
   }

@@ -25,6 +25,9 @@ void visit_fields(PlannerConfig& c, V&& v) {
   v("sigma_completeness_px", c.sigma_completeness_px);
   v("hinge_fill_ratio", c.hinge_fill_ratio);
   v("completeness_saturation_px", c.completeness_saturation_px);
+  v("in_image_margin_px", c.in_image_margin_px);
+  v("sigma_in_image_px", c.sigma_in_image_px);
+  v("sigma_chassis_speed_mps", c.sigma_chassis_speed_mps);
   v("self_observation_margin_m", c.self_observation_margin_m);
   v("sigma_self_observation_m", c.sigma_self_observation_m);
   v("qc_chassis", c.qc_chassis);
@@ -85,7 +88,8 @@ Status PlannerConfig::validate() const {
   if (num_states < 8) os << "num_states must be at least 8, got " << num_states;
   else if (num_states > 5000) os << "num_states must be at most 5000, got " << num_states;
   else if (!(initial_radius_scale > 0.1 && orbit_radius_scale > 0.1)) os << "radius scales must be > 0.1";
-  else if (!(sigma_completeness_px > 0 && sigma_self_observation_m > 0 && sigma_end > 0 &&
+  else if (!(sigma_completeness_px > 0 && sigma_in_image_px > 0 && sigma_chassis_speed_mps > 0 &&
+             in_image_margin_px >= 0 && sigma_self_observation_m > 0 && sigma_end > 0 &&
              sigma_joint_limit_rad > 0 && sigma_speed > 0 && sigma_nonholonomic_mps > 0 &&
              sigma_obstacle_m > 0 && sigma_camera_horizontal > 0))
     os << "every sigma must be positive";

@@ -60,6 +60,24 @@ Eigen::Isometry3d Kinematics::camera_pose(const RobotConfig& c) const {
   return T * robot_.camera.T_ee_camera;
 }
 
+std::vector<bool> spheres_fixed_in_camera(const Kinematics& kin) {
+  const std::size_t n = kin.robot().spheres.size();
+  std::vector<bool> fixed(n, true);
+  std::vector<Eigen::Vector3d> first(n);
+  for (int trial = 0; trial < 8; ++trial) {
+    RobotConfig c;
+    for (int i = 0; i < kConfigDim; ++i) c[i] = std::sin(1.7 * trial + 0.9 * i) * (i < 3 ? 2.0 : 1.0);
+    const KinematicState s = kin.compute(c);
+    const Eigen::Isometry3d T_camera_world = s.T_world_camera.inverse();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d p = T_camera_world * s.sphere_centers_world[k];
+      if (trial == 0) first[k] = p;
+      else if ((p - first[k]).norm() > 1e-9) fixed[k] = false;
+    }
+  }
+  return fixed;
+}
+
 FrameJacobian Kinematics::frame_jacobian(const KinematicState& s, int frame,
                                          const Eigen::Vector3d& p) const {
   FrameJacobian J = FrameJacobian::Zero();

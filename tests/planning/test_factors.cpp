@@ -40,9 +40,16 @@ int check_jacobian(const Factor& f, std::vector<StateVector> states, bool only_a
       states[k][j] = keep - kFdStep;
       f.evaluate(p.data(), rm.data(), nullptr);
       states[k][j] = keep;
+      int part = 0;
+      while (part < 3 && j >= kStatePartOffset[part + 1]) ++part;
+      const bool declared = f.parts()[part];
       for (int i = 0; i < nr; ++i) {
-        if (only_active_rows && r[i] == 0.0) continue;
         const double fd = (rp[i] - rm[i]) / (2 * kFdStep);
+        if (!declared) {  // the solver never shows the factor undeclared parts
+          EXPECT_EQ(fd, 0.0) << f.name() << " reads undeclared variable " << j;
+          continue;
+        }
+        if (only_active_rows && r[i] == 0.0) continue;
         const double an = J[k][i * kStateDim + j];
         EXPECT_NEAR(an, fd, kRelTol * std::max(1.0, std::abs(fd)))
             << f.name() << ": residual " << i << ", state " << k << ", variable " << j;
@@ -92,7 +99,7 @@ TEST(Factors, CompletenessHingeJacobian) {
   cfg.completeness_mode = CompletenessMode::kHinge;
   auto ctx = test::make_context(box, cfg);
   CompletenessFactor f(ctx);
-  EXPECT_EQ(f.num_residuals(), 5);
+  EXPECT_EQ(f.num_residuals(), 9);
   std::mt19937 rng(2);
   int rows = 0;
   for (int t = 0; t < 40; ++t) {
@@ -110,7 +117,8 @@ TEST(Factors, CompletenessFailureStatesAreBoundedAndTurnTheCamera) {
   // Camera looking away from the object: behind.
   RobotConfig away = looking_config(box, 3.0, 0.0);
   away[2] += kPi;  // turn the chassis around
-  std::vector<double> r(4), J(4 * kStateDim);
+  const int nr = f.num_residuals();
+  std::vector<double> r(nr), J(nr * kStateDim);
   const StateVector s = make_state(away, RobotConfig::Zero());
   const double* p = s.data();
   double* Jp = J.data();
@@ -122,14 +130,14 @@ TEST(Factors, CompletenessFailureStatesAreBoundedAndTurnTheCamera) {
   EXPECT_LT(std::sqrt(rnorm), 1e3);
   EXPECT_GT(std::sqrt(jnorm), 1.0);  // never a zero Jacobian with a large residual
   // A small gradient step reduces the cost (the gradient points back toward the object).
-  Eigen::Map<Eigen::Matrix<double, 4, kStateDim, Eigen::RowMajor>> Jm(J.data());
-  const Eigen::Map<Eigen::Vector4d> rv(r.data());
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kStateDim, Eigen::RowMajor>> Jm(J.data(), nr, kStateDim);
+  const Eigen::Map<Eigen::VectorXd> rv(r.data(), nr);
   const StateVector g = Jm.transpose() * rv;
   StateVector s2 = s - 1e-4 * g / g.norm();
-  std::vector<double> r2(4);
+  std::vector<double> r2(nr);
   const double* p2 = s2.data();
   f.evaluate(&p2, r2.data(), nullptr);
-  EXPECT_LT(Eigen::Map<Eigen::Vector4d>(r2.data()).squaredNorm(), rv.squaredNorm());
+  EXPECT_LT(Eigen::Map<Eigen::VectorXd>(r2.data(), nr).squaredNorm(), rv.squaredNorm());
   // Failure-state Jacobians also match finite differences.
   std::mt19937 rng(3);
   check_jacobian(f, {state_near(away, rng, 0.02)});
@@ -168,10 +176,12 @@ TEST(Factors, SelfObservationJacobianAndFcl) {
 TEST(Factors, SmoothnessJacobianAndWhitening) {
   auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
   const double dt = 0.3;
-  SmoothnessFactor f(ctx, dt);
+  SmoothnessFactor f(ctx, dt, SmoothnessFactor::Body::kChassis);
+  SmoothnessFactor fa(ctx, dt, SmoothnessFactor::Body::kArm);
   std::mt19937 rng(5);
   for (int t = 0; t < 10; ++t) {
     check_jacobian(f, {state_near(RobotConfig::Zero(), rng, 1.0), state_near(RobotConfig::Zero(), rng, 1.0)}, false);
+    check_jacobian(fa, {state_near(RobotConfig::Zero(), rng, 1.0), state_near(RobotConfig::Zero(), rng, 1.0)}, false);
   }
   // Whitened cost equals eᵀ Q⁻¹ e with Q = [[dt³/3, dt²/2], [dt²/2, dt]] Qc for one dof.
   StateVector a = StateVector::Zero(), b = StateVector::Zero();
@@ -210,6 +220,8 @@ TEST(Factors, LimitAndConstraintJacobians) {
   EXPECT_GT(rows_sl, 30);
   StatePriorFactor pr(ctx, StateVector::Ones(), true, 0.1);
   check_jacobian(pr, {StateVector::Zero()}, false);
+  ChassisSpeedPriorFactor sp(ctx);
+  check_jacobian(sp, {StateVector::Ones()}, false);
 }
 
 TEST(Factors, ObstacleJacobian) {

@@ -115,6 +115,14 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
   RecordProperty("worst_abs_error", std::to_string(worst));
 }
 
+TEST(Kinematics, WristCentreSphereIsFixedInTheCamera) {
+  const Kinematics kin(test::bundled_robot());
+  const std::vector<bool> fixed = spheres_fixed_in_camera(kin);
+  ASSERT_EQ(fixed.size(), 14u);
+  // Sphere 8 sits at (0, 0, 0.3) in frame 4: the wrist centre, where joints 5-7 intersect.
+  for (std::size_t k = 0; k < fixed.size(); ++k) EXPECT_EQ(fixed[k], k == 8) << "sphere " << k;
+}
+
 TEST(Kinematics, DhTransformMatchesProductOfElementaryTransforms) {
   const DhRow row{0.045, -kPi / 2, 0.55, 0.1};
   const double q = 0.7;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,8 +27,16 @@ struct PlanningContext {
   ImageBox fov;                // image shrunk by the robot's FOV margins
   PlannerConfig config;
   std::shared_ptr<const DistanceField> obstacles;  // may be null: no map
+  std::vector<bool> sphere_fixed_in_camera;        // spheres_fixed_in_camera(); empty = none
   const PinholeCamera& camera() const { return kinematics->robot().camera.intrinsics; }
 };
+
+// The four parts of a state; a factor declares the parts it reads so the solver can give it
+// smaller Jacobian blocks (its residuals must not depend on the other parts).
+enum StatePart { kPartPose = 0, kPartVel = 1, kPartJoints = 2, kPartJointVel = 3 };
+constexpr int kStatePartOffset[4] = {kStatePose, kStateVel, kStateJoints, kStateJointVel};
+constexpr int kStatePartSize[4] = {3, 3, kNumJoints, kNumJoints};
+using PartMask = std::array<bool, 4>;
 
 class Factor {
  public:
@@ -36,6 +45,7 @@ class Factor {
   virtual const char* name() const = 0;
   virtual int num_residuals() const = 0;
   virtual int num_states() const { return 1; }  // 1, or 2 consecutive states
+  virtual PartMask parts() const { return {true, true, true, true}; }
   // states[k]: kStateDim doubles. jacobians may be null, or jacobians[k] may be null.
   virtual void evaluate(const double* const* states, double* residuals,
                         double** jacobians) const = 0;
@@ -51,6 +61,7 @@ class Factor {
 class CompletenessFactor : public Factor {
  public:
   using Factor::Factor;
+  PartMask parts() const override { return {true, false, true, false}; }
   const char* name() const override { return "completeness"; }
   int num_residuals() const override;
   void evaluate(const double* const* s, double* r, double** J) const override;
@@ -62,22 +73,41 @@ class CompletenessFactor : public Factor {
 class SelfObservationFactor : public Factor {
  public:
   using Factor::Factor;
+  PartMask parts() const override { return {true, false, true, false}; }
   const char* name() const override { return "self_observation"; }
   int num_residuals() const override;
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
-// Constant-velocity GP prior between consecutive states (eq. 25-27), chassis and arm.
+// Constant-velocity GP prior between consecutive states (eq. 25-27), for the chassis (pose and
+// velocity) or the arm (joints and joint velocities).
 class SmoothnessFactor : public Factor {
  public:
-  SmoothnessFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s);
+  enum class Body { kChassis, kArm };
+  SmoothnessFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s, Body body);
   const char* name() const override { return "smoothness"; }
-  int num_residuals() const override { return 2 * (3 + kNumJoints); }
+  int num_residuals() const override { return 2 * (body_ == Body::kChassis ? 3 : kNumJoints); }
   int num_states() const override { return 2; }
+  PartMask parts() const override {
+    const bool c = body_ == Body::kChassis;
+    return {c, c, !c, !c};
+  }
   void evaluate(const double* const* s, double* r, double** J) const override;
 
  private:
   double dt_;
+  Body body_;
+};
+
+// Path efficiency: a weak prior pulling the chassis velocity to zero, so among the loops that
+// satisfy the other factors the shortest is preferred.
+class ChassisSpeedPriorFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "path_efficiency"; }
+  int num_residuals() const override { return 2; }
+  PartMask parts() const override { return {false, true, false, false}; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
 // Pose (and optionally velocity) of a state pulled to a target (start / end factors).
@@ -87,6 +117,9 @@ class StatePriorFactor : public Factor {
                    bool include_velocity, double sigma);
   const char* name() const override { return "end"; }
   int num_residuals() const override { return include_velocity_ ? kStateDim : 3 + kNumJoints; }
+  PartMask parts() const override {
+    return {true, include_velocity_, true, include_velocity_};
+  }
   void evaluate(const double* const* s, double* r, double** J) const override;
 
  private:
@@ -99,6 +132,7 @@ class StatePriorFactor : public Factor {
 class JointLimitFactor : public Factor {
  public:
   using Factor::Factor;
+  PartMask parts() const override { return {false, false, true, false}; }
   const char* name() const override { return "joint_limits"; }
   int num_residuals() const override { return 2 * kNumJoints; }
   void evaluate(const double* const* s, double* r, double** J) const override;
@@ -118,6 +152,7 @@ class SpeedLimitFactor : public Factor {
 class NonholonomicFactor : public Factor {
  public:
   using Factor::Factor;
+  PartMask parts() const override { return {true, true, false, false}; }
   const char* name() const override { return "nonholonomic"; }
   int num_residuals() const override { return 1; }
   void evaluate(const double* const* s, double* r, double** J) const override;
@@ -128,6 +163,7 @@ class NonholonomicFactor : public Factor {
 class ObstacleFactor : public Factor {
  public:
   using Factor::Factor;
+  PartMask parts() const override { return {true, false, true, false}; }
   const char* name() const override { return "obstacles"; }
   int num_residuals() const override;
   void evaluate(const double* const* s, double* r, double** J) const override;
@@ -137,6 +173,7 @@ class ObstacleFactor : public Factor {
 class CameraHorizontalFactor : public Factor {
  public:
   using Factor::Factor;
+  PartMask parts() const override { return {true, false, true, false}; }
   const char* name() const override { return "camera_horizontal"; }
   int num_residuals() const override { return 1; }
   void evaluate(const double* const* s, double* r, double** J) const override;

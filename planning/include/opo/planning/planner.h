@@ -19,8 +19,10 @@ namespace opo {
 struct ObservationTarget {
   GravityBox box;       // gravity-aligned object box
   Ellipsoid ellipsoid;  // the object model the camera must see completely
-  // From a box alone: the ellipsoid through its corners (it contains the box).
-  static ObservationTarget from_box(const GravityBox& box);
+  // From a box alone: the ellipsoid with semi-axes = ellipsoid_scale * half extents. 1 is the
+  // inscribed ellipsoid (what a quadric fitted to the object's surface resembles); sqrt(3)
+  // passes through the corners and contains the box.
+  static ObservationTarget from_box(const GravityBox& box, double ellipsoid_scale = 1.0);
 };
 
 enum class PlanMethod { kOpo, kOrbit };
@@ -60,8 +62,12 @@ double paper_circle_radius(const RobotModel& robot, const GravityBox& box);
 
 // Arm joints that point the camera at `target_world` from the chassis pose (x, y, yaw), camera
 // x axis kept horizontal, starting from `seed` (damped least squares, joint limits respected).
+// Optionally also wishes the camera at (lateral y, height z) in the chassis frame. Reports the
+// remaining aim error (0 = exactly aimed) in residual_norm when given.
 JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base_pose,
-                           const Eigen::Vector3d& target_world, const JointVector& seed);
+                           const Eigen::Vector3d& target_world, const JointVector& seed,
+                           const Eigen::Vector2d* camera_yz_in_base = nullptr,
+                           double* residual_norm = nullptr);
 
 // Plans an observation trajectory. Infeasible requests return kInfeasible; bad input
 // kInvalidArgument.

@@ -56,6 +56,11 @@ class Kinematics {
   RobotModel robot_;
 };
 
+// For each avoidance sphere: true when its position in the camera frame does not depend on the
+// configuration (a sphere on the wrist centre or on frame 7 moves with the camera). No arm pose
+// can move such a sphere out of (or into) the view, so view factors skip it.
+std::vector<bool> spheres_fixed_in_camera(const Kinematics& kin);
+
 // DH transform of one row at joint angle q.
 Eigen::Isometry3d dh_transform(const DhRow& row, double q_rad);
 
