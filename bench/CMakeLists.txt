@@ -6,3 +6,4 @@ function(opo_add_bench name source)
 endfunction()
 
 opo_add_bench(bench_kinematics kinematics_bench.cpp opo::robot)
+opo_add_bench(bench_planner planner_bench.cpp opo::planning)

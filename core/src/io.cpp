@@ -99,3 +99,12 @@ std::string format_double(double v) {
 }
 
 }  // namespace opo
+
+#include <malloc.h>
+
+namespace opo {
+void configure_process_allocator() {
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+}
+}  // namespace opo

@@ -288,31 +288,15 @@ void JointLimitFactor::evaluate(const double* const* s, double* r, double** J) c
   const auto& lim = ctx_->kinematics->robot().arm.joint_limits;
   const double m = ctx_->config.joint_limit_margin_rad, is = 1.0 / ctx_->config.sigma_joint_limit_rad;
   if (J && J[0]) Eigen::Map<RowJ>(J[0], num_residuals(), kStateDim).setZero();
-  for (int k = 0; k < kNumJoints; ++k) {
+  for (int k = 0; k < kNumJoints; ++k) {  // one row per joint: only one side can be violated
     const double q = s[0][kStateJoints + k];
     const double over = q - (lim[k].upper_rad - m), under = (lim[k].lower_rad + m) - q;
-    r[2 * k] = over > 0 ? over * is : 0.0;
-    r[2 * k + 1] = under > 0 ? under * is : 0.0;
-    if (J && J[0]) {
-      if (over > 0) J[0][(2 * k) * kStateDim + kStateJoints + k] = is;
-      if (under > 0) J[0][(2 * k + 1) * kStateDim + kStateJoints + k] = -is;
-    }
+    r[k] = over > 0 ? over * is : (under > 0 ? -under * is : 0.0);
+    if (J && J[0] && (over > 0 || under > 0)) J[0][k * kStateDim + kStateJoints + k] = is;
   }
 }
 
 // ---------------------------------------------------------------- speed limits
-namespace {
-Eigen::Vector2d camera_speeds(const Kinematics& kin, const RobotConfig& q, const RobotConfig& rate,
-                              FrameJacobian* Jcam_out) {
-  KinematicState ks;
-  kin.compute(q, false, &ks);
-  const FrameJacobian Jc = kin.frame_jacobian(ks, kNumJoints, ks.T_world_camera.translation());
-  if (Jcam_out) *Jcam_out = Jc;
-  const Eigen::Matrix<double, 6, 1> tw = Jc * rate;
-  return {tw.head<3>().norm(), tw.tail<3>().norm()};
-}
-}  // namespace
-
 void SpeedLimitFactor::evaluate(const double* const* s, double* r, double** J) const {
   const RobotModel& robot = ctx_->kinematics->robot();
   const double is = 1.0 / ctx_->config.sigma_speed;
@@ -336,30 +320,39 @@ void SpeedLimitFactor::evaluate(const double* const* s, double* r, double** J) c
     Jm(kNumJoints, kStateVel + 1) = vy / v * is;
   }
   if (want_J && over_w > 0) Jm(kNumJoints + 1, kStateVel + 2) = (wz > 0 ? 1.0 : -1.0) * is;
+}
 
+void CameraSpeedLimitFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  const double is = 1.0 / ctx_->config.sigma_speed;
+  const bool want_J = J && J[0];
+  Eigen::Map<RowJ> Jm(want_J ? J[0] : nullptr, want_J ? num_residuals() : 0, kStateDim);
+  if (want_J) Jm.setZero();
+  // Camera twist V = J(q) q̇; |V_lin| and |V_ang| against the camera limits.
   const RobotConfig q = state_config(s[0]);
   const RobotConfig rate = state_config_rate(s[0]);
-  FrameJacobian Jc;
-  const Eigen::Vector2d cs = camera_speeds(*ctx_->kinematics, q, rate, &Jc);
+  KinematicState ks;
+  ctx_->kinematics->compute(q, false, &ks);
+  const Eigen::Vector3d pc = ks.T_world_camera.translation();
+  const FrameJacobian Jc = ctx_->kinematics->frame_jacobian(ks, kNumJoints, pc);
+  const Eigen::Matrix<double, 6, 1> V = Jc * rate;
   const double limits[2] = {robot.camera.max_linear_speed_mps, robot.camera.max_angular_speed_radps};
+  FrameJacobian D;
+  bool have_D = false;
   for (int a = 0; a < 2; ++a) {
-    const double over = cs[a] - limits[a];
-    r[kNumJoints + 2 + a] = over > 0 ? over * is : 0.0;
-    if (!want_J || !(over > 0) || !(cs[a] > 0)) continue;
-    const Eigen::Matrix<double, 3, kConfigDim> Ja = Jc.middleRows<3>(3 * a);
-    const Eigen::Vector3d tw = Ja * rate;
-    // d|J(q) q̇| / d q̇ = (tw/|tw|)ᵀ J; d/dq by central differences (only while active).
-    const Eigen::Matrix<double, 1, kConfigDim> d_rate = tw.transpose() / cs[a] * Ja;
-    Eigen::Matrix<double, 1, kConfigDim> d_q;
-    constexpr double h = 1e-6;
-    for (int j = 0; j < kConfigDim; ++j) {
-      RobotConfig qp = q, qm = q;
-      qp[j] += h;
-      qm[j] -= h;
-      d_q[j] = (camera_speeds(*ctx_->kinematics, qp, rate, nullptr)[a] -
-                camera_speeds(*ctx_->kinematics, qm, rate, nullptr)[a]) / (2 * h);
+    const Eigen::Vector3d Va = V.segment<3>(3 * a);
+    const double speed = Va.norm();
+    const double over = speed - limits[a];
+    r[a] = over > 0 ? over * is : 0.0;
+    if (!want_J || !(over > 0) || !(speed > 0)) continue;
+    if (!have_D) {
+      D = ctx_->kinematics->twist_config_derivative(ks, kNumJoints, pc, rate);
+      have_D = true;
     }
-    const int row = kNumJoints + 2 + a;
+    const Eigen::RowVector3d u = Va.transpose() / speed;
+    const Eigen::Matrix<double, 1, kConfigDim> d_rate = u * Jc.middleRows<3>(3 * a);
+    const Eigen::Matrix<double, 1, kConfigDim> d_q = u * D.middleRows<3>(3 * a);
+    const int row = a;
     for (int j = 0; j < 3; ++j) {
       Jm(row, kStatePose + j) = d_q[j] * is;
       Jm(row, kStateVel + j) = d_rate[j] * is;
@@ -387,7 +380,7 @@ void NonholonomicFactor::evaluate(const double* const* s, double* r, double** J)
 
 // ---------------------------------------------------------------- obstacles
 int ObstacleFactor::num_residuals() const {
-  return 2 * static_cast<int>(ctx_->kinematics->robot().spheres.size());
+  return static_cast<int>(ctx_->kinematics->robot().spheres.size());
 }
 
 void ObstacleFactor::evaluate(const double* const* s, double* r, double** J) const {
@@ -398,27 +391,31 @@ void ObstacleFactor::evaluate(const double* const* s, double* r, double** J) con
   const int ns = static_cast<int>(robot.spheres.size());
   const double is = 1.0 / ctx_->config.sigma_obstacle_m;
   Eigen::Matrix<double, Eigen::Dynamic, kConfigDim> Jc;
-  if (want_J) Jc.setZero(2 * ns, kConfigDim);
+  if (want_J) Jc.setZero(ns, kConfigDim);
   for (int i = 0; i < ns; ++i) {
     const Eigen::Vector3d& c = ks.sphere_centers_world[i];
     const double rad = robot.spheres[i].radius_m;
-    // Map.
-    r[2 * i] = 0.0;
+    // The larger of the two penetrations: occupancy map, target object box.
+    double pen = 0.0;
+    Eigen::Vector3d grad = Eigen::Vector3d::Zero();
     if (ctx_->obstacles && !ctx_->obstacles->empty()) {
       Eigen::Vector3d g;
       const double d = ctx_->obstacles->distance(c, &g);
-      const double pen = rad + ctx_->config.obstacle_safety_m - d;
-      if (pen > 0) {
-        r[2 * i] = pen * is;
-        if (want_J) Jc.row(2 * i) = -g.transpose() * ks.J_spheres[i] * is;
+      const double p = rad + ctx_->config.obstacle_safety_m - d;
+      if (p > pen) {
+        pen = p;
+        grad = g;
       }
     }
-    // Target object box.
     Eigen::Vector3d g;
     const double d = ctx_->target_box.signed_distance(c, &g);
-    const double pen = rad + ctx_->config.object_safety_m - d;
-    r[2 * i + 1] = pen > 0 ? pen * is : 0.0;
-    if (want_J && pen > 0) Jc.row(2 * i + 1) = -g.transpose() * ks.J_spheres[i] * is;
+    const double p = rad + ctx_->config.object_safety_m - d;
+    if (p > pen) {
+      pen = p;
+      grad = g;
+    }
+    r[i] = pen * is;
+    if (want_J && pen > 0) Jc.row(i) = -grad.transpose() * ks.J_spheres[i] * is;
   }
   if (want_J) config_to_state_jacobian(Jc, J[0]);
 }

@@ -248,10 +248,21 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
   const PinholeCamera& cam = robot.camera.intrinsics;
   const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
   constexpr int kAzimuths = 24;
+  // Seeds: the authors' posture, and one leaning out away from the object with the wrist
+  // folded back (camera behind the chassis, still looking at the object).
+  JointVector outward_seed;
+  outward_seed << kPi / 2, -0.9, 0, 0.5, 0, 0.5, 0;
+  // Each candidate's IK is warm-started from its previous solution (radii change little).
+  JointVector warm;
+  bool have_warm = false;
   auto feasible = [&](double R, const Eigen::Vector2d& yz, JointVector* q_out) {
     const Eigen::Vector3d base0 = circle_pose(t.box, R, -kPi / 2);
     double res = 1.0;
-    const JointVector q = look_at_joints(kin, base0, t.box.center, default_posture(), &yz, &res);
+    const JointVector& seed =
+        have_warm ? warm : (yz.x() < -0.2 ? outward_seed : default_posture());
+    const JointVector q = look_at_joints(kin, base0, t.box.center, seed, &yz, &res);
+    warm = q;
+    have_warm = true;
     if (res > 0.02) return false;
     for (int i = 0; i < kAzimuths; ++i) {
       RobotConfig c;
@@ -269,9 +280,13 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
     return true;
   };
   std::optional<Circle> best;
-  for (double lateral : {0.15, -0.15, -0.35}) {
-    for (double height : {1.0, 1.3}) {
+  // A high camera only pays off for tall objects.
+  const std::vector<double> heights =
+      t.box.center.z() + 0.5 * t.box.extent.z() > 1.5 ? std::vector<double>{1.0, 1.3} : std::vector<double>{1.0};
+  for (double lateral : {0.15, -0.15, -0.35, -0.5, -0.65}) {
+    for (double height : heights) {
       const Eigen::Vector2d yz(lateral, height);
+      have_warm = false;
       // Feasible radii form an interval (too close: corners leave the image; too far: the
       // object no longer fills the FOV box): scan up in 8% steps, then bisect the first step.
       JointVector q, q_hi;
@@ -347,7 +362,7 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
     }
     r[k] = hi;
   }
-  constexpr int kMaxWindow = 3, kMeanWindow = 2;  // samples of 5 degrees
+  constexpr int kMaxWindow = 1, kMeanWindow = 3;  // samples of 5 degrees
   std::vector<double> m(kLoopSamples), out(kLoopSamples);
   for (int k = 0; k < kLoopSamples; ++k) {
     m[k] = r[k];
@@ -414,7 +429,8 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
                                                 : tangent + wrap_angle(std::atan2(d.y(), d.x()) - tangent);
     RobotConfig c;
     c << pts[i], heading, circle.joints;
-    c[3] -= heading - tangent;
+    const auto& l1 = kin.robot().arm.joint_limits[0];
+    c[3] = std::clamp(c[3] - (heading - tangent), l1.lower_rad + 0.03, l1.upper_rad - 0.03);
     configs.push_back(c);
   }
   Trajectory traj;
@@ -555,10 +571,11 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   ceres::Problem::Options popts;
   popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(popts);
-  std::map<std::string, std::vector<ceres::ResidualBlockId>> blocks;
+  std::vector<std::pair<std::shared_ptr<const Factor>, std::vector<double*>>> factors;
   auto add = [&](std::shared_ptr<const Factor> f, std::vector<double*> states) {
     auto* cf = new CeresFactor(f, numeric);
-    blocks[f->name()].push_back(problem.AddResidualBlock(cf, nullptr, cf->blocks(states)));
+    problem.AddResidualBlock(cf, nullptr, cf->blocks(states));
+    factors.emplace_back(std::move(f), std::move(states));
   };
   for (int i = 0; i < N; ++i) {
     double* s = traj.states[i].data();
@@ -568,6 +585,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     add(std::make_shared<SelfObservationFactor>(ctx), {s});
     add(std::make_shared<JointLimitFactor>(ctx), {s});
     add(std::make_shared<SpeedLimitFactor>(ctx), {s});
+    add(std::make_shared<CameraSpeedLimitFactor>(ctx), {s});
     add(std::make_shared<NonholonomicFactor>(ctx), {s});
     add(std::make_shared<ObstacleFactor>(ctx), {s});
     if (cfg.camera_horizontal) add(std::make_shared<CameraHorizontalFactor>(ctx), {s});
@@ -597,15 +615,17 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     add(f, {traj.states[N - 1].data()});
   }
 
+  // Per-factor cost 0.5 * |r|^2, evaluated directly on the factors (cheap, no Ceres evaluator).
   auto factor_costs = [&]() {
     std::map<std::string, double> out;
-    for (const auto& [name, ids] : blocks) {
-      ceres::Problem::EvaluateOptions eo;
-      eo.residual_blocks = ids;
-      eo.apply_loss_function = true;
-      double cost = 0.0;
-      problem.Evaluate(eo, &cost, nullptr, nullptr, nullptr);
-      out[name] = cost;
+    std::vector<double> r;
+    for (const auto& [f, states] : factors) {
+      r.resize(f->num_residuals());
+      const double* p[2] = {states[0], states.size() > 1 ? states[1] : nullptr};
+      f->evaluate(p, r.data(), nullptr);
+      double c = 0.0;
+      for (double v : r) c += 0.5 * v * v;
+      out[f->name()] += c;
     }
     return out;
   };
@@ -617,13 +637,12 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   opts.minimizer_type = ceres::TRUST_REGION;
   opts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   opts.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  // CXSparse factors this block-banded system fastest here (measured: 4.6 vs 5.2 ms per solve
+  // for SuiteSparse and 5.6 ms for Eigen on the 240-state bed plan).
   opts.sparse_linear_algebra_library_type =
-      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
-                                                                            : ceres::EIGEN_SPARSE;
-  if (const char* lib = std::getenv("OPO_SPARSE")) {
-    if (std::string(lib) == "eigen") opts.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-    if (std::string(lib) == "post") opts.use_postordering = true;
-  }
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::CX_SPARSE)      ? ceres::CX_SPARSE
+      : ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                              : ceres::EIGEN_SPARSE;
   opts.max_num_iterations = cfg.max_iterations;
   opts.function_tolerance = cfg.function_tolerance;
   opts.num_threads = 1;
@@ -631,24 +650,15 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   opts.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;
   const auto t_solve = Clock::now();
+  log::debug(log::cat("planner setup (initial loop search, problem build): ", std::chrono::duration<double>(t_solve - t_begin).count() * 1e3, " ms"));
   ceres::Solve(opts, &problem, &summary);
-  if (std::getenv("OPO_CERES_REPORT")) std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
+  if (log::level() == log::Level::kDebug) log::debug(summary.FullReport());
   plan.solver.time_s = std::chrono::duration<double>(Clock::now() - t_solve).count();
   plan.solver.iterations = static_cast<int>(summary.iterations.size()) - 1;
   plan.solver.initial_cost = summary.initial_cost;
   plan.solver.final_cost = summary.final_cost;
   plan.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
   plan.solver.final_factor_cost = factor_costs();
-  if (std::getenv("OPO_DEBUG_SELF")) {
-    SelfObservationFactor f(ctx);
-    std::vector<double> r(f.num_residuals());
-    for (int i = 0; i < N; ++i) {
-      const double* p = traj.states[i].data();
-      f.evaluate(&p, r.data(), nullptr);
-      for (int k = 0; k < f.num_residuals(); ++k)
-        if (r[k] > 0) std::fprintf(stderr, "state %d sphere %d r %g\n", i, k, r[k]);
-    }
-  }
   if (summary.termination_type == ceres::FAILURE) {
     return Status::internal("the optimiser failed: " + summary.message);
   }

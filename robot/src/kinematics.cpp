@@ -96,6 +96,39 @@ FrameJacobian Kinematics::frame_jacobian(const KinematicState& s, int frame,
   return J;
 }
 
+FrameJacobian Kinematics::twist_config_derivative(const KinematicState& s, int frame,
+                                                  const Eigen::Vector3d& p,
+                                                  const RobotConfig& rate) const {
+  // Rotational columns in chain order: yaw (column 2) then joints 1..min(frame, 7).
+  const int last = 2 + std::max(0, std::min(frame, kNumJoints));
+  std::array<Eigen::Vector3d, kConfigDim> axis, origin;
+  axis[2] = Eigen::Vector3d::UnitZ();
+  origin[2] = s.T_world_chassis.translation();
+  for (int k = 1; k <= std::min(frame, kNumJoints); ++k) {
+    axis[2 + k] = s.T_world_frame[k - 1].linear().col(2);
+    origin[2 + k] = s.T_world_frame[k - 1].translation();
+  }
+  FrameJacobian D = FrameJacobian::Zero();
+  for (int j = 2; j <= last; ++j) {  // translations x, y change no column
+    Eigen::Matrix<double, 6, 1> dV = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int i = 2; i <= last; ++i) {
+      const Eigen::Vector3d r = p - origin[i];
+      Eigen::Vector3d d_lin, d_ang;
+      if (j <= i) {  // joint j moves axis i, its origin and the point together
+        d_ang = axis[j].cross(axis[i]);
+        d_lin = d_ang.cross(r) + axis[i].cross(axis[j].cross(r));
+      } else {       // joint j after i: only the point moves
+        d_ang.setZero();
+        d_lin = axis[i].cross(axis[j].cross(p - origin[j]));
+      }
+      dV.head<3>() += d_lin * rate[i];
+      dV.tail<3>() += d_ang * rate[i];
+    }
+    D.col(j) = dV;
+  }
+  return D;
+}
+
 PointJacobian Kinematics::point_jacobian(const KinematicState& s, int frame,
                                          const Eigen::Vector3d& p) const {
   return frame_jacobian(s, frame, p).topRows<3>();

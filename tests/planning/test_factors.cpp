@@ -205,6 +205,7 @@ TEST(Factors, LimitAndConstraintJacobians) {
   std::normal_distribution<double> n(0, 1);
   JointLimitFactor jl(ctx);
   SpeedLimitFactor sl(ctx);
+  CameraSpeedLimitFactor cs(ctx);
   NonholonomicFactor nh(ctx);
   CameraHorizontalFactor ch(ctx);
   int rows_jl = 0, rows_sl = 0;
@@ -213,6 +214,7 @@ TEST(Factors, LimitAndConstraintJacobians) {
     for (int i = 0; i < kStateDim; ++i) s[i] = 3.0 * n(rng);  // beyond limits, fast
     rows_jl += check_jacobian(jl, {s});
     rows_sl += check_jacobian(sl, {s});
+    rows_sl += check_jacobian(cs, {s});
     check_jacobian(nh, {s}, false);
     check_jacobian(ch, {s}, false);
   }

@@ -115,6 +115,32 @@ TEST(Kinematics, JacobiansMatchFiniteDifferences) {
   RecordProperty("worst_abs_error", std::to_string(worst));
 }
 
+TEST(Kinematics, TwistConfigDerivativeMatchesFiniteDifferences) {
+  const RobotModel robot = test::bundled_robot();
+  const Kinematics kin(robot);
+  std::mt19937 rng(77);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    const RobotConfig c = random_config(rng, robot);
+    RobotConfig rate;
+    for (int i = 0; i < kConfigDim; ++i) rate[i] = n(rng);
+    const KinematicState s = kin.compute(c);
+    const FrameJacobian D =
+        kin.twist_config_derivative(s, kNumJoints, s.T_world_camera.translation(), rate);
+    FrameJacobian fd;
+    for (int j = 0; j < kConfigDim; ++j) {
+      RobotConfig cp = c, cm = c;
+      cp[j] += kFdStep;
+      cm[j] -= kFdStep;
+      const KinematicState sp = kin.compute(cp), sm = kin.compute(cm);
+      const Eigen::Matrix<double, 6, 1> Vp = kin.frame_jacobian(sp, kNumJoints, sp.T_world_camera.translation()) * rate;
+      const Eigen::Matrix<double, 6, 1> Vm = kin.frame_jacobian(sm, kNumJoints, sm.T_world_camera.translation()) * rate;
+      fd.col(j) = (Vp - Vm) / (2 * kFdStep);
+    }
+    EXPECT_LT((fd - D).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
+  }
+}
+
 TEST(Kinematics, WristCentreSphereIsFixedInTheCamera) {
   const Kinematics kin(test::bundled_robot());
   const std::vector<bool> fixed = spheres_fixed_in_camera(kin);

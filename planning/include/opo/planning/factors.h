@@ -128,23 +128,33 @@ class StatePriorFactor : public Factor {
   double sigma_;
 };
 
-// Joint limits (with a margin) as hinges, 2 per joint.
+// Joint limits (with a margin) as hinges, one row per joint.
 class JointLimitFactor : public Factor {
  public:
   using Factor::Factor;
   PartMask parts() const override { return {false, false, true, false}; }
   const char* name() const override { return "joint_limits"; }
-  int num_residuals() const override { return 2 * kNumJoints; }
+  int num_residuals() const override { return kNumJoints; }
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
-// Speed limits as hinges: joints (7), chassis linear and angular (2), camera linear and
-// angular (2; what the SLAM front end tolerates).
+// Speed limits as hinges: joints (7), chassis linear and angular (2).
 class SpeedLimitFactor : public Factor {
  public:
   using Factor::Factor;
   const char* name() const override { return "speed_limits"; }
-  int num_residuals() const override { return kNumJoints + 4; }
+  int num_residuals() const override { return kNumJoints + 2; }
+  PartMask parts() const override { return {false, true, false, true}; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+};
+
+// Camera linear and angular speed limits as hinges (what the SLAM front end tolerates); the
+// camera twist J(q) q̇ depends on the whole state.
+class CameraSpeedLimitFactor : public Factor {
+ public:
+  using Factor::Factor;
+  const char* name() const override { return "camera_speed"; }
+  int num_residuals() const override { return 2; }
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
@@ -159,7 +169,7 @@ class NonholonomicFactor : public Factor {
 };
 
 // Every sphere against the occupancy map's distance field and the target object's box:
-// max(0, r + safety - d) / sigma, 2 residuals per sphere.
+// max(0, r + safety - d) / sigma, one row per sphere (the larger of the two penetrations).
 class ObstacleFactor : public Factor {
  public:
   using Factor::Factor;

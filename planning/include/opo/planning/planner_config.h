@@ -22,14 +22,14 @@ struct PlannerConfig {
 
   // Object completeness (paper eq. 19).
   CompletenessMode completeness_mode = CompletenessMode::kAspectFit;
-  double sigma_completeness_px = 20.0;
+  double sigma_completeness_px = 100.0;
   double hinge_fill_ratio = 0.8;        // hinge mode: limiting dimension >= this * FOV box
   double completeness_saturation_px = 1500.0;  // residuals grow only logarithmically beyond this
   // The union of the ellipsoid's box and the object box's corners stays inside the full image.
   double in_image_margin_px = 8.0;
   double sigma_in_image_px = 2.0;
   // Path efficiency: a weak prior on chassis speed, so the loop is no longer than it must be.
-  double sigma_chassis_speed_mps = 1.0;
+  double sigma_chassis_speed_mps = 0.25;
 
   // Self-observation prevention (paper eq. 21-24): spheres below the bottom FOV plane.
   double self_observation_margin_m = 0.1;  // e_p (paper 0.1, authors' code 0.05)
@@ -62,7 +62,7 @@ struct PlannerConfig {
   double sigma_camera_horizontal = 0.05;
 
   // Solver.
-  int max_iterations = 60;
+  int max_iterations = 8;  // the initial loop is already feasible: a few LM steps polish it
   double function_tolerance = 1e-6;
   JacobianMode jacobians = JacobianMode::kAnalytic;
 

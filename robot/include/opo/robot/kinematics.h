@@ -51,6 +51,11 @@ class Kinematics {
   // `frame` (e.g. the camera, attached to frame 7).
   FrameJacobian frame_jacobian(const KinematicState& state, int frame,
                                const Eigen::Vector3d& p_world) const;
+  // d(J(q) * rate)/dq for that frame: how its twist at a fixed configuration rate changes with
+  // the configuration (6 x 10), analytically from the joint axes.
+  FrameJacobian twist_config_derivative(const KinematicState& state, int frame,
+                                        const Eigen::Vector3d& p_world,
+                                        const RobotConfig& rate) const;
 
  private:
   RobotModel robot_;
