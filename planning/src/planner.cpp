@@ -331,7 +331,7 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
 // still complete and free of the robot, with the circle's posture; then a conservative
 // smoothing (window maximum, then mean). Elongated objects get an elongated loop.
 void shape_loop(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
-                double R_min, Circle* circle) {
+                double R_min, const DistanceField* map, Circle* circle) {
   const RobotModel& robot = kin.robot();
   const PinholeCamera& cam = robot.camera.intrinsics;
   const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
@@ -345,13 +345,20 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
                             robot.spheres[k].radius_m + 0.5 * cfg.self_observation_margin_m)) {
         return false;
       }
+      if (map && !map->empty() &&
+          map->distance(s.sphere_centers_world[k]) < robot.spheres[k].radius_m + cfg.obstacle_safety_m) {
+        return false;
+      }
     }
     return true;
   };
+  // The circle itself is free (checked by the caller); shrinking stops at obstacles too.
+  const double R_far = circle->radius_m;
   std::vector<double> r(kLoopSamples);
   for (int k = 0; k < kLoopSamples; ++k) {
     const double phi = 2 * kPi * k / kLoopSamples;
     double lo = R_min, hi = circle->radius_m;
+
     if (ok(phi, lo)) {
       r[k] = lo;
       continue;
@@ -371,7 +378,7 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
   for (int k = 0; k < kLoopSamples; ++k) {
     double sum = 0;
     for (int d = -kMeanWindow; d <= kMeanWindow; ++d) sum += m[(k + d + kLoopSamples) % kLoopSamples];
-    out[k] = std::min(circle->radius_m, 1.01 * sum / (2 * kMeanWindow + 1));
+    out[k] = std::min(R_far, 1.01 * sum / (2 * kMeanWindow + 1));
   }
   circle->shape = out;
 }
@@ -517,21 +524,21 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
        << 1.6 * R0 << " m collides with the map";
     return Status::infeasible(os.str());
   };
+  // Both circles are computed for either method: they share N and Δt.
   Result<Circle> opo_circle = Status::internal("unset");
-  if (method == PlanMethod::kOpo) {
+  {
     const double R_paper = paper_circle_radius(robot, box);
     const double R_min = 0.5 * box.extent.head<2>().norm() + robot.chassis.footprint_radius_m +
                          cfg.object_safety_m;
     auto searched = search_initial_circle(*kin, req.target, cfg,
                                           std::max(R_min, cfg.initial_radius_scale * R_paper),
                                           std::max(R_min, 2.5 * R_paper));
-    if (searched) shape_loop(*kin, req.target, cfg, R_min, &*searched);
-    opo_circle = searched && circle_clear_fraction(*kin, box, searched->radius_m, searched->joints,
-                                                   req.map.get(), 0.0) >= 0.999
-                     ? Result<Circle>(*searched)
+    const bool searched_is_free =
+        searched && circle_clear_fraction(*kin, box, searched->radius_m, searched->joints,
+                                          req.map.get(), cfg.obstacle_safety_m) >= 0.999;
+    if (searched_is_free) shape_loop(*kin, req.target, cfg, R_min, req.map.get(), &*searched);
+    opo_circle = searched_is_free ? Result<Circle>(*searched)
                      : make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
-  } else {
-    opo_circle = make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
   }
   if (!opo_circle) return opo_circle.status();
   auto orbit_circle = make_circle(PlanMethod::kOrbit, circle_radius(robot, req.target, cfg, PlanMethod::kOrbit));
@@ -661,6 +668,14 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   plan.solver.final_factor_cost = factor_costs();
   if (summary.termination_type == ceres::FAILURE) {
     return Status::internal("the optimiser failed: " + summary.message);
+  }
+  // Joint limits are hinges in the graph; make them hard on the result.
+  for (auto& st : traj.states) {
+    for (int k = 0; k < kNumJoints; ++k) {
+      const auto& l = robot.arm.joint_limits[k];
+      st[kStateJoints + k] = std::clamp(st[kStateJoints + k], l.lower_rad, l.upper_rad);
+    }
+    if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
   }
   plan.trajectory = traj;
   plan.planning_time_s = std::chrono::duration<double>(Clock::now() - t_begin).count();

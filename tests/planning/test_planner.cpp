@@ -1,0 +1,195 @@
+// Whole plans: the optimised method against the orbiting baseline, random problems, errors.
+#include "opo/planning/planner.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "opo/core/geometry.h"
+#include "opo/planning/plan_metrics.h"
+#include "opo/planning/timing.h"
+#include "planning_test_util.h"
+
+namespace opo {
+namespace {
+
+constexpr double kMinCompleteness = 0.95;
+
+struct Evaluated {
+  Plan plan;
+  PlanMetrics metrics;
+};
+
+Evaluated plan_and_evaluate(const PlanRequest& req, PlanMethod method,
+                            const PlannerConfig& cfg = PlannerConfig()) {
+  auto kin = test::bundled_kinematics();
+  auto plan = plan_observation(kin, req, cfg, method);
+  EXPECT_TRUE(plan.is_ok()) << plan.status().message();
+  if (!plan) return {};
+  const TimedTrajectory timing = time_parameterize(*kin, plan->trajectory);
+  return {*plan, evaluate_plan(*kin, plan->trajectory, timing, req.target, req.map.get(),
+                               plan->planning_time_s)};
+}
+
+struct ObjectCase {
+  const char* name;
+  double l, w, h;
+};
+
+class PlannerBeatsOrbit : public ::testing::TestWithParam<ObjectCase> {};
+
+TEST_P(PlannerBeatsOrbit, CompleteNoSelfObservationShorterPath) {
+  const ObjectCase c = GetParam();
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(1.0, -2.0, c.l, c.w, c.h, 0.3));
+  const Evaluated opo = plan_and_evaluate(req, PlanMethod::kOpo);
+  const Evaluated orbit = plan_and_evaluate(req, PlanMethod::kOrbit);
+  std::printf("%-6s opo: completeness %.3f self-obs %.3f path %.2f m exec %.1f s | orbit: "
+              "completeness %.3f self-obs %.3f path %.2f m exec %.1f s\n",
+              c.name, opo.metrics.completeness_rate, opo.metrics.self_observation_rate,
+              opo.metrics.chassis_path_length_m, opo.metrics.execution_time_s,
+              orbit.metrics.completeness_rate, orbit.metrics.self_observation_rate,
+              orbit.metrics.chassis_path_length_m, orbit.metrics.execution_time_s);
+  EXPECT_GE(opo.metrics.completeness_rate, kMinCompleteness);
+  EXPECT_EQ(opo.metrics.self_observation_rate, 0.0);
+  EXPECT_EQ(opo.metrics.collision_count, 0);
+  EXPECT_TRUE(opo.metrics.joint_limits_ok);
+  EXPECT_LT(opo.metrics.chassis_path_length_m, orbit.metrics.chassis_path_length_m);
+  EXPECT_GE(opo.metrics.completeness_rate, orbit.metrics.completeness_rate);
+  EXPECT_EQ(opo.plan.trajectory.size(), 240);
+  EXPECT_EQ(orbit.plan.trajectory.size(), 240);
+  EXPECT_DOUBLE_EQ(opo.plan.trajectory.dt_s, orbit.plan.trajectory.dt_s);
+}
+
+INSTANTIATE_TEST_SUITE_P(Objects, PlannerBeatsOrbit,
+                         ::testing::Values(ObjectCase{"bed", 2.04, 2.00, 1.26},
+                                           ObjectCase{"suv", 5.0, 2.6, 2.2},
+                                           ObjectCase{"chair", 0.5, 0.5, 0.5}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Planner, StartOffTheCircleApproachesFirst) {
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 0.8, 0.9));
+  req.start_pose = Eigen::Vector3d(-4.0, -3.0, 0.5);
+  const Evaluated e = plan_and_evaluate(req, PlanMethod::kOpo);
+  const StateVector& s0 = e.plan.trajectory.states.front();
+  EXPECT_NEAR(s0[0], -4.0, 1e-9);  // the first state is the robot's current state
+  EXPECT_NEAR(s0[1], -3.0, 1e-9);
+  EXPECT_NEAR(s0[2], 0.5, 1e-9);
+  EXPECT_EQ(e.metrics.collision_count, 0);
+  EXPECT_LT(e.metrics.self_observation_rate, 0.05);  // turning on the spot at the start
+  EXPECT_GT(e.metrics.completeness_rate, 0.6);       // the approach is not yet looking
+}
+
+TEST(Planner, InfeasibleAndInvalidRequests) {
+  auto kin = test::bundled_kinematics();
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 1.0, 1.0));
+  req.start_pose = Eigen::Vector3d(0.2, 0.1, 0.0);  // inside the object
+  auto r = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInfeasible);
+  EXPECT_NE(r.status().message().find("overlaps the object"), std::string::npos);
+
+  req.start_pose = Eigen::Vector3d(std::nan(""), 0, 0);
+  EXPECT_EQ(plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo).status().code(),
+            StatusCode::kInvalidArgument);
+
+  // A forest of pillars every 0.6 m around the object: no circle is free.
+  std::vector<Eigen::Vector3d> walls;
+  for (double x = -6; x <= 6; x += 0.6)
+    for (double y = -6; y <= 6; y += 0.6)
+      if (std::hypot(x, y) > 1.0)
+        for (double z = 0.1; z < 2.0; z += 0.05) walls.emplace_back(x, y, z);
+  req.start_pose.reset();
+  req.map = std::make_shared<DistanceField>(walls, Eigen::Vector3d(-6, -6, -0.2),
+                                            Eigen::Vector3d(6, 6, 2.5), 0.05);
+  auto blocked = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_FALSE(blocked.is_ok());
+  EXPECT_EQ(blocked.status().code(), StatusCode::kInfeasible);
+  EXPECT_NE(blocked.status().message().find("no free space"), std::string::npos);
+}
+
+TEST(Planner, NumericJacobiansGiveTheSamePlan) {
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.2, 0.8, 0.8));
+  PlannerConfig numeric;
+  numeric.jacobians = JacobianMode::kNumeric;
+  const Evaluated a = plan_and_evaluate(req, PlanMethod::kOpo);
+  const Evaluated n = plan_and_evaluate(req, PlanMethod::kOpo, numeric);
+  EXPECT_NEAR(a.plan.solver.final_cost, n.plan.solver.final_cost, 1e-3 * a.plan.solver.final_cost + 1e-6);
+  EXPECT_EQ(n.plan.solver.jacobians, "numeric");
+}
+
+TEST(Planner, Deterministic) {
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0.5, 0.5, 1.5, 0.7, 1.0));
+  const Evaluated a = plan_and_evaluate(req, PlanMethod::kOpo);
+  const Evaluated b = plan_and_evaluate(req, PlanMethod::kOpo);
+  ASSERT_EQ(a.plan.trajectory.size(), b.plan.trajectory.size());
+  for (int i = 0; i < a.plan.trajectory.size(); ++i) {
+    EXPECT_EQ(a.plan.trajectory.states[i], b.plan.trajectory.states[i]);
+  }
+}
+
+// 200 seeded random problems: sizes 0.3-6 m, positions, start poses, obstacles nearby.
+TEST(Planner, RandomProblems) {
+  auto kin = test::bundled_kinematics();
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int ok = 0, infeasible = 0, good = 0;
+  constexpr int kProblems = 200;
+  for (int p = 0; p < kProblems; ++p) {
+    const double l = 0.3 + 5.7 * u(rng), w = 0.3 + (l - 0.3) * u(rng), h = 0.3 + 1.9 * u(rng);
+    PlanRequest req;
+    req.target = ObservationTarget::from_box(
+        test::make_box(10 * u(rng) - 5, 10 * u(rng) - 5, l, w, h, 2 * kPi * u(rng)));
+    if (u(rng) < 0.5) {
+      const double a = 2 * kPi * u(rng), d = 0.5 * std::hypot(l, w) + 0.5 + 4 * u(rng);
+      req.start_pose = Eigen::Vector3d(req.target.box.center.x() + d * std::cos(a),
+                                       req.target.box.center.y() + d * std::sin(a),
+                                       2 * kPi * u(rng) - kPi);
+    }
+    if (u(rng) < 0.3) {  // a wall segment near the object
+      std::vector<Eigen::Vector3d> pts;
+      const double a = 2 * kPi * u(rng), d = 0.5 * std::hypot(l, w) + 1.0 + 3 * u(rng);
+      const Eigen::Vector2d c = req.target.box.center.head<2>() + d * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const Eigen::Vector2d t(-std::sin(a), std::cos(a));
+      for (double s = -1.5; s <= 1.5; s += 0.05)
+        for (double z = 0.1; z <= 1.5; z += 0.05) pts.emplace_back(c.x() + s * t.x(), c.y() + s * t.y(), z);
+      const Eigen::Vector3d ctr = req.target.box.center;
+      const double R = 2.5 * paper_circle_radius(kin->robot(), req.target.box) + 3.0;
+      req.map = std::make_shared<DistanceField>(pts, Eigen::Vector3d(ctr.x() - R, ctr.y() - R, -0.2),
+                                                Eigen::Vector3d(ctr.x() + R, ctr.y() + R, 2.5), 0.1);
+    }
+    auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+    if (!plan) {
+      EXPECT_EQ(plan.status().code(), StatusCode::kInfeasible) << plan.status().message();
+      ++infeasible;
+      continue;
+    }
+    ++ok;
+    for (const auto& s : plan->trajectory.states) ASSERT_TRUE(s.allFinite()) << "problem " << p;
+    const TimedTrajectory timing = time_parameterize(*kin, plan->trajectory);
+    const PlanMetrics m = evaluate_plan(*kin, plan->trajectory, timing, req.target, req.map.get(), 0.0);
+    EXPECT_TRUE(m.joint_limits_ok) << "problem " << p;
+    EXPECT_TRUE(std::isfinite(m.execution_time_s));
+    const bool success = m.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
+                         m.collision_count == 0;
+    good += success;
+    if (!success && ok - good <= 12) {
+      std::printf("  unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
+                  "self-obs %.3f collisions %d\n",
+                  p, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
+                  m.completeness_rate, m.self_observation_rate, m.collision_count);
+    }
+  }
+  std::printf("random problems: %d planned, %d infeasible; success (completeness >= %.2f, no "
+              "self-observation, no collision): %d / %d = %.1f%%\n",
+              ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems);
+  RecordProperty("success_rate", std::to_string(double(good) / kProblems));
+  EXPECT_GT(ok, kProblems * 9 / 10);
+}
+
+}  // namespace
+}  // namespace opo
