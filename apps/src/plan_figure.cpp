@@ -11,7 +11,7 @@ namespace opo::apps {
 std::vector<unsigned char> render_plan_png(const Kinematics& kin, const Plan& plan,
                                            const ObservationTarget& target,
                                            const PlanMetrics& m, const std::string& title) {
-  constexpr int kMap = 720, kStrip = 300, kH = 760;
+  constexpr int kMap = 720, kStrip = 350, kH = 760;
   cv::Mat img(kH, kMap + kStrip, CV_8UC3, cv::Scalar(255, 255, 255));
   const Trajectory& tr = plan.trajectory;
   // World bounds: path, camera and object.

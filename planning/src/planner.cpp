@@ -577,6 +577,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   const bool numeric = cfg.jacobians == JacobianMode::kNumeric;
   ceres::Problem::Options popts;
   popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  popts.disable_all_safety_checks = true;  // blocks are built by this function, sizes are fixed
   ceres::Problem problem(popts);
   std::vector<std::pair<std::shared_ptr<const Factor>, std::vector<double*>>> factors;
   auto add = [&](std::shared_ptr<const Factor> f, std::vector<double*> states) {

@@ -1,0 +1,37 @@
+#include "opo/planning/planner_config.h"
+
+#include <gtest/gtest.h>
+
+namespace opo {
+namespace {
+
+TEST(PlannerConfig, DefaultsValidateAndRoundTrip) {
+  const PlannerConfig d;
+  EXPECT_TRUE(d.validate().is_ok());
+  auto back = parse_planner_config(planner_config_to_yaml(d), "used.yaml");
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_EQ(planner_config_to_yaml(*back), planner_config_to_yaml(d));
+  EXPECT_TRUE(parse_planner_config("", "empty.yaml").is_ok());
+}
+
+TEST(PlannerConfig, ErrorsNameFileLineAndKey) {
+  auto unknown = parse_planner_config("num_states: 100\nsigma_completness_px: 3\n", "p.yaml");
+  ASSERT_FALSE(unknown.is_ok());
+  EXPECT_NE(unknown.status().message().find("p.yaml:2:"), std::string::npos) << unknown.status().message();
+  EXPECT_NE(unknown.status().message().find("unknown planner setting 'sigma_completness_px'"), std::string::npos);
+  auto type = parse_planner_config("num_states: many\n", "p.yaml");
+  EXPECT_NE(type.status().message().find("num_states: expected an integer"), std::string::npos);
+  auto mode = parse_planner_config("completeness_mode: fancy\n", "p.yaml");
+  EXPECT_NE(mode.status().message().find("expected one of aspect_fit|hinge"), std::string::npos);
+  auto range = parse_planner_config("num_states: 3\n", "p.yaml");
+  EXPECT_NE(range.status().message().find("num_states must be at least 8"), std::string::npos);
+  auto sigma = parse_planner_config("sigma_end: 0\n", "p.yaml");
+  EXPECT_FALSE(sigma.is_ok());
+  auto hinge = parse_planner_config("completeness_mode: hinge\nend_mode: pose_and_zero_velocity\n", "p.yaml");
+  ASSERT_TRUE(hinge.is_ok());
+  EXPECT_EQ(hinge->completeness_mode, CompletenessMode::kHinge);
+  EXPECT_EQ(hinge->end_mode, EndMode::kPoseAndZeroVelocity);
+}
+
+}  // namespace
+}  // namespace opo

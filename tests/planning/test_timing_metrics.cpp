@@ -1,0 +1,68 @@
+#include <gtest/gtest.h>
+
+#include "opo/core/geometry.h"
+#include "opo/planning/plan_metrics.h"
+#include "opo/planning/timing.h"
+#include "planning_test_util.h"
+
+namespace opo {
+namespace {
+
+TEST(Timing, RespectsEverySpeedLimit) {
+  auto kin = test::bundled_kinematics();
+  Trajectory traj;
+  traj.dt_s = 0.1;
+  RobotConfig a = RobotConfig::Zero(), b = RobotConfig::Zero();
+  b[0] = 2.0;  // 2 m at 0.5 m/s: at least 4 s (the camera moves 2 m too)
+  traj.states = {make_state(a, RobotConfig::Zero()), make_state(b, RobotConfig::Zero())};
+  TimedTrajectory t = time_parameterize(*kin, traj);
+  EXPECT_NEAR(t.execution_time_s, 4.0, 1e-6);
+  b = a;
+  b[3 + 0] = 1.0;  // joint 1 by 1 rad: 0.5 s at 2 rad/s, but the camera turns 1 rad at 0.5 rad/s
+  traj.states[1] = make_state(b, RobotConfig::Zero());
+  t = time_parameterize(*kin, traj);
+  EXPECT_NEAR(t.execution_time_s, 2.0, 1e-3);
+  EXPECT_LT((t.config_at(traj, 1.0) - 0.5 * b).norm(), 1e-9);
+}
+
+TEST(PlanMetrics, SinglePoseChecks) {
+  auto kin = test::bundled_kinematics();
+  const auto& cam = kin->robot().camera.intrinsics;
+  const ImageBox fov = fov_box(cam, 120, 90);
+  const ObservationTarget t = ObservationTarget::from_box(test::make_box(0, 0, 1, 1, 1));
+  // Camera 3.5 m away on -x, looking along +x at the box centre.
+  Eigen::Matrix3d R;
+  R.col(2) = Eigen::Vector3d::UnitX();
+  R.col(0) = -Eigen::Vector3d::UnitY();
+  R.col(1) = -Eigen::Vector3d::UnitZ();
+  const Eigen::Isometry3d T = make_pose(Eigen::Vector3d(-3.0, 0, 0.5), R);
+  EXPECT_TRUE(object_completely_in_view(cam, fov, T, t));
+  // Too far: does not fill half of the FOV box.
+  EXPECT_FALSE(object_completely_in_view(cam, fov, make_pose(Eigen::Vector3d(-12, 0, 0.5), R), t));
+  // Too close: corners leave the image.
+  EXPECT_FALSE(object_completely_in_view(cam, fov, make_pose(Eigen::Vector3d(-0.9, 0, 0.5), R), t));
+  // Spheres: in front is in the frustum, behind or far to the side is not.
+  EXPECT_TRUE(sphere_in_frustum(cam, T, Eigen::Vector3d(-2, 0, 0.5), 0.1));
+  EXPECT_FALSE(sphere_in_frustum(cam, T, Eigen::Vector3d(-4, 0, 0.5), 0.1));
+  EXPECT_FALSE(sphere_in_frustum(cam, T, Eigen::Vector3d(-2, 3, 0.5), 0.1));
+  EXPECT_TRUE(sphere_in_frustum(cam, T, Eigen::Vector3d(-2, 0.62, 0.5), 0.1));  // grazing the edge
+}
+
+TEST(PlanMetrics, OrbitOfTheAuthorsSeesAStandardBox) {
+  auto kin = test::bundled_kinematics();
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 1.0, 0.8));
+  auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOrbit);
+  ASSERT_TRUE(plan.is_ok());
+  const TimedTrajectory timing = time_parameterize(*kin, plan->trajectory);
+  const PlanMetrics m = evaluate_plan(*kin, plan->trajectory, timing, req.target, nullptr, 0.0);
+  EXPECT_EQ(m.samples, 239 * 10 + 1);
+  EXPECT_NEAR(m.chassis_path_length_m, 2 * kPi * plan->circle_radius_m, 0.01);
+  EXPECT_EQ(m.self_observation_rate, 0.0);
+  EXPECT_LE(m.max_camera_speed_mps, kin->robot().camera.max_linear_speed_mps * 1.001);
+  EXPECT_LE(m.max_camera_angular_speed_radps, kin->robot().camera.max_angular_speed_radps * 1.001);
+  EXPECT_TRUE(m.joint_limits_ok);
+}
+
+}  // namespace
+}  // namespace opo
