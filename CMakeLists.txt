@@ -19,6 +19,7 @@ include(cmake/OpoModule.cmake)
 # Module order (DESIGN.md §2): core <- robot <- ... <- apps; eval depends only on core.
 add_subdirectory(core)
 add_subdirectory(robot)
+add_subdirectory(perception)
 add_subdirectory(planning)
 add_subdirectory(apps)
 

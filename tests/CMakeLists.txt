@@ -25,3 +25,5 @@ opo_add_test(test_planning_distance_field planning/test_distance_field.cpp opo::
 opo_add_test(test_planning_timing_metrics planning/test_timing_metrics.cpp opo::planning)
 opo_add_test(test_planning_planner_config planning/test_planner_config.cpp opo::planning)
 opo_add_test(test_apps_cli_plan apps/test_cli_plan.cpp opo_cli)
+opo_add_test(test_perception_segmentation perception/test_segmentation.cpp opo::perception)
+opo_add_test(test_apps_cli_segment apps/test_cli_segment.cpp opo_cli)

@@ -21,6 +21,7 @@ struct Command {
 Command make_fk_command();
 Command make_project_command();
 Command make_plan_command();
+Command make_segment_command();
 
 std::vector<Command> all_commands();
 

@@ -1,0 +1,34 @@
+// Point clouds in opo's own types (PCL stays inside perception/src): organised (width x height,
+// row-major, NaN = invalid) or unorganised (height 1).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "opo/core/status.h"
+
+namespace opo {
+
+struct PointCloud {
+  int width = 0;
+  int height = 1;
+  std::vector<Eigen::Vector3f> points;  // metres, sensor or world frame; NaN = invalid
+  std::vector<std::uint32_t> rgba;      // optional (empty or one per point)
+
+  bool organized() const { return height > 1; }
+  std::size_t size() const { return points.size(); }
+  bool valid(std::size_t i) const { return points[i].allFinite(); }
+};
+
+// Reads x, y, z (and rgba/rgb when present) from a PCD file; labels too when `labels` is given
+// and the file has a "label" field (empty otherwise).
+Result<PointCloud> load_pcd(const std::string& path, std::vector<std::uint32_t>* labels = nullptr);
+
+// Writes the input file's points and fields unchanged, in the same order, plus (or replacing) a
+// uint32 "label" field; binary PCD, atomically (temp file + rename).
+Status write_pcd_with_labels(const std::string& input_path, const std::vector<std::uint32_t>& labels,
+                             const std::string& output_path);
+
+}  // namespace opo

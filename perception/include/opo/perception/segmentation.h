@@ -1,0 +1,75 @@
+// Geometric object segmentation of one cloud: support-plane removal (RANSAC, gravity-aware when
+// a gravity direction is given), then region growing over a neighbour graph whose edges join
+// points that are close in 3-D and either smoothly curved or convex (LCCP's criterion on point
+// normals). Concave creases — where touching objects meet — cut the graph, which is what plain
+// Euclidean clustering cannot do.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "opo/core/status.h"
+#include "opo/perception/cloud.h"
+
+namespace opo {
+
+struct SegmentationConfig {
+  // Neighbourhood: organised clouds use pixel neighbours, unorganised a voxel hash of this radius.
+  double neighbor_radius_m = 0.015;
+  int normal_window_px = 3;             // organised normals: (2w+1)^2 PCA window
+  double max_edge_base_m = 0.006;       // edge length allowed: base + slope * depth^2
+  double max_edge_depth_slope = 0.004;
+  // Stage 1, smooth patches: neighbours join below this normal angle unless concave.
+  double smooth_angle_deg = 8.0;
+  double concavity_tolerance = 0.02;    // (n_a - n_b)·d̂ below -tol is concave
+  double max_convex_angle_deg = 100.0;  // (unused by the patch stage; kept for configs)
+  // Stage 2, patches: adjacent patches merge when convex ((n_a - n_b)·d̂ > tol on centroids and
+  // mean normals) or nearly parallel.
+  double patch_smooth_angle_deg = 10.0;
+  double patch_concavity_tolerance = 0.0;
+  int min_patch_points = 40;
+  int min_boundary_edges = 4;
+  // Colour (when the cloud has it), as supervoxels use it: a strong colour step between
+  // neighbours ends a patch; parallel patches of different mean colour do not merge.
+  bool use_color = true;
+  double color_edge_threshold = 60.0;   // RGB distance (0..441)
+  double patch_color_threshold = 50.0;
+  // Support plane.
+  bool remove_support_plane = true;
+  double plane_distance_m = 0.012;
+  double plane_normal_angle_deg = 25.0;
+  int plane_iterations = 300;
+  int min_plane_points = 5000;
+  std::optional<Eigen::Vector3d> gravity_up;  // when known: the plane normal must be near it
+  double gravity_angle_deg = 20.0;
+  // Segments.
+  int min_segment_points = 150;
+  unsigned seed = 7;
+
+  Status validate() const;
+};
+
+Result<SegmentationConfig> load_segmentation_config(const std::string& path);
+
+struct SegmentationResult {
+  // One label per point: 0 invalid / unlabelled, 1 support plane, 2.. objects (largest first).
+  std::vector<std::uint32_t> labels;
+  int num_segments = 0;
+  bool plane_found = false;
+  Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // n·x + d = 0, n towards the sensor side
+};
+
+SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConfig& config);
+
+// Per-point normals (unit, facing the sensor at the origin; NaN where undefined).
+std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const SegmentationConfig& config);
+
+// Mean over ground-truth segments (labels >= min_gt_label) of the best-matching predicted
+// segment's point IoU (predicted labels >= 2).
+double mean_best_match_iou(const std::vector<std::uint32_t>& truth,
+                           const std::vector<std::uint32_t>& predicted, std::uint32_t min_gt_label = 20);
+
+}  // namespace opo

@@ -1,0 +1,403 @@
+#include "opo/perception/segmentation.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <unordered_map>
+
+#include "opo/core/io.h"
+#include "opo/core/yaml.h"
+
+namespace opo {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+struct UnionFind {
+  std::vector<int> parent, rank;
+  explicit UnionFind(std::size_t n) : parent(n), rank(n, 0) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (rank[a] < rank[b]) std::swap(a, b);
+    parent[b] = a;
+    if (rank[a] == rank[b]) ++rank[a];
+  }
+};
+
+// Neighbour lists of an unorganised cloud from a voxel hash (cell = radius).
+class VoxelNeighbors {
+ public:
+  VoxelNeighbors(const PointCloud& c, double r) : cloud_(c), r_(r) {
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.valid(i)) cells_[key(cell_of(c.points[i]))].push_back(static_cast<int>(i));
+  }
+  template <typename F>
+  void for_each(int i, F&& f) const {
+    const Eigen::Vector3i c = cell_of(cloud_.points[i]);
+    const float r2 = static_cast<float>(r_ * r_);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (int j : it->second)
+            if (j != i && (cloud_.points[j] - cloud_.points[i]).squaredNorm() < r2) f(j);
+        }
+  }
+
+ private:
+  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const {
+    return (p.cast<double>() / r_).array().floor().cast<int>();
+  }
+  static long long key(const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x() & 0x1FFFFF) << 42) | (static_cast<long long>(c.y() & 0x1FFFFF) << 21) |
+           static_cast<long long>(c.z() & 0x1FFFFF);
+  }
+  const PointCloud& cloud_;
+  double r_;
+  std::unordered_map<long long, std::vector<int>> cells_;
+};
+
+Eigen::Vector3f pca_normal(const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector3f& view) {
+  if (pts.size() < 5) return Eigen::Vector3f::Constant(kNaN);
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<float>(pts.size());
+  Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
+  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es(C);
+  Eigen::Vector3f n = es.eigenvectors().col(0);
+  if (n.dot(view) > 0) n = -n;  // face the sensor: n·(p - sensor) < 0
+  return n;
+}
+
+double max_edge(const SegmentationConfig& c, float depth) {
+  return c.max_edge_base_m + c.max_edge_depth_slope * double(depth) * depth;
+}
+
+}  // namespace
+
+Status SegmentationConfig::validate() const {
+  std::ostringstream os;
+  if (!(neighbor_radius_m > 0)) os << "neighbor_radius_m must be positive";
+  else if (normal_window_px < 1 || normal_window_px > 10) os << "normal_window_px must be in 1..10";
+  else if (!(max_edge_base_m > 0)) os << "max_edge_base_m must be positive";
+  else if (!(plane_distance_m > 0)) os << "plane_distance_m must be positive";
+  else if (plane_iterations < 1) os << "plane_iterations must be >= 1";
+  else if (min_segment_points < 1) os << "min_segment_points must be >= 1";
+  else return Status::ok();
+  return Status::invalid_argument(os.str());
+}
+
+Result<SegmentationConfig> load_segmentation_config(const std::string& path) {
+  auto text = read_text_file(path);
+  if (!text) return text.status();
+  try {
+    const yaml::Reader r = yaml::Reader::parse(*text, path);
+    SegmentationConfig c;
+    if (r.node().IsNull()) return c;
+    r.expect_map({"use_color", "color_edge_threshold", "patch_color_threshold", "patch_smooth_angle_deg", "patch_concavity_tolerance", "min_patch_points",
+                  "min_boundary_edges", "neighbor_radius_m", "normal_window_px", "max_edge_base_m", "max_edge_depth_slope",
+                  "smooth_angle_deg", "concavity_tolerance", "max_convex_angle_deg",
+                  "remove_support_plane", "plane_distance_m", "plane_normal_angle_deg",
+                  "plane_iterations", "min_plane_points", "min_segment_points", "seed"});
+    c.neighbor_radius_m = r.get_double("neighbor_radius_m", c.neighbor_radius_m);
+    c.normal_window_px = r.get_int("normal_window_px", c.normal_window_px);
+    c.max_edge_base_m = r.get_double("max_edge_base_m", c.max_edge_base_m);
+    c.max_edge_depth_slope = r.get_double("max_edge_depth_slope", c.max_edge_depth_slope);
+    c.smooth_angle_deg = r.get_double("smooth_angle_deg", c.smooth_angle_deg);
+    c.patch_smooth_angle_deg = r.get_double("patch_smooth_angle_deg", c.patch_smooth_angle_deg);
+    c.patch_concavity_tolerance = r.get_double("patch_concavity_tolerance", c.patch_concavity_tolerance);
+    c.min_patch_points = r.get_int("min_patch_points", c.min_patch_points);
+    c.min_boundary_edges = r.get_int("min_boundary_edges", c.min_boundary_edges);
+    c.use_color = r.get_bool("use_color", c.use_color);
+    c.color_edge_threshold = r.get_double("color_edge_threshold", c.color_edge_threshold);
+    c.patch_color_threshold = r.get_double("patch_color_threshold", c.patch_color_threshold);
+    c.concavity_tolerance = r.get_double("concavity_tolerance", c.concavity_tolerance);
+    c.max_convex_angle_deg = r.get_double("max_convex_angle_deg", c.max_convex_angle_deg);
+    c.remove_support_plane = r.get_bool("remove_support_plane", c.remove_support_plane);
+    c.plane_distance_m = r.get_double("plane_distance_m", c.plane_distance_m);
+    c.plane_normal_angle_deg = r.get_double("plane_normal_angle_deg", c.plane_normal_angle_deg);
+    c.plane_iterations = r.get_int("plane_iterations", c.plane_iterations);
+    c.min_plane_points = r.get_int("min_plane_points", c.min_plane_points);
+    c.min_segment_points = r.get_int("min_segment_points", c.min_segment_points);
+    c.seed = static_cast<unsigned>(r.get_int("seed", static_cast<int>(c.seed)));
+    if (Status s = c.validate(); !s) return Status::invalid_argument(path + ": " + s.message());
+    return c;
+  } catch (const yaml::ConfigError& e) {
+    return Status::parse_error(e.what());
+  }
+}
+
+std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const SegmentationConfig& cfg) {
+  std::vector<Eigen::Vector3f> normals(cloud.size(), Eigen::Vector3f::Constant(kNaN));
+  std::vector<Eigen::Vector3f> nb;
+  if (cloud.organized()) {
+    const int W = cloud.width, H = cloud.height, w = cfg.normal_window_px;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * W + u;
+        if (!cloud.valid(i)) continue;
+        const Eigen::Vector3f& p = cloud.points[i];
+        const double lim = 3.0 * max_edge(cfg, p.z()) * w;
+        nb.clear();
+        for (int dv = -w; dv <= w; ++dv)
+          for (int du = -w; du <= w; ++du) {
+            const int uu = u + du, vv = v + dv;
+            if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+            const std::size_t j = static_cast<std::size_t>(vv) * W + uu;
+            if (cloud.valid(j) && (cloud.points[j] - p).norm() < lim) nb.push_back(cloud.points[j]);
+          }
+        normals[i] = pca_normal(nb, p);
+      }
+  } else {
+    const VoxelNeighbors grid(cloud, 2.0 * cfg.neighbor_radius_m);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (!cloud.valid(i)) continue;
+      nb.clear();
+      nb.push_back(cloud.points[i]);
+      grid.for_each(static_cast<int>(i), [&](int j) { nb.push_back(cloud.points[j]); });
+      normals[i] = pca_normal(nb, cloud.points[i]);
+    }
+  }
+  return normals;
+}
+
+SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConfig& cfg) {
+  SegmentationResult out;
+  const std::size_t n = cloud.size();
+  out.labels.assign(n, 0);
+  const std::vector<Eigen::Vector3f> normals = estimate_normals(cloud, cfg);
+  std::vector<int> valid;
+  for (std::size_t i = 0; i < n; ++i)
+    if (cloud.valid(i) && normals[i].allFinite()) valid.push_back(static_cast<int>(i));
+  if (valid.empty()) return out;
+
+  // ---- support plane (RANSAC on points with normals)
+  std::vector<char> excluded(n, 0);  // plane or below it
+  if (cfg.remove_support_plane && static_cast<int>(valid.size()) >= cfg.min_plane_points) {
+    std::mt19937 rng(cfg.seed);
+    std::uniform_int_distribution<std::size_t> pick(0, valid.size() - 1);
+    const float cos_n = static_cast<float>(std::cos(cfg.plane_normal_angle_deg * M_PI / 180.0));
+    const float cos_g = static_cast<float>(std::cos(cfg.gravity_angle_deg * M_PI / 180.0));
+    const std::size_t stride = std::max<std::size_t>(1, valid.size() / 20000);
+    Eigen::Vector4f best = Eigen::Vector4f::Zero();
+    std::size_t best_count = 0;
+    for (int it = 0; it < cfg.plane_iterations; ++it) {
+      const Eigen::Vector3f a = cloud.points[valid[pick(rng)]], b = cloud.points[valid[pick(rng)]],
+                            c = cloud.points[valid[pick(rng)]];
+      Eigen::Vector3f nn = (b - a).cross(c - a);
+      if (nn.norm() < 1e-6f) continue;
+      nn.normalize();
+      if (cfg.gravity_up) {
+        const Eigen::Vector3f up = cfg.gravity_up->cast<float>().normalized();
+        if (std::abs(nn.dot(up)) < cos_g) continue;
+      }
+      const float d = -nn.dot(a);
+      std::size_t count = 0;
+      for (std::size_t k = 0; k < valid.size(); k += stride) {
+        const int i = valid[k];
+        if (std::abs(nn.dot(cloud.points[i]) + d) < cfg.plane_distance_m &&
+            std::abs(nn.dot(normals[i])) > cos_n)
+          ++count;
+      }
+      if (count > best_count) {
+        best_count = count;
+        best << nn, d;
+      }
+    }
+    if (best_count * stride >= static_cast<std::size_t>(cfg.min_plane_points)) {
+      // Refine by least squares on the inliers, orient towards the sensor (origin) or up.
+      std::vector<Eigen::Vector3f> in;
+      for (int i : valid)
+        if (std::abs(best.head<3>().dot(cloud.points[i]) + best[3]) < cfg.plane_distance_m &&
+            std::abs(best.head<3>().dot(normals[i])) > cos_n)
+          in.push_back(cloud.points[i]);
+      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+      for (const auto& p : in) mean += p;
+      mean /= static_cast<float>(in.size());
+      Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
+      for (const auto& p : in) C += (p - mean) * (p - mean).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es(C);
+      Eigen::Vector3f nn = es.eigenvectors().col(0);
+      const Eigen::Vector3f toward = cfg.gravity_up ? cfg.gravity_up->cast<float>() : Eigen::Vector3f(-mean);
+      if (nn.dot(toward) < 0) nn = -nn;
+      const float d = -nn.dot(mean);
+      out.plane_found = true;
+      out.plane << nn.cast<double>(), d;
+      for (int i : valid) {
+        const float dist = nn.dot(cloud.points[i]) + d;
+        if (std::abs(dist) < cfg.plane_distance_m && std::abs(nn.dot(normals[i])) > cos_n) {
+          out.labels[i] = 1;
+          excluded[i] = 1;
+        } else if (dist < -cfg.plane_distance_m) {
+          excluded[i] = 1;  // beyond the support plane: not an object on it
+        }
+      }
+    }
+  }
+
+  // ---- stage 1: smooth patches (close, similar normals, not concave)
+  const float cos_smooth = static_cast<float>(std::cos(cfg.smooth_angle_deg * M_PI / 180.0));
+  std::vector<std::pair<int, int>> edges;  // close neighbour pairs (both usable)
+  auto close_pair = [&](int a, int b) {
+    if (excluded[a] || excluded[b]) return false;
+    if (!normals[b].allFinite() || !cloud.points[b].allFinite()) return false;
+    const float len = (cloud.points[a] - cloud.points[b]).norm();
+    return len > 0.0f && len <= max_edge(cfg, std::min(cloud.points[a].z(), cloud.points[b].z()));
+  };
+  if (cloud.organized()) {
+    const int W = cloud.width, H = cloud.height;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const int i = v * W + u;
+        if (excluded[i] || !cloud.valid(i) || !normals[i].allFinite()) continue;
+        if (u + 1 < W && close_pair(i, i + 1)) edges.emplace_back(i, i + 1);
+        if (v + 1 < H && close_pair(i, i + W)) edges.emplace_back(i, i + W);
+        if (u + 1 < W && v + 1 < H && close_pair(i, i + W + 1)) edges.emplace_back(i, i + W + 1);
+        if (u > 0 && v + 1 < H && close_pair(i, i + W - 1)) edges.emplace_back(i, i + W - 1);
+      }
+  } else {
+    const VoxelNeighbors grid(cloud, cfg.neighbor_radius_m);
+    for (int i : valid) {
+      if (excluded[i]) continue;
+      grid.for_each(i, [&](int j) {
+        if (j > i && close_pair(i, j)) edges.emplace_back(i, j);
+      });
+    }
+  }
+  const bool use_color = cfg.use_color && cloud.rgba.size() == n;
+  auto rgb = [&](int i) {
+    const std::uint32_t c = cloud.rgba[i];
+    return Eigen::Vector3f(float((c >> 16) & 0xFF), float((c >> 8) & 0xFF), float(c & 0xFF));
+  };
+  UnionFind patches(n);
+  for (const auto& [a, b] : edges) {
+    const Eigen::Vector3f& na = normals[a];
+    const Eigen::Vector3f& nb = normals[b];
+    const Eigen::Vector3f d = (cloud.points[a] - cloud.points[b]).normalized();
+    if (use_color && (rgb(a) - rgb(b)).norm() > cfg.color_edge_threshold) continue;
+    if (na.dot(nb) > cos_smooth && (na - nb).dot(d) >= -cfg.concavity_tolerance) patches.unite(a, b);
+  }
+  // Patch statistics.
+  std::unordered_map<int, int> patch_index;
+  std::vector<Eigen::Vector3f> centroid, normal_sum, color_sum;
+  std::vector<int> patch_size;
+  std::vector<int> patch_of(n, -1);
+  for (int i : valid) {
+    if (excluded[i]) continue;
+    const int root = patches.find(i);
+    auto it = patch_index.find(root);
+    int k;
+    if (it == patch_index.end()) {
+      k = static_cast<int>(centroid.size());
+      patch_index.emplace(root, k);
+      centroid.push_back(Eigen::Vector3f::Zero());
+      normal_sum.push_back(Eigen::Vector3f::Zero());
+      color_sum.push_back(Eigen::Vector3f::Zero());
+      patch_size.push_back(0);
+    } else {
+      k = it->second;
+    }
+    patch_of[i] = k;
+    centroid[k] += cloud.points[i];
+    normal_sum[k] += normals[i];
+    if (use_color) color_sum[k] += rgb(i);
+    ++patch_size[k];
+  }
+  const int np = static_cast<int>(centroid.size());
+  for (int k = 0; k < np; ++k) {
+    centroid[k] /= static_cast<float>(patch_size[k]);
+    color_sum[k] /= static_cast<float>(patch_size[k]);
+    normal_sum[k].normalize();
+  }
+  // ---- stage 2: merge adjacent patches joined convexly (LCCP's criterion on patch centroids and
+  // normals); small patches do not vote, they join their best-connected neighbour afterwards.
+  std::unordered_map<std::uint64_t, int> boundary;  // (small, large) patch pair -> edge count
+  for (const auto& [a, b] : edges) {
+    const int pa = patch_of[a], pb = patch_of[b];
+    if (pa < 0 || pb < 0 || pa == pb) continue;
+    ++boundary[(std::uint64_t(std::min(pa, pb)) << 32) | std::uint64_t(std::max(pa, pb))];
+  }
+  const float cos_patch_smooth = static_cast<float>(std::cos(cfg.patch_smooth_angle_deg * M_PI / 180.0));
+  UnionFind merged(np);
+  std::vector<std::tuple<std::uint64_t, int>> pairs(boundary.begin(), boundary.end());
+  std::sort(pairs.begin(), pairs.end());  // deterministic order
+  for (const auto& [key, count] : pairs) {
+    const int pa = static_cast<int>(key >> 32), pb = static_cast<int>(key & 0xFFFFFFFFu);
+    if (patch_size[pa] < cfg.min_patch_points || patch_size[pb] < cfg.min_patch_points) continue;
+    if (count < cfg.min_boundary_edges) continue;
+    const Eigen::Vector3f& na = normal_sum[pa];
+    const Eigen::Vector3f& nb = normal_sum[pb];
+    const Eigen::Vector3f d = (centroid[pa] - centroid[pb]).normalized();
+    const bool convex = (na - nb).dot(d) > cfg.patch_concavity_tolerance;
+    const bool smooth = na.dot(nb) > cos_patch_smooth;
+    // Parallel patches of different colour stay apart (thin objects lying on others).
+    const bool same_color = !use_color || (color_sum[pa] - color_sum[pb]).norm() < cfg.patch_color_threshold;
+    if ((convex && (same_color || !smooth)) || (smooth && same_color)) merged.unite(pa, pb);
+  }
+  // Small patches: attach to the large neighbour with the longest shared boundary.
+  std::vector<int> best_neighbor(np, -1), best_count(np, 0);
+  for (const auto& [key, count] : pairs) {
+    const int pa = static_cast<int>(key >> 32), pb = static_cast<int>(key & 0xFFFFFFFFu);
+    for (auto [small, big] : {std::pair<int, int>{pa, pb}, std::pair<int, int>{pb, pa}}) {
+      if (patch_size[small] < cfg.min_patch_points && patch_size[big] >= cfg.min_patch_points &&
+          count > best_count[small]) {
+        best_count[small] = count;
+        best_neighbor[small] = big;
+      }
+    }
+  }
+  std::vector<int> segment_of_patch(np);
+  for (int k = 0; k < np; ++k) {
+    const int host = (patch_size[k] < cfg.min_patch_points && best_neighbor[k] >= 0) ? best_neighbor[k] : k;
+    segment_of_patch[k] = merged.find(host);
+  }
+  std::unordered_map<int, std::vector<int>> comps;
+  for (int i : valid)
+    if (!excluded[i]) comps[segment_of_patch[patch_of[i]]].push_back(i);
+  std::vector<std::vector<int>*> segs;
+  for (auto& [root, members] : comps)
+    if (static_cast<int>(members.size()) >= cfg.min_segment_points) segs.push_back(&members);
+  std::sort(segs.begin(), segs.end(), [](const auto* a, const auto* b) {
+    return a->size() != b->size() ? a->size() > b->size() : a->front() < b->front();
+  });
+  for (std::size_t s = 0; s < segs.size(); ++s)
+    for (int i : *segs[s]) out.labels[i] = static_cast<std::uint32_t>(2 + s);
+  out.num_segments = static_cast<int>(segs.size());
+  return out;
+}
+
+double mean_best_match_iou(const std::vector<std::uint32_t>& truth,
+                           const std::vector<std::uint32_t>& pred, std::uint32_t min_gt) {
+  std::unordered_map<std::uint32_t, std::size_t> gt_size, pred_size;
+  std::unordered_map<std::uint64_t, std::size_t> inter;
+  for (std::size_t i = 0; i < truth.size() && i < pred.size(); ++i) {
+    if (truth[i] >= min_gt) ++gt_size[truth[i]];
+    if (pred[i] >= 2) ++pred_size[pred[i]];
+    if (truth[i] >= min_gt && pred[i] >= 2) ++inter[(std::uint64_t(truth[i]) << 32) | pred[i]];
+  }
+  if (gt_size.empty()) return 0.0;
+  double sum = 0.0;
+  for (const auto& [g, gs] : gt_size) {
+    double best = 0.0;
+    for (const auto& [key, is] : inter) {
+      if ((key >> 32) != g) continue;
+      const std::size_t ps = pred_size[static_cast<std::uint32_t>(key & 0xFFFFFFFFu)];
+      best = std::max(best, double(is) / double(gs + ps - is));
+    }
+    sum += best;
+  }
+  return sum / gt_size.size();
+}
+
+}  // namespace opo
