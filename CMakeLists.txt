@@ -20,6 +20,7 @@ include(cmake/OpoModule.cmake)
 add_subdirectory(core)
 add_subdirectory(robot)
 add_subdirectory(perception)
+add_subdirectory(datasets)
 add_subdirectory(planning)
 add_subdirectory(apps)
 

@@ -27,3 +27,4 @@ opo_add_test(test_planning_planner_config planning/test_planner_config.cpp opo::
 opo_add_test(test_apps_cli_plan apps/test_cli_plan.cpp opo_cli)
 opo_add_test(test_perception_segmentation perception/test_segmentation.cpp opo::perception)
 opo_add_test(test_apps_cli_segment apps/test_cli_segment.cpp opo_cli)
+opo_add_test(test_datasets_tum datasets/test_tum.cpp opo::datasets)

@@ -1,0 +1,52 @@
+// TUM RGB-D layout: rgb.txt, depth.txt, optional groundtruth.txt (camera-to-world,
+// "t tx ty tz qx qy qz qw"), optional detections_2d.txt ("t x_min y_min width height score
+// [label]"), optional masks/<t>.png (16-bit instance ids), intrinsics from camera.yaml next to
+// the data or a preset (tum1 | tum2 | tum3 | kinect). Every malformed line is reported with
+// file and line; missing images skip their frame with a warning and are counted.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "opo/core/camera.h"
+#include "opo/core/status.h"
+#include "opo/perception/rgbd.h"
+
+namespace opo {
+
+struct TumOptions {
+  double max_time_difference_s = 0.02;  // colour <-> depth <-> pose association
+  std::optional<PinholeCamera> intrinsics;  // overrides camera.yaml / preset
+  std::optional<double> depth_scale;        // units per metre (default 5000)
+  std::string preset;                       // used when there is no camera.yaml
+};
+
+struct TumFrameRef {
+  double timestamp_s = 0.0;
+  std::string rgb_path, depth_path, mask_path;  // absolute; mask empty when none
+  std::optional<Eigen::Isometry3d> T_world_camera;
+  std::vector<Detection2d> detections;
+};
+
+struct TumDataset {
+  std::string root;
+  PinholeCamera intrinsics;
+  double depth_scale = 5000.0;
+  std::vector<TumFrameRef> frames;
+  int skipped_frames = 0;            // missing images or no depth within tolerance
+  std::vector<std::string> warnings;
+  bool has_groundtruth = false;
+};
+
+Result<PinholeCamera> tum_preset(const std::string& name);
+Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& options = TumOptions());
+// Loads images (JPEG or PNG colour, 16-bit PNG depth); a corrupt or wrongly sized image is an error.
+Result<RgbdFrame> load_tum_frame(const TumDataset& dataset, std::size_t index);
+
+// Writes frames in the same layout (rgb/, depth/, masks/, the index files, camera.yaml,
+// groundtruth.txt when poses are present). Each file is written atomically.
+Status write_tum_dataset(const std::string& dir, const std::vector<RgbdFrame>& frames,
+                         const PinholeCamera& intrinsics, double depth_scale = 5000.0);
+
+}  // namespace opo

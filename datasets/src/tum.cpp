@@ -1,0 +1,332 @@
+#include "opo/datasets/tum.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "opo/core/geometry.h"
+#include "opo/core/io.h"
+#include "opo/core/log.h"
+#include "opo/core/yaml.h"
+
+namespace opo {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Row {
+  int line;
+  std::vector<std::string> cols;
+};
+
+// Non-comment, non-empty rows with their 1-based line numbers.
+Result<std::vector<Row>> read_rows(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status::not_found("'" + path + "' does not exist or cannot be read");
+  std::vector<Row> rows;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream ls(line);
+    Row r{n, {}};
+    std::string tok;
+    while (ls >> tok) r.cols.push_back(tok);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+Status line_error(const std::string& file, int line, const std::string& what) {
+  return Status::parse_error(file + ":" + std::to_string(line) + ": " + what);
+}
+
+bool to_double(const std::string& s, double* v) {
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return end != s.c_str() && *end == '\0' && std::isfinite(*v);
+}
+
+struct Stamped {
+  double t;
+  std::string value;
+  int line;
+};
+
+// "t filename" index with strictly increasing timestamps.
+Result<std::vector<Stamped>> read_index(const std::string& path) {
+  auto rows = read_rows(path);
+  if (!rows) return rows.status();
+  std::vector<Stamped> out;
+  for (const Row& r : *rows) {
+    if (r.cols.size() != 2) {
+      return line_error(path, r.line, "expected 2 columns (timestamp filename), got " + std::to_string(r.cols.size()));
+    }
+    double t;
+    if (!to_double(r.cols[0], &t)) return line_error(path, r.line, "timestamp '" + r.cols[0] + "' is not a number");
+    if (!out.empty() && !(t > out.back().t)) {
+      return line_error(path, r.line, "timestamp " + r.cols[0] + " is not after the previous one (line " +
+                                          std::to_string(out.back().line) + ")");
+    }
+    out.push_back({t, r.cols[1], r.line});
+  }
+  return out;
+}
+
+template <typename T>
+const T* nearest(const std::vector<T>& v, double t, double tol) {
+  auto it = std::lower_bound(v.begin(), v.end(), t, [](const T& a, double x) { return a.t < x; });
+  const T* best = nullptr;
+  double bd = tol;
+  for (auto c : {it, it == v.begin() ? it : it - 1}) {
+    if (c == v.end()) continue;
+    const double d = std::abs(c->t - t);
+    if (d <= bd) {
+      bd = d;
+      best = &*c;
+    }
+  }
+  return best;
+}
+
+struct StampedPose {
+  double t;
+  Eigen::Isometry3d T;
+};
+struct StampedDetections {
+  double t;
+  std::vector<Detection2d> d;
+};
+
+}  // namespace
+
+Result<PinholeCamera> tum_preset(const std::string& name) {
+  if (name == "tum1") return PinholeCamera{517.3, 516.5, 318.6, 255.3, 640, 480};
+  if (name == "tum2") return PinholeCamera{520.9, 521.0, 325.1, 249.7, 640, 480};
+  if (name == "tum3") return PinholeCamera{535.4, 539.2, 320.1, 247.6, 640, 480};
+  if (name == "kinect") return PinholeCamera{525.0, 525.0, 319.5, 239.5, 640, 480};
+  return Status::invalid_argument("unknown intrinsics preset '" + name + "' (tum1|tum2|tum3|kinect)");
+}
+
+Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& opt) {
+  if (!fs::is_directory(dir)) return Status::not_found("dataset folder '" + dir + "' does not exist");
+  TumDataset ds;
+  ds.root = fs::absolute(dir).string();
+  // Intrinsics: flags > camera.yaml > preset.
+  const std::string cam_yaml = (fs::path(dir) / "camera.yaml").string();
+  if (fs::exists(cam_yaml)) {
+    auto text = read_text_file(cam_yaml);
+    if (!text) return text.status();
+    try {
+      const yaml::Reader r = yaml::Reader::parse(*text, cam_yaml);
+      r.expect_map({"fx", "fy", "cx", "cy", "width", "height", "depth_scale"});
+      ds.intrinsics = {r.get_double("fx"), r.get_double("fy"), r.get_double("cx"), r.get_double("cy"),
+                       r.get_int("width", 640), r.get_int("height", 480)};
+      ds.depth_scale = r.get_double("depth_scale", 5000.0);
+    } catch (const yaml::ConfigError& e) {
+      return Status::parse_error(e.what());
+    }
+  } else if (!opt.preset.empty()) {
+    auto p = tum_preset(opt.preset);
+    if (!p) return p.status();
+    ds.intrinsics = *p;
+  } else if (!opt.intrinsics) {
+    return Status::invalid_argument("dataset '" + dir + "' has no camera.yaml: give --intrinsics or a preset");
+  }
+  if (opt.intrinsics) ds.intrinsics = *opt.intrinsics;
+  if (opt.depth_scale) ds.depth_scale = *opt.depth_scale;
+  if (Status s = ds.intrinsics.validate(); !s) return Status::invalid_argument("intrinsics: " + s.message());
+  if (!(ds.depth_scale > 0)) return Status::invalid_argument("depth scale must be positive");
+
+  auto rgb = read_index((fs::path(dir) / "rgb.txt").string());
+  if (!rgb) return rgb.status();
+  auto depth = read_index((fs::path(dir) / "depth.txt").string());
+  if (!depth) return depth.status();
+  std::vector<StampedPose> poses;
+  const std::string gt_path = (fs::path(dir) / "groundtruth.txt").string();
+  if (fs::exists(gt_path)) {
+    auto rows = read_rows(gt_path);
+    if (!rows) return rows.status();
+    for (const Row& r : *rows) {
+      if (r.cols.size() != 8) {
+        return line_error(gt_path, r.line, "expected 8 columns (t tx ty tz qx qy qz qw), got " + std::to_string(r.cols.size()));
+      }
+      double v[8];
+      for (int k = 0; k < 8; ++k)
+        if (!to_double(r.cols[k], &v[k])) return line_error(gt_path, r.line, "column " + std::to_string(k + 1) + " '" + r.cols[k] + "' is not a number");
+      auto q = quaternion_from_xyzw(v[4], v[5], v[6], v[7]);
+      if (!q) return line_error(gt_path, r.line, q.status().message());
+      if (!poses.empty() && !(v[0] > poses.back().t)) return line_error(gt_path, r.line, "timestamp is not after the previous one");
+      poses.push_back({v[0], make_pose(Eigen::Vector3d(v[1], v[2], v[3]), *q)});
+    }
+    ds.has_groundtruth = !poses.empty();
+  }
+  std::vector<StampedDetections> dets;
+  const std::string det_path = (fs::path(dir) / "detections_2d.txt").string();
+  if (fs::exists(det_path)) {
+    auto rows = read_rows(det_path);
+    if (!rows) return rows.status();
+    for (const Row& r : *rows) {
+      if (r.cols.size() != 6 && r.cols.size() != 7) {
+        return line_error(det_path, r.line, "expected 6 or 7 columns (t x_min y_min width height score [label]), got " + std::to_string(r.cols.size()));
+      }
+      double v[6];
+      for (int k = 0; k < 6; ++k)
+        if (!to_double(r.cols[k], &v[k])) return line_error(det_path, r.line, "column " + std::to_string(k + 1) + " '" + r.cols[k] + "' is not a number");
+      if (!(v[3] > 0 && v[4] > 0)) return line_error(det_path, r.line, "box width and height must be positive");
+      Detection2d d{v[1], v[2], v[3], v[4], v[5], r.cols.size() == 7 ? r.cols[6] : ""};
+      if (!dets.empty() && std::abs(dets.back().t - v[0]) < 1e-9) dets.back().d.push_back(d);
+      else if (!dets.empty() && v[0] < dets.back().t) return line_error(det_path, r.line, "timestamps must not decrease");
+      else dets.push_back({v[0], {d}});
+    }
+  }
+  for (const Stamped& c : *rgb) {
+    const Stamped* d = nearest(*depth, c.t, opt.max_time_difference_s);
+    const std::string rgb_path = (fs::path(ds.root) / c.value).string();
+    if (!d) {
+      ds.warnings.push_back("rgb.txt:" + std::to_string(c.line) + ": no depth image within " +
+                            format_double(opt.max_time_difference_s) + " s; frame skipped");
+      ++ds.skipped_frames;
+      continue;
+    }
+    const std::string depth_path = (fs::path(ds.root) / d->value).string();
+    if (!fs::exists(rgb_path) || !fs::exists(depth_path)) {
+      ds.warnings.push_back("rgb.txt:" + std::to_string(c.line) + ": missing image '" +
+                            (fs::exists(rgb_path) ? depth_path : rgb_path) + "'; frame skipped");
+      ++ds.skipped_frames;
+      continue;
+    }
+    TumFrameRef f;
+    f.timestamp_s = c.t;
+    f.rgb_path = rgb_path;
+    f.depth_path = depth_path;
+    if (const StampedPose* p = nearest(poses, c.t, opt.max_time_difference_s)) f.T_world_camera = p->T;
+    if (const StampedDetections* dd = nearest(dets, c.t, opt.max_time_difference_s)) f.detections = dd->d;
+    const fs::path mask = fs::path(ds.root) / "masks" / (c.value.substr(c.value.find('/') + 1));
+    const fs::path mask_png = fs::path(mask).replace_extension(".png");
+    if (fs::exists(mask_png)) f.mask_path = mask_png.string();
+    ds.frames.push_back(std::move(f));
+  }
+  for (const auto& w : ds.warnings) log::warn(w);
+  if (ds.frames.empty()) {
+    return Status::parse_error("dataset '" + dir + "' has no usable frames (" + std::to_string(ds.skipped_frames) + " skipped)");
+  }
+  return ds;
+}
+
+Result<RgbdFrame> load_tum_frame(const TumDataset& ds, std::size_t index) {
+  if (index >= ds.frames.size()) throw std::out_of_range("load_tum_frame: no frame " + std::to_string(index));
+  const TumFrameRef& r = ds.frames[index];
+  RgbdFrame f;
+  f.timestamp_s = r.timestamp_s;
+  f.T_world_camera = r.T_world_camera;
+  f.detections = r.detections;
+  const cv::Mat depth = cv::imread(r.depth_path, cv::IMREAD_ANYDEPTH);
+  if (depth.empty()) return Status::parse_error("depth image '" + r.depth_path + "' cannot be decoded (corrupt or truncated?)");
+  if (depth.type() != CV_16UC1) return Status::parse_error("depth image '" + r.depth_path + "' is not 16-bit single channel");
+  if (depth.cols != ds.intrinsics.width || depth.rows != ds.intrinsics.height) {
+    return Status::parse_error("depth image '" + r.depth_path + "' is " + std::to_string(depth.cols) + "x" +
+                               std::to_string(depth.rows) + ", expected " + std::to_string(ds.intrinsics.width) +
+                               "x" + std::to_string(ds.intrinsics.height));
+  }
+  f.depth.width = depth.cols;
+  f.depth.height = depth.rows;
+  f.depth.depth_m.resize(static_cast<std::size_t>(depth.cols) * depth.rows);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u)
+      f.depth.depth_m[static_cast<std::size_t>(v) * depth.cols + u] =
+          static_cast<float>(depth.at<std::uint16_t>(v, u) / ds.depth_scale);
+  const cv::Mat bgr = cv::imread(r.rgb_path, cv::IMREAD_COLOR);
+  if (bgr.empty()) return Status::parse_error("colour image '" + r.rgb_path + "' cannot be decoded (corrupt or truncated?)");
+  if (bgr.cols != depth.cols || bgr.rows != depth.rows) {
+    return Status::parse_error("colour image '" + r.rgb_path + "' size differs from its depth image");
+  }
+  f.color.width = bgr.cols;
+  f.color.height = bgr.rows;
+  f.color.rgb.resize(3 * static_cast<std::size_t>(bgr.cols) * bgr.rows);
+  for (int v = 0; v < bgr.rows; ++v)
+    for (int u = 0; u < bgr.cols; ++u) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(v, u);
+      std::uint8_t* o = &f.color.rgb[3 * (static_cast<std::size_t>(v) * bgr.cols + u)];
+      o[0] = p[2];
+      o[1] = p[1];
+      o[2] = p[0];
+    }
+  if (!r.mask_path.empty()) {
+    const cv::Mat m = cv::imread(r.mask_path, cv::IMREAD_ANYDEPTH);
+    if (m.empty() || m.type() != CV_16UC1 || m.cols != depth.cols || m.rows != depth.rows) {
+      return Status::parse_error("mask '" + r.mask_path + "' is not a 16-bit image of the depth size");
+    }
+    f.instance_mask.assign(m.begin<std::uint16_t>(), m.end<std::uint16_t>());
+  }
+  return f;
+}
+
+Status write_tum_dataset(const std::string& dir, const std::vector<RgbdFrame>& frames,
+                         const PinholeCamera& K, double depth_scale) {
+  std::error_code ec;
+  for (const char* sub : {"rgb", "depth", "masks"}) fs::create_directories(fs::path(dir) / sub, ec);
+  if (ec) return Status::io_error("cannot create '" + dir + "': " + ec.message());
+  std::string rgb_txt = "# color images\n# timestamp filename\n", depth_txt = "# depth maps, 16-bit PNG\n# timestamp filename\n";
+  std::string gt_txt = "# ground truth camera poses, camera-to-world\n# timestamp tx ty tz qx qy qz qw\n";
+  bool any_pose = false;
+  char buf[256];
+  for (const RgbdFrame& f : frames) {
+    std::snprintf(buf, sizeof(buf), "%.6f", f.timestamp_s);
+    const std::string stamp = buf;
+    cv::Mat d(f.depth.height, f.depth.width, CV_16UC1);
+    for (int v = 0; v < d.rows; ++v)
+      for (int u = 0; u < d.cols; ++u) {
+        const float z = f.depth.at(u, v);
+        d.at<std::uint16_t>(v, u) = std::isfinite(z) && z > 0 ? static_cast<std::uint16_t>(std::min(65535.0, std::round(z * depth_scale))) : 0;
+      }
+    std::vector<unsigned char> png;
+    cv::imencode(".png", d, png);
+    if (Status s = write_file_atomic((fs::path(dir) / "depth" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
+    depth_txt += stamp + " depth/" + stamp + ".png\n";
+    if (!f.color.rgb.empty()) {
+      cv::Mat c(f.color.height, f.color.width, CV_8UC3);
+      for (int v = 0; v < c.rows; ++v)
+        for (int u = 0; u < c.cols; ++u) {
+          const std::uint8_t* p = &f.color.rgb[3 * (static_cast<std::size_t>(v) * c.cols + u)];
+          c.at<cv::Vec3b>(v, u) = {p[2], p[1], p[0]};
+        }
+      cv::imencode(".png", c, png);
+      if (Status s = write_file_atomic((fs::path(dir) / "rgb" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
+      rgb_txt += stamp + " rgb/" + stamp + ".png\n";
+    }
+    if (!f.instance_mask.empty()) {
+      cv::Mat m(f.depth.height, f.depth.width, CV_16UC1, const_cast<std::uint16_t*>(f.instance_mask.data()));
+      cv::imencode(".png", m, png);
+      if (Status s = write_file_atomic((fs::path(dir) / "masks" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
+    }
+    if (f.T_world_camera) {
+      any_pose = true;
+      const Eigen::Quaterniond q(f.T_world_camera->linear());
+      const Eigen::Vector3d t = f.T_world_camera->translation();
+      std::snprintf(buf, sizeof(buf), "%s %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamp.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+      gt_txt += buf;
+    }
+  }
+  std::ostringstream cam;
+  cam << "fx: " << format_double(K.fx) << "\nfy: " << format_double(K.fy) << "\ncx: " << format_double(K.cx)
+      << "\ncy: " << format_double(K.cy) << "\nwidth: " << K.width << "\nheight: " << K.height
+      << "\ndepth_scale: " << format_double(depth_scale) << "\n";
+  if (Status s = write_file_atomic((fs::path(dir) / "camera.yaml").string(), cam.str()); !s) return s;
+  if (Status s = write_file_atomic((fs::path(dir) / "depth.txt").string(), depth_txt); !s) return s;
+  if (Status s = write_file_atomic((fs::path(dir) / "rgb.txt").string(), rgb_txt); !s) return s;
+  if (any_pose) {
+    if (Status s = write_file_atomic((fs::path(dir) / "groundtruth.txt").string(), gt_txt); !s) return s;
+  }
+  return Status::ok();
+}
+
+}  // namespace opo

@@ -1,0 +1,163 @@
+#include "opo/datasets/tum.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace opo {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCabinet = std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet";
+
+// A copy of the cabinet index files (not the images) that a test can break.
+fs::path copy_index(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "detections_2d.txt", "camera.yaml"})
+    fs::copy_file(fs::path(kCabinet) / f, d / f);
+  fs::create_directory_symlink(fs::path(kCabinet) / "rgb", d / "rgb");
+  fs::create_directory_symlink(fs::path(kCabinet) / "depth", d / "depth");
+  return d;
+}
+
+void replace_line(const fs::path& file, int line_no, const std::string& text) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  std::string l;
+  while (std::getline(in, l)) lines.push_back(l);
+  lines.at(line_no - 1) = text;
+  std::ofstream out(file);
+  for (const auto& x : lines) out << x << "\n";
+}
+
+TEST(Tum, OpensTheRealCabinetKeyframes) {
+  auto ds = open_tum_dataset(kCabinet);
+  ASSERT_TRUE(ds.is_ok()) << ds.status().message();
+  EXPECT_EQ(ds->frames.size(), 58u);
+  EXPECT_EQ(ds->skipped_frames, 0);
+  EXPECT_TRUE(ds->has_groundtruth);
+  EXPECT_DOUBLE_EQ(ds->intrinsics.fx, 535.4);
+  for (const auto& f : ds->frames) EXPECT_TRUE(f.T_world_camera.has_value());
+  EXPECT_FALSE(ds->frames[0].detections.empty());
+  auto frame = load_tum_frame(*ds, 0);
+  ASSERT_TRUE(frame.is_ok()) << frame.status().message();
+  EXPECT_EQ(frame->depth.width, 640);
+  int valid = 0;
+  for (float z : frame->depth.depth_m) valid += z > 0.3f && z < 8.0f;
+  EXPECT_GT(valid, 100000);
+  const PointCloud cloud = depth_to_cloud(*frame, ds->intrinsics);
+  EXPECT_TRUE(cloud.organized());
+  EXPECT_EQ(cloud.rgba.size(), cloud.size());
+}
+
+TEST(Tum, MalformedLinesNameFileAndLine) {
+  {
+    const fs::path d = copy_index("tum_cols");
+    replace_line(d / "depth.txt", 5, "1341841279.5107");
+    auto r = open_tum_dataset(d.string());
+    ASSERT_FALSE(r.is_ok());
+    EXPECT_NE(r.status().message().find("depth.txt:5: expected 2 columns (timestamp filename), got 1"), std::string::npos)
+        << r.status().message();
+  }
+  {
+    const fs::path d = copy_index("tum_order");
+    replace_line(d / "rgb.txt", 6, "1341841270.0 rgb/1341841280.1825.jpg");
+    auto r = open_tum_dataset(d.string());
+    ASSERT_FALSE(r.is_ok());
+    EXPECT_NE(r.status().message().find("rgb.txt:6: timestamp 1341841270.0 is not after the previous one"), std::string::npos)
+        << r.status().message();
+  }
+  {
+    const fs::path d = copy_index("tum_gt");
+    replace_line(d / "groundtruth.txt", 4, "1341841278.8427 -2.55 0.98 1.10 0 0 0 0");
+    auto r = open_tum_dataset(d.string());
+    ASSERT_FALSE(r.is_ok());
+    EXPECT_NE(r.status().message().find("groundtruth.txt:4:"), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find("zero norm"), std::string::npos);
+  }
+}
+
+TEST(Tum, MissingImageSkipsTheFrameAndCountsIt) {
+  const fs::path d = copy_index("tum_missing");
+  replace_line(d / "rgb.txt", 5, "1341841280.1825 rgb/does_not_exist.jpg");
+  auto r = open_tum_dataset(d.string());
+  ASSERT_TRUE(r.is_ok()) << r.status().message();
+  EXPECT_EQ(r->frames.size(), 57u);
+  EXPECT_EQ(r->skipped_frames, 1);
+  ASSERT_EQ(r->warnings.size(), 1u);
+  EXPECT_NE(r->warnings[0].find("rgb.txt:5: missing image"), std::string::npos);
+}
+
+TEST(Tum, EmptyDatasetTruncatedPngWrongSize) {
+  {
+    const fs::path d = fs::path(::testing::TempDir()) / "tum_empty";
+    fs::remove_all(d);
+    fs::create_directories(d);
+    std::ofstream(d / "rgb.txt") << "# nothing\n";
+    std::ofstream(d / "depth.txt") << "# nothing\n";
+    auto r = open_tum_dataset(d.string(), TumOptions{0.02, std::nullopt, std::nullopt, "tum3"});
+    ASSERT_FALSE(r.is_ok());
+    EXPECT_NE(r.status().message().find("has no usable frames"), std::string::npos);
+  }
+  const fs::path d = fs::path(::testing::TempDir()) / "tum_bad_images";
+  fs::remove_all(d);
+  fs::create_directories(d / "rgb");
+  fs::create_directories(d / "depth");
+  fs::copy_file(fs::path(kCabinet) / "camera.yaml", d / "camera.yaml");
+  const std::string depth0 = fs::path(kCabinet) / "depth" / "1341841278.8427.png";
+  const std::string rgb0 = fs::path(kCabinet) / "rgb" / "1341841278.8427.jpg";
+  fs::copy_file(rgb0, d / "rgb" / "a.jpg");
+  fs::copy_file(rgb0, d / "rgb" / "b.jpg");
+  {  // truncated PNG
+    std::ifstream in(depth0, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream(d / "depth" / "a.png", std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  }
+  std::ofstream(d / "rgb.txt") << "1.0 rgb/a.jpg\n2.0 rgb/b.jpg\n";
+  std::ofstream(d / "depth.txt") << "1.0 depth/a.png\n2.0 depth/b.png\n";
+  // A valid 16-bit PNG of the wrong size: written with the dataset writer at 320x240.
+  RgbdFrame small;
+  small.depth.width = 320;
+  small.depth.height = 240;
+  small.depth.depth_m.assign(320 * 240, 1.0f);
+  ASSERT_TRUE(write_tum_dataset((d / "tmp").string(), {small}, PinholeCamera{}, 5000).is_ok());
+  fs::copy_file(d / "tmp" / "depth" / "0.000000.png", d / "depth" / "b.png");
+  auto ds = open_tum_dataset(d.string());
+  ASSERT_TRUE(ds.is_ok()) << ds.status().message();
+  auto a = load_tum_frame(*ds, 0);
+  ASSERT_FALSE(a.is_ok());
+  EXPECT_NE(a.status().message().find("cannot be decoded"), std::string::npos) << a.status().message();
+  auto b = load_tum_frame(*ds, 1);
+  ASSERT_FALSE(b.is_ok());
+  EXPECT_NE(b.status().message().find("is 320x240, expected 640x480"), std::string::npos) << b.status().message();
+}
+
+TEST(Tum, WriterRoundTrip) {
+  auto ds = open_tum_dataset(kCabinet);
+  ASSERT_TRUE(ds.is_ok());
+  std::vector<RgbdFrame> frames;
+  for (std::size_t i = 0; i < 2; ++i) frames.push_back(load_tum_frame(*ds, i).value());
+  frames[0].instance_mask.assign(640 * 480, 0);
+  frames[0].instance_mask[1000] = 7;
+  const fs::path out = fs::path(::testing::TempDir()) / "tum_written";
+  fs::remove_all(out);
+  ASSERT_TRUE(write_tum_dataset(out.string(), frames, ds->intrinsics, ds->depth_scale).is_ok());
+  auto back = open_tum_dataset(out.string());
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  ASSERT_EQ(back->frames.size(), 2u);
+  auto f0 = load_tum_frame(*back, 0);
+  ASSERT_TRUE(f0.is_ok()) << f0.status().message();
+  EXPECT_EQ(f0->depth.depth_m, frames[0].depth.depth_m);  // 16-bit PNG at the same scale: exact
+  EXPECT_EQ(f0->color.rgb, frames[0].color.rgb);          // PNG colour: lossless
+  ASSERT_EQ(f0->instance_mask.size(), 640u * 480u);
+  EXPECT_EQ(f0->instance_mask[1000], 7);
+  ASSERT_TRUE(f0->T_world_camera.has_value());
+  EXPECT_LT((f0->T_world_camera->translation() - frames[0].T_world_camera->translation()).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace opo
