@@ -21,6 +21,7 @@ add_subdirectory(core)
 add_subdirectory(robot)
 add_subdirectory(perception)
 add_subdirectory(datasets)
+add_subdirectory(mapping)
 add_subdirectory(planning)
 add_subdirectory(apps)
 

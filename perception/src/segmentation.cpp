@@ -322,11 +322,22 @@ SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConf
   }
   // ---- stage 2: merge adjacent patches joined convexly (LCCP's criterion on patch centroids and
   // normals); small patches do not vote, they join their best-connected neighbour afterwards.
-  std::unordered_map<std::uint64_t, int> boundary;  // (small, large) patch pair -> edge count
-  for (const auto& [a, b] : edges) {
-    const int pa = patch_of[a], pb = patch_of[b];
+  // Per adjacent patch pair: boundary edge count and the mean local convexity
+  // (n_P - n_Q)·(p_a - p_b)/|p_a - p_b| over the boundary edges (a in P, b in Q), P < Q.
+  std::unordered_map<std::uint64_t, int> boundary;
+  std::unordered_map<std::uint64_t, double> convexity;
+  for (const auto& [a0, b0] : edges) {
+    int a = a0, b = b0;
+    int pa = patch_of[a], pb = patch_of[b];
     if (pa < 0 || pb < 0 || pa == pb) continue;
-    ++boundary[(std::uint64_t(std::min(pa, pb)) << 32) | std::uint64_t(std::max(pa, pb))];
+    if (pa > pb) {
+      std::swap(pa, pb);
+      std::swap(a, b);
+    }
+    const std::uint64_t key = (std::uint64_t(pa) << 32) | std::uint64_t(pb);
+    ++boundary[key];
+    const Eigen::Vector3f d = (cloud.points[a] - cloud.points[b]).normalized();
+    convexity[key] += (normal_sum[pa] - normal_sum[pb]).dot(d);
   }
   const float cos_patch_smooth = static_cast<float>(std::cos(cfg.patch_smooth_angle_deg * M_PI / 180.0));
   UnionFind merged(np);
@@ -338,8 +349,7 @@ SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConf
     if (count < cfg.min_boundary_edges) continue;
     const Eigen::Vector3f& na = normal_sum[pa];
     const Eigen::Vector3f& nb = normal_sum[pb];
-    const Eigen::Vector3f d = (centroid[pa] - centroid[pb]).normalized();
-    const bool convex = (na - nb).dot(d) > cfg.patch_concavity_tolerance;
+    const bool convex = convexity[key] / count > cfg.patch_concavity_tolerance;
     const bool smooth = na.dot(nb) > cos_patch_smooth;
     // Parallel patches of different colour stay apart (thin objects lying on others).
     const bool same_color = !use_color || (color_sum[pa] - color_sum[pb]).norm() < cfg.patch_color_threshold;

@@ -1,0 +1,64 @@
+// Per-frame OctoMap fusion on the real 640x480 cabinet frames at 5 cm: opo's discretized
+// insertion (depth -> cloud -> world -> OcTree) against stock octomap insertPointCloud on the
+// raw cloud of the same frames, in the same run.
+// Run: taskset -c 0 build/bin/bench_mapping
+#include <benchmark/benchmark.h>
+
+#include "opo/core/io.h"
+#include "opo/datasets/tum.h"
+#include "opo/mapping/occupancy_map.h"
+
+namespace {
+
+struct Frames {
+  opo::TumDataset ds;
+  std::vector<opo::PointCloud> clouds;
+  std::vector<Eigen::Isometry3d> poses;
+};
+
+const Frames& frames() {
+  static const Frames f = [] {
+    Frames out;
+    out.ds = opo::open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet").value();
+    for (std::size_t i = 0; i < out.ds.frames.size(); i += 4) {
+      const opo::RgbdFrame fr = opo::load_tum_frame(out.ds, i).value();
+      out.clouds.push_back(opo::depth_to_cloud(fr, out.ds.intrinsics));
+      out.poses.push_back(*fr.T_world_camera);
+    }
+    return out;
+  }();
+  return f;
+}
+
+void run(benchmark::State& state, bool discretize) {
+  const Frames& f = frames();
+  opo::OccupancyMapConfig cfg;
+  cfg.discretize = discretize;
+  std::size_t k = 0;
+  auto map = std::make_unique<opo::OccupancyMap>(cfg);
+  for (auto _ : state) {
+    map->insert(f.clouds[k % f.clouds.size()], f.poses[k % f.clouds.size()]);
+    if (++k % f.clouds.size() == 0) {
+      state.PauseTiming();
+      map = std::make_unique<opo::OccupancyMap>(cfg);  // keep the map's growth comparable
+      state.ResumeTiming();
+    }
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Insert_Discretized(benchmark::State& s) { run(s, true); }
+void BM_Insert_StockInsertPointCloud(benchmark::State& s) { run(s, false); }
+BENCHMARK(BM_Insert_Discretized)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_Insert_StockInsertPointCloud)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  opo::configure_process_allocator();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,46 @@
+// OctoMap fusion of RGB-D frames (OctoMap stays inside occupancy_map.cpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "opo/core/status.h"
+#include "opo/perception/cloud.h"
+
+namespace opo {
+
+struct OccupancyMapConfig {
+  double resolution_m = 0.05;
+  double max_range_m = 5.0;       // rays are truncated here (free space up to it, no endpoint)
+  bool discretize = true;         // OctoMap's discretized insertion: one ray per voxel endpoint
+  int pixel_stride = 1;           // use every n-th pixel of organised clouds
+};
+
+class OccupancyMap {
+ public:
+  explicit OccupancyMap(const OccupancyMapConfig& config = OccupancyMapConfig());
+  ~OccupancyMap();
+  OccupancyMap(const OccupancyMap&) = delete;
+  OccupancyMap& operator=(const OccupancyMap&) = delete;
+
+  // Inserts a cloud given in the camera frame, with its sensor origin at T_world_camera.
+  void insert(const PointCloud& cloud_camera, const Eigen::Isometry3d& T_world_camera);
+
+  std::size_t num_leaves() const;
+  std::size_t num_occupied() const;
+  std::vector<Eigen::Vector3d> occupied_centers() const;
+  // 1 occupied, 0 free, -1 unknown.
+  int query(const Eigen::Vector3d& p_world) const;
+
+  // Binary .bt (occupancy only) or full .ot; written atomically.
+  Status write(const std::string& path) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace opo
