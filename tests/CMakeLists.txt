@@ -29,3 +29,4 @@ opo_add_test(test_perception_segmentation perception/test_segmentation.cpp opo::
 opo_add_test(test_apps_cli_segment apps/test_cli_segment.cpp opo_cli)
 opo_add_test(test_datasets_tum datasets/test_tum.cpp opo::datasets)
 opo_add_test(test_mapping_occupancy_map mapping/test_occupancy_map.cpp opo::mapping opo::datasets opo::planning)
+opo_add_test(test_mapping_offline_mapper mapping/test_offline_mapper.cpp opo::mapping opo_cli)

@@ -22,6 +22,7 @@ Command make_fk_command();
 Command make_project_command();
 Command make_plan_command();
 Command make_segment_command();
+Command make_map_command();
 
 std::vector<Command> all_commands();
 

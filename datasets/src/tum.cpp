@@ -172,6 +172,7 @@ Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& op
   std::vector<StampedDetections> dets;
   const std::string det_path = (fs::path(dir) / "detections_2d.txt").string();
   if (fs::exists(det_path)) {
+    ds.has_detections = true;
     auto rows = read_rows(det_path);
     if (!rows) return rows.status();
     for (const Row& r : *rows) {

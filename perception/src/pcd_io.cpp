@@ -161,3 +161,40 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
 }
 
 }  // namespace opo
+
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+namespace opo {
+namespace {
+template <typename Write>
+Status write_points(const std::vector<Eigen::Vector3f>& pts, const std::string& path, const char* ext, Write&& w) {
+  pcl::PointCloud<pcl::PointXYZ> c;
+  c.reserve(pts.size());
+  for (const auto& p : pts) c.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  c.width = static_cast<std::uint32_t>(c.size());
+  c.height = 1;
+  const std::string tmp = path + ".tmp" + ext;
+  if (w(tmp, c) < 0) {
+    std::filesystem::remove(tmp);
+    return Status::io_error("cannot write '" + path + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return Status::io_error("cannot rename '" + tmp + "': " + ec.message());
+  return Status::ok();
+}
+}  // namespace
+
+Status write_points_pcd(const std::vector<Eigen::Vector3f>& pts, const std::string& path) {
+  return write_points(pts, path, ".pcd", [](const std::string& p, const pcl::PointCloud<pcl::PointXYZ>& c) {
+    return pcl::PCDWriter().writeBinary(p, c);
+  });
+}
+
+Status write_points_ply(const std::vector<Eigen::Vector3f>& pts, const std::string& path) {
+  return write_points(pts, path, ".ply", [](const std::string& p, const pcl::PointCloud<pcl::PointXYZ>& c) {
+    return pcl::PLYWriter().write(p, c, /*binary=*/true, /*use_camera=*/false);
+  });
+}
+}  // namespace opo

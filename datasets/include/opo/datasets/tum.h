@@ -37,6 +37,7 @@ struct TumDataset {
   int skipped_frames = 0;            // missing images or no depth within tolerance
   std::vector<std::string> warnings;
   bool has_groundtruth = false;
+  bool has_detections = false;  // detections_2d.txt present
 };
 
 Result<PinholeCamera> tum_preset(const std::string& name);

@@ -32,3 +32,10 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
                              const std::string& output_path);
 
 }  // namespace opo
+
+namespace opo {
+// Plain xyz (+ rgba when given) clouds: binary PCD, and standard binary PLY (no PCL camera
+// element, so MeshLab / Open3D / CloudCompare read it). Both atomic.
+Status write_points_pcd(const std::vector<Eigen::Vector3f>& points, const std::string& path);
+Status write_points_ply(const std::vector<Eigen::Vector3f>& points, const std::string& path);
+}  // namespace opo

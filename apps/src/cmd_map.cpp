@@ -1,0 +1,213 @@
+// opo map: offline mapping of a TUM RGB-D dataset into an OctoMap and an object map.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <ostream>
+
+#include "commands.h"
+#include "opo/core/io.h"
+#include "opo/core/json.h"
+#include "opo/core/log.h"
+#include "opo/datasets/tum.h"
+#include "opo/mapping/object_map.h"
+#include "opo/mapping/occupancy_map.h"
+#include "opo/mapping/offline_mapper.h"
+
+namespace opo::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MapOptions {
+  std::string dataset, out, config, intrinsics;
+  double depth_scale = 0.0;
+  bool use_groundtruth = false;
+  double resolution = 0.05;
+  int stride = 2;
+};
+
+std::vector<unsigned char> render_map_png(const OccupancyMap& occ, const ObjectMap& objects,
+                                          const std::vector<Eigen::Isometry3d>& path) {
+  const auto occupied = occ.occupied_centers();
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (const auto& p : occupied) {
+    lo = lo.cwiseMin(p.head<2>());
+    hi = hi.cwiseMax(p.head<2>());
+  }
+  for (const auto& T : path) {
+    lo = lo.cwiseMin(T.translation().head<2>());
+    hi = hi.cwiseMax(T.translation().head<2>());
+  }
+  if (occupied.empty() && path.empty()) lo = hi = Eigen::Vector2d::Zero();
+  const int S = 800;
+  const double span = std::max((hi - lo).maxCoeff(), 1.0) * 1.1;
+  const Eigen::Vector2d mid = 0.5 * (lo + hi);
+  auto px = [&](const Eigen::Vector2d& p) {
+    return cv::Point(static_cast<int>(S / 2 + (p.x() - mid.x()) / span * S), static_cast<int>(S / 2 - (p.y() - mid.y()) / span * S));
+  };
+  cv::Mat img(S, S, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (const auto& p : occupied) {
+    const double shade = std::clamp(200.0 - 60.0 * p.z(), 60.0, 220.0);
+    cv::circle(img, px(p.head<2>()), 1, cv::Scalar(shade, shade, shade), cv::FILLED);
+  }
+  for (const auto& o : objects.objects()) {
+    const auto c = o.box.corners();
+    std::vector<cv::Point> poly = {px(c[0].head<2>()), px(c[1].head<2>()), px(c[3].head<2>()), px(c[2].head<2>())};
+    cv::polylines(img, poly, true, cv::Scalar(0, 90, 220), 2, cv::LINE_AA);
+    std::vector<cv::Point> ell;
+    for (int i = 0; i < 72; ++i) ell.push_back(px(o.ellipsoid.surface_point(2 * M_PI * i / 72, 0).head<2>()));
+    cv::polylines(img, ell, true, cv::Scalar(0, 160, 255), 1, cv::LINE_AA);
+    cv::putText(img, o.label + " " + std::to_string(o.id), px(o.box.center.head<2>()), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(0, 60, 160), 1, cv::LINE_AA);
+  }
+  for (std::size_t i = 1; i < path.size(); ++i)
+    cv::line(img, px(path[i - 1].translation().head<2>()), px(path[i].translation().head<2>()), cv::Scalar(200, 120, 0), 2, cv::LINE_AA);
+  cv::putText(img, "opo map: occupancy (grey), object boxes (blue), ellipsoids (orange), camera path", cv::Point(10, 20),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const int m_px = static_cast<int>(S / span);
+  cv::line(img, cv::Point(20, S - 20), cv::Point(20 + m_px, S - 20), cv::Scalar(0, 0, 0), 2);
+  cv::putText(img, "1 m", cv::Point(24, S - 28), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
+  std::vector<unsigned char> png;
+  cv::imencode(".png", img, png);
+  return png;
+}
+
+int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
+  const char* cmd = "map";
+  if (!o.use_groundtruth) {
+    return report_error(err, cmd, Status::invalid_argument(
+        "camera tracking is not implemented yet: pass --use-groundtruth-poses (the dataset needs groundtruth.txt)"));
+  }
+  TumOptions topt;
+  if (!o.intrinsics.empty()) {
+    auto k = parse_number_list(o.intrinsics, "--intrinsics (fx fy cx cy)", 4);
+    if (!k) return report_error(err, cmd, k.status());
+    topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
+  }
+  if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
+  ObjectMapConfig ocfg;
+  if (!o.config.empty()) {
+    auto sc = load_segmentation_config(o.config);
+    if (!sc) return report_error(err, cmd, sc.status());
+    ocfg.segmentation = *sc;
+  }
+  auto ds = open_tum_dataset(o.dataset, topt);
+  if (!ds) return report_error(err, cmd, ds.status());
+  if (!ds->has_groundtruth) {
+    return report_error(err, cmd, Status::invalid_argument("--use-groundtruth-poses: '" + o.dataset + "' has no groundtruth.txt"));
+  }
+  if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
+  log::info(log::cat(ds->frames.size(), " frames; objects from ",
+                     ds->has_detections ? "2-D detections" : "geometric segmentation"));
+
+  OfflineMappingConfig mcfg;
+  mcfg.occupancy.resolution_m = o.resolution;
+  mcfg.occupancy.pixel_stride = o.stride;
+  mcfg.objects = ocfg;
+  auto mapped = map_dataset_with_groundtruth(*ds, mcfg, [](std::size_t i, std::size_t n, double fps) {
+    log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));
+  });
+  if (!mapped) return report_error(err, cmd, mapped.status());
+  const OccupancyMap& occ = *mapped->occupancy;
+  const ObjectMap& objects = *mapped->objects;
+  const std::vector<Eigen::Isometry3d>& path = mapped->trajectory;
+  const std::vector<double>& stamps = mapped->timestamps_s;
+  const int frames_without_pose = mapped->frames_without_pose;
+  const double ms_load = mapped->ms_load, ms_octomap = mapped->ms_octomap, ms_objects = mapped->ms_objects;
+  std::vector<Eigen::Vector3f> map_points;
+  for (const auto& p : occ.occupied_centers()) map_points.push_back(p.cast<float>());
+
+  // ---- outputs, each written atomically
+  json::Json j;
+  j["frame"] = "world";
+  j["objects"] = json::Json::array();
+  for (const auto& ob : objects.objects()) {
+    const Eigen::Quaterniond q(ob.ellipsoid.rotation);
+    j["objects"].push_back({{"id", std::to_string(ob.id)},
+                            {"label", ob.label},
+                            {"center", json::from_vector(ob.box.center)},
+                            {"yaw_rad", ob.box.yaw_rad},
+                            {"extent", json::from_vector(ob.box.extent)},
+                            {"ellipsoid",
+                             {{"center", json::from_vector(ob.ellipsoid.center)},
+                              {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+                              {"radii", json::from_vector(ob.ellipsoid.radii)}}},
+                            {"n_observations", ob.n_observations},
+                            {"n_points", ob.points.size()}});
+  }
+  j["clusters"] = json::Json::array();
+  for (const auto& c : objects.clusters()) {
+    json::Json ids = json::Json::array();
+    for (int id : c.object_ids) ids.push_back(std::to_string(id));
+    j["clusters"].push_back({{"id", c.id}, {"object_ids", ids}, {"center", json::from_vector(c.box.center)},
+                             {"yaw_rad", c.box.yaw_rad}, {"extent", json::from_vector(c.box.extent)}});
+  }
+  const fs::path dir(o.out);
+  std::string tum = "# camera trajectory used for mapping (T_world_camera): t tx ty tz qx qy qz qw\n";
+  char line[256];
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Eigen::Quaterniond q(path[i].linear());
+    const Eigen::Vector3d p = path[i].translation();
+    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamps[i], p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
+    tum += line;
+  }
+  const double n = std::max<double>(1, path.size());
+  json::Json timing = {{"frames", path.size()},
+                       {"load_and_cloud_ms_per_frame", ms_load / n},
+                       {"octomap_ms_per_frame", ms_octomap / n},
+                       {"objects_ms_per_frame", ms_objects / n},
+                       {"total_s", mapped->total_s}};
+  std::ostringstream cfg_used;
+  cfg_used << "dataset: " << o.dataset << "\nposes: groundtruth\noctomap_resolution_m: " << o.resolution
+           << "\npixel_stride: " << o.stride << "\nintrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", "
+           << ds->intrinsics.cx << ", " << ds->intrinsics.cy << "]\ndepth_scale: " << ds->depth_scale << "\n";
+  std::vector<unsigned char> png = render_map_png(occ, objects, path);
+  fs::create_directories(dir / "objects");
+  for (Status s : {write_file_atomic((dir / "objects.json").string(), json::dump(j)),
+                   occ.write((dir / "octomap.bt").string()),
+                   write_points_pcd(map_points, (dir / "map.pcd").string()),
+                   write_points_ply(map_points, (dir / "map.ply").string()),
+                   write_file_atomic((dir / "trajectory.tum").string(), tum),
+                   write_file_atomic((dir / "timing.json").string(), json::dump(timing)),
+                   write_file_atomic((dir / "config_used.yaml").string(), cfg_used.str()),
+                   write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end()))}) {
+    if (!s) return report_error(err, cmd, s);
+  }
+  for (const auto& ob : objects.objects()) {
+    if (Status s = write_points_ply(ob.points, (dir / "objects" / (std::to_string(ob.id) + ".ply")).string()); !s)
+      return report_error(err, cmd, s);
+  }
+  out << "mapped " << path.size() << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
+      << " without a pose) with ground-truth poses; " << objects.objects().size() << " objects, "
+      << occ.num_occupied() << " occupied voxels\nwrote " << o.out
+      << "/: objects.json, octomap.bt, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, timing.json, "
+         "config_used.yaml, map.png\n";
+  return 0;
+}
+
+}  // namespace
+
+Command make_map_command() {
+  auto o = std::make_shared<MapOptions>();
+  Command c;
+  c.setup = [o](CLI::App& app) {
+    CLI::App* sub = app.add_subcommand("map", "Map a TUM RGB-D dataset: OctoMap + object map (boxes, ellipsoids, clusters)");
+    sub->add_option("--dataset", o->dataset, "TUM-layout folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml)")->required();
+    sub->add_option("--out", o->out, "output folder")->required();
+    sub->add_option("--config", o->config, "segmentation YAML");
+    sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
+    sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")
+        ->check(CLI::PositiveNumber);
+    sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses (required for now)");
+    sub->add_option("--resolution", o->resolution, "OctoMap resolution (m)")->check(CLI::Range(0.01, 1.0))->capture_default_str();
+    sub->add_option("--pixel-stride", o->stride, "use every n-th pixel for the OctoMap")->check(CLI::Range(1, 16))->capture_default_str();
+    return sub;
+  };
+  c.run = [o](std::ostream& out, std::ostream& err) { return run_map(*o, out, err); };
+  return c;
+}
+
+}  // namespace opo::apps

@@ -1,0 +1,78 @@
+// Object map: per-frame object clusters associated over time into map objects with a fused,
+// voxelised cloud, a gravity-aligned box and an ellipsoid; objects closer than a gap form
+// clusters for planning (paper §7.1, VP-SOM assumption).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "opo/core/box.h"
+#include "opo/core/camera.h"
+#include "opo/perception/rgbd.h"
+#include "opo/perception/segmentation.h"
+
+namespace opo {
+
+struct ObjectMapConfig {
+  double voxel_m = 0.02;                // fused object clouds
+  double association_distance_m = 0.6;  // centroid distance beyond the boxes' half sizes
+  int min_cluster_points = 300;         // per-frame clusters smaller than this are ignored
+  double min_object_height_m = 0.08;    // flatter clusters are floor / table patches, not objects
+  int min_observations = 3;             // objects seen fewer times are pruned at the end
+  double min_detection_score = 0.15;
+  // When the dataset comes with detections, a frame without any has no objects (the detector
+  // saw none) instead of falling back to geometric segmentation.
+  bool detections_only = false;
+  double cluster_gap_m = 0.3;           // objects closer than this form one cluster
+  double box_percentile = 0.02;         // extents from the 2nd..98th percentile (outliers)
+  SegmentationConfig segmentation;
+};
+
+struct MapObject {
+  int id = 0;
+  std::string label;
+  GravityBox box;
+  Ellipsoid ellipsoid;
+  int n_observations = 0;
+  std::vector<Eigen::Vector3f> points;  // voxelised fused cloud (world)
+  std::vector<Eigen::Vector3d> extent_history;  // box extent after each observation
+};
+
+struct ObjectCluster {
+  int id = 0;
+  std::vector<int> object_ids;
+  GravityBox box;
+  Ellipsoid ellipsoid;
+};
+
+// Gravity-aligned box of points: yaw minimising the footprint area (1 degree search), extents
+// from robust percentiles.
+GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& points, double percentile = 0.02);
+
+// Object clusters of one frame in the world frame: inside each 2-D detection when given
+// (largest segment after support-plane removal), else every geometric segment.
+std::vector<std::vector<Eigen::Vector3f>> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& camera,
+                                                                const Eigen::Isometry3d& T_world_camera,
+                                                                const ObjectMapConfig& config,
+                                                                std::vector<std::string>* labels);
+
+class ObjectMap {
+ public:
+  explicit ObjectMap(ObjectMapConfig config = ObjectMapConfig()) : config_(std::move(config)) {}
+  // Associates one cluster (world points) with a map object or starts a new one.
+  void integrate(const std::vector<Eigen::Vector3f>& cluster, const std::string& label);
+  // Prunes objects seen too rarely and refits every box; call once at the end.
+  void finalize();
+  const std::vector<MapObject>& objects() const { return objects_; }
+  std::vector<ObjectCluster> clusters() const;
+
+ private:
+  void refit(MapObject* o) const;
+  ObjectMapConfig config_;
+  std::vector<MapObject> objects_;
+  int next_id_ = 0;
+};
+
+}  // namespace opo

@@ -1,0 +1,209 @@
+#include "opo/mapping/object_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+#include "opo/core/geometry.h"
+
+namespace opo {
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+long long voxel_key(const Eigen::Vector3f& p, double voxel) {
+  const Eigen::Vector3i c = (p.cast<double>() / voxel).array().floor().cast<int>();
+  return (static_cast<long long>(c.x() & 0x1FFFFF) << 42) | (static_cast<long long>(c.y() & 0x1FFFFF) << 21) |
+         static_cast<long long>(c.z() & 0x1FFFFF);
+}
+
+}  // namespace
+
+GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& pts, double q) {
+  GravityBox best;
+  if (pts.empty()) return best;
+  double best_area = 1e18;
+  std::vector<double> xs(pts.size()), ys(pts.size()), zs(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) zs[i] = pts[i].z();
+  const double z0 = percentile(zs, q), z1 = percentile(zs, 1.0 - q);
+  for (int deg = 0; deg < 90; ++deg) {
+    const double yaw = deg * kPi / 180.0, c = std::cos(yaw), s = std::sin(yaw);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      xs[i] = c * pts[i].x() + s * pts[i].y();
+      ys[i] = -s * pts[i].x() + c * pts[i].y();
+    }
+    const double x0 = percentile(xs, q), x1 = percentile(xs, 1.0 - q);
+    const double y0 = percentile(ys, q), y1 = percentile(ys, 1.0 - q);
+    const double area = (x1 - x0) * (y1 - y0);
+    if (area < best_area) {
+      best_area = area;
+      const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+      best.yaw_rad = yaw;
+      best.center = {c * cx - s * cy, s * cx + c * cy, 0.5 * (z0 + z1)};
+      best.extent = {std::max(x1 - x0, 0.01), std::max(y1 - y0, 0.01), std::max(z1 - z0, 0.01)};
+    }
+  }
+  return best;
+}
+
+std::vector<std::vector<Eigen::Vector3f>> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& cam,
+                                                                const Eigen::Isometry3d& T_wc,
+                                                                const ObjectMapConfig& cfg,
+                                                                std::vector<std::string>* labels) {
+  std::vector<std::vector<Eigen::Vector3f>> out;
+  if (labels) labels->clear();
+  const PointCloud cloud = depth_to_cloud(frame, cam);
+  SegmentationConfig seg = cfg.segmentation;
+  seg.gravity_up = T_wc.linear().transpose() * Eigen::Vector3d::UnitZ();  // world z is up
+  auto to_world = [&](const std::vector<Eigen::Vector3f>& pc) {
+    std::vector<Eigen::Vector3f> w;
+    w.reserve(pc.size());
+    const Eigen::Matrix3f R = T_wc.linear().cast<float>();
+    const Eigen::Vector3f t = T_wc.translation().cast<float>();
+    for (const auto& p : pc) w.push_back(R * p + t);
+    return w;
+  };
+  if (!frame.detections.empty()) {
+    for (const Detection2d& d : frame.detections) {
+      if (d.score < cfg.min_detection_score) continue;
+      // Crop the organised cloud to the box (clamped to the image).
+      const int u0 = std::clamp(static_cast<int>(d.x_min_px), 0, cloud.width - 1);
+      const int v0 = std::clamp(static_cast<int>(d.y_min_px), 0, cloud.height - 1);
+      const int u1 = std::clamp(static_cast<int>(d.x_min_px + d.width_px), u0 + 1, cloud.width);
+      const int v1 = std::clamp(static_cast<int>(d.y_min_px + d.height_px), v0 + 1, cloud.height);
+      PointCloud crop;
+      crop.width = u1 - u0;
+      crop.height = v1 - v0;
+      for (int v = v0; v < v1; ++v)
+        for (int u = u0; u < u1; ++u) crop.points.push_back(cloud.points[static_cast<std::size_t>(v) * cloud.width + u]);
+      if (!cloud.rgba.empty())
+        for (int v = v0; v < v1; ++v)
+          for (int u = u0; u < u1; ++u) crop.rgba.push_back(cloud.rgba[static_cast<std::size_t>(v) * cloud.width + u]);
+      SegmentationConfig s2 = seg;
+      s2.min_plane_points = std::min(seg.min_plane_points, static_cast<int>(crop.size() / 10));
+      const SegmentationResult r = segment_cloud(crop, s2);
+      if (r.num_segments == 0) continue;
+      // The detected object is the segment that fills the centre of the box (not the largest:
+      // background through the box can be larger).
+      std::vector<int> central(r.num_segments + 2, 0);
+      for (int v = crop.height / 4; v < 3 * crop.height / 4; ++v)
+        for (int u = crop.width / 4; u < 3 * crop.width / 4; ++u) ++central[r.labels[static_cast<std::size_t>(v) * crop.width + u]];
+      std::uint32_t best_label = 2;
+      for (int l = 2; l < r.num_segments + 2; ++l)
+        if (central[l] > central[best_label]) best_label = static_cast<std::uint32_t>(l);
+      std::vector<Eigen::Vector3f> pts;
+      for (std::size_t i = 0; i < crop.size(); ++i)
+        if (r.labels[i] == best_label) pts.push_back(crop.points[i]);
+      if (static_cast<int>(pts.size()) < cfg.min_cluster_points) continue;
+      out.push_back(to_world(pts));
+      if (labels) labels->push_back(d.label.empty() ? "object" : d.label);
+    }
+    return out;
+  }
+  if (cfg.detections_only) return out;
+  const SegmentationResult r = segment_cloud(cloud, seg);
+  std::vector<std::vector<Eigen::Vector3f>> segs(r.num_segments);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (r.labels[i] >= 2) segs[r.labels[i] - 2].push_back(cloud.points[i]);
+  for (auto& s : segs) {
+    if (static_cast<int>(s.size()) < cfg.min_cluster_points) continue;
+    out.push_back(to_world(s));
+    if (labels) labels->push_back("object");
+  }
+  return out;
+}
+
+void ObjectMap::refit(MapObject* o) const {
+  o->box = fit_gravity_box(o->points, config_.box_percentile);
+  o->ellipsoid = o->box.circumscribed_ellipsoid();
+  o->ellipsoid.radii /= std::sqrt(3.0);  // inscribed: semi-axes = half extents
+}
+
+void ObjectMap::integrate(const std::vector<Eigen::Vector3f>& cluster, const std::string& label) {
+  if (static_cast<int>(cluster.size()) < config_.min_cluster_points) return;
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();
+  for (const auto& p : cluster) c += p;
+  c /= static_cast<float>(cluster.size());
+  const GravityBox cb = fit_gravity_box(cluster, config_.box_percentile);
+  if (cb.extent.z() < config_.min_object_height_m) return;
+  MapObject* target = nullptr;
+  double best = 1e18;
+  for (auto& o : objects_) {
+    if (!label.empty() && !o.label.empty() && label != o.label) continue;
+    const double d = (o.box.center - c.cast<double>()).head<2>().norm();
+    const double reach = 0.5 * (o.box.extent.head<2>().norm() + cb.extent.head<2>().norm()) * 0.5 +
+                         config_.association_distance_m;
+    if (d < reach && d < best) {
+      best = d;
+      target = &o;
+    }
+  }
+  if (!target) {
+    objects_.push_back(MapObject{});
+    target = &objects_.back();
+    target->id = next_id_++;
+    target->label = label;
+  }
+  std::unordered_set<long long> have;
+  for (const auto& p : target->points) have.insert(voxel_key(p, config_.voxel_m));
+  for (const auto& p : cluster)
+    if (have.insert(voxel_key(p, config_.voxel_m)).second) target->points.push_back(p);
+  ++target->n_observations;
+  refit(target);
+  target->extent_history.push_back(target->box.extent);
+}
+
+void ObjectMap::finalize() {
+  objects_.erase(std::remove_if(objects_.begin(), objects_.end(),
+                                [&](const MapObject& o) { return o.n_observations < config_.min_observations; }),
+                 objects_.end());
+  for (auto& o : objects_) refit(&o);
+}
+
+std::vector<ObjectCluster> ObjectMap::clusters() const {
+  const int n = static_cast<int>(objects_.size());
+  std::vector<int> group(n);
+  for (int i = 0; i < n; ++i) group[i] = i;
+  auto root = [&](int i) {
+    while (group[i] != i) i = group[i] = group[group[i]];
+    return i;
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      // Gap between the two boxes, approximated by the footprint-circle distance.
+      const auto& a = objects_[i].box;
+      const auto& b = objects_[j].box;
+      double gap = 1e18;
+      for (const auto& p : a.corners()) gap = std::min(gap, b.signed_distance(p));
+      for (const auto& p : b.corners()) gap = std::min(gap, a.signed_distance(p));
+      if (gap < config_.cluster_gap_m) group[root(i)] = root(j);
+    }
+  std::vector<ObjectCluster> out;
+  std::vector<int> index(n, -1);
+  for (int i = 0; i < n; ++i) {
+    const int r = root(i);
+    if (index[r] < 0) {
+      index[r] = static_cast<int>(out.size());
+      out.push_back(ObjectCluster{});
+      out.back().id = static_cast<int>(out.size()) - 1;
+    }
+    out[index[r]].object_ids.push_back(objects_[i].id);
+  }
+  for (auto& c : out) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int id : c.object_ids)
+      for (const auto& o : objects_)
+        if (o.id == id) pts.insert(pts.end(), o.points.begin(), o.points.end());
+    c.box = fit_gravity_box(pts, config_.box_percentile);
+    c.ellipsoid = c.box.circumscribed_ellipsoid();
+    c.ellipsoid.radii /= std::sqrt(3.0);
+  }
+  return out;
+}
+
+}  // namespace opo

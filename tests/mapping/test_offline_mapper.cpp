@@ -1,0 +1,113 @@
+#include "opo/mapping/offline_mapper.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "opo/apps/cli.h"
+#include "opo/core/json.h"
+#include "opo/planning/distance_field.h"
+
+namespace opo {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kCabinet = std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet";
+constexpr double kMaxExtentChange = 0.10;  // over the last half of the sequence
+
+TEST(OfflineMapper, CabinetIsOneDominantStableObject) {
+  auto ds = open_tum_dataset(kCabinet);
+  ASSERT_TRUE(ds.is_ok());
+  auto r = map_dataset_with_groundtruth(*ds, OfflineMappingConfig());
+  ASSERT_TRUE(r.is_ok()) << r.status().message();
+  const auto& objs = r->objects->objects();
+  ASSERT_GE(objs.size(), 1u);
+  const MapObject* dominant = &objs[0];
+  int total_obs = 0;
+  for (const auto& o : objs) {
+    total_obs += o.n_observations;
+    if (o.n_observations > dominant->n_observations) dominant = &o;
+  }
+  EXPECT_GE(dominant->n_observations, 0.8 * total_obs);
+  EXPECT_GE(dominant->n_observations, 20);
+  // Extent stability: every box over the last half within 10% of the final one.
+  const auto& h = dominant->extent_history;
+  const Eigen::Vector3d final_extent = dominant->box.extent;
+  for (std::size_t i = h.size() / 2; i < h.size(); ++i) {
+    const double change = ((h[i] - final_extent).cwiseAbs().array() / final_extent.array()).maxCoeff();
+    EXPECT_LT(change, kMaxExtentChange) << "observation " << i;
+  }
+  std::printf("cabinet: %d observations, extent %.2f x %.2f x %.2f m, %zu occupied voxels\n",
+              dominant->n_observations, final_extent.x(), final_extent.y(), final_extent.z(),
+              r->occupancy->num_occupied());
+}
+
+TEST(OfflineMapper, OpoMapOutputsLoadBack) {
+  const fs::path out = fs::path(::testing::TempDir()) / "map_cabinet";
+  fs::remove_all(out);
+  std::ostringstream o, e;
+  ASSERT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--use-groundtruth-poses", "--out", out.string()}, o, e), 0) << e.str();
+  for (const char* f : {"objects.json", "octomap.bt", "map.pcd", "map.ply", "trajectory.tum", "timing.json",
+                        "config_used.yaml", "map.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  auto j = json::load_file((out / "objects.json").string());
+  ASSERT_TRUE(j.is_ok());
+  ASSERT_GE((*j)["objects"].size(), 1u);
+  EXPECT_EQ((*j)["objects"][0]["extent"].size(), 3u);
+  EXPECT_TRUE(fs::exists(out / "objects" / ((*j)["objects"][0]["id"].get<std::string>() + ".ply")));
+  auto octo = load_octomap_occupied((out / "octomap.bt").string(), -1e9, nullptr);  // OctoMap reader
+  ASSERT_TRUE(octo.is_ok()) << octo.status().message();
+  EXPECT_GT(octo->size(), 1000u);
+  auto pcd = load_pcd((out / "map.pcd").string());  // PCL reader
+  ASSERT_TRUE(pcd.is_ok()) << pcd.status().message();
+  EXPECT_GT(pcd->size(), 1000u);
+  std::ifstream ply(out / "map.ply", std::ios::binary);
+  std::string header, line;
+  while (std::getline(ply, line) && line != "end_header") header += line + "\n";
+  EXPECT_NE(header.find("element vertex " + std::to_string(pcd->size())), std::string::npos) << header;
+  EXPECT_EQ(header.find("camera"), std::string::npos) << "non-standard camera element: " << header;
+  // No temporary files left behind.
+  for (const auto& f : fs::directory_iterator(out)) EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
+}
+
+TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {
+  std::ostringstream o, e;
+  const fs::path out = fs::path(::testing::TempDir()) / "map_bad";
+  fs::remove_all(out);
+  EXPECT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--out", out.string()}, o, e), 2);
+  EXPECT_NE(e.str().find("--use-groundtruth-poses"), std::string::npos);
+  const fs::path empty = fs::path(::testing::TempDir()) / "empty_ds";
+  fs::remove_all(empty);
+  fs::create_directories(empty);
+  std::ofstream(empty / "rgb.txt") << "# none\n";
+  std::ofstream(empty / "depth.txt") << "# none\n";
+  std::ofstream(empty / "camera.yaml") << "fx: 525\nfy: 525\ncx: 319.5\ncy: 239.5\n";
+  std::ostringstream o2, e2;
+  EXPECT_NE(apps::run_cli({"map", "--dataset", empty.string(), "--use-groundtruth-poses", "--out", out.string()}, o2, e2), 0);
+  EXPECT_NE(e2.str().find("no usable frames"), std::string::npos) << e2.str();
+  EXPECT_FALSE(fs::exists(out / "objects.json"));
+  // A truncated depth PNG in the middle of the sequence: exit non-zero, nothing written.
+  const fs::path broken = fs::path(::testing::TempDir()) / "broken_ds";
+  fs::remove_all(broken);
+  fs::create_directories(broken / "depth");
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "camera.yaml"}) fs::copy_file(fs::path(kCabinet) / f, broken / f);
+  fs::create_directory_symlink(fs::path(kCabinet) / "rgb", broken / "rgb");
+  for (const auto& f : fs::directory_iterator(fs::path(kCabinet) / "depth")) fs::copy_file(f.path(), broken / "depth" / f.path().filename());
+  {
+    const fs::path victim = broken / "depth" / "1341841280.1825.png";
+    std::ifstream in(victim, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    std::ofstream(victim, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 4);
+  }
+  std::ostringstream o3, e3;
+  EXPECT_EQ(apps::run_cli({"map", "--dataset", broken.string(), "--use-groundtruth-poses", "--out", out.string()}, o3, e3), 1);
+  EXPECT_NE(e3.str().find("cannot be decoded"), std::string::npos) << e3.str();
+  EXPECT_FALSE(fs::exists(out / "objects.json"));
+  EXPECT_FALSE(fs::exists(out / "octomap.bt"));
+}
+
+}  // namespace
+}  // namespace opo
