@@ -51,12 +51,9 @@ GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& pts, double q) {
   return best;
 }
 
-std::vector<std::vector<Eigen::Vector3f>> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& cam,
-                                                                const Eigen::Isometry3d& T_wc,
-                                                                const ObjectMapConfig& cfg,
-                                                                std::vector<std::string>* labels) {
-  std::vector<std::vector<Eigen::Vector3f>> out;
-  if (labels) labels->clear();
+std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& cam,
+                                               const Eigen::Isometry3d& T_wc, const ObjectMapConfig& cfg) {
+  std::vector<FrameObject> out;
   const PointCloud cloud = depth_to_cloud(frame, cam);
   SegmentationConfig seg = cfg.segmentation;
   seg.gravity_up = T_wc.linear().transpose() * Eigen::Vector3d::UnitZ();  // world z is up
@@ -97,34 +94,51 @@ std::vector<std::vector<Eigen::Vector3f>> extract_frame_objects(const RgbdFrame&
       for (int l = 2; l < r.num_segments + 2; ++l)
         if (central[l] > central[best_label]) best_label = static_cast<std::uint32_t>(l);
       std::vector<Eigen::Vector3f> pts;
-      for (std::size_t i = 0; i < crop.size(); ++i)
-        if (r.labels[i] == best_label) pts.push_back(crop.points[i]);
+      std::vector<int> pixels;
+      for (std::size_t i = 0; i < crop.size(); ++i) {
+        if (r.labels[i] != best_label) continue;
+        pts.push_back(crop.points[i]);
+        const int cu = static_cast<int>(i) % crop.width, cv = static_cast<int>(i) / crop.width;
+        pixels.push_back((v0 + cv) * cloud.width + (u0 + cu));
+      }
       if (static_cast<int>(pts.size()) < cfg.min_cluster_points) continue;
-      out.push_back(to_world(pts));
-      if (labels) labels->push_back(d.label.empty() ? "object" : d.label);
+      out.push_back({to_world(pts), std::move(pixels), d.label.empty() ? "object" : d.label});
     }
     return out;
   }
   if (cfg.detections_only) return out;
   const SegmentationResult r = segment_cloud(cloud, seg);
-  std::vector<std::vector<Eigen::Vector3f>> segs(r.num_segments);
+  std::vector<FrameObject> segs(r.num_segments);
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (r.labels[i] >= 2) segs[r.labels[i] - 2].push_back(cloud.points[i]);
+    if (r.labels[i] >= 2) {
+      segs[r.labels[i] - 2].points_world.push_back(cloud.points[i]);
+      segs[r.labels[i] - 2].pixels.push_back(static_cast<int>(i));
+    }
   for (auto& s : segs) {
-    if (static_cast<int>(s.size()) < cfg.min_cluster_points) continue;
-    out.push_back(to_world(s));
-    if (labels) labels->push_back("object");
+    if (static_cast<int>(s.points_world.size()) < cfg.min_cluster_points) continue;
+    s.points_world = to_world(s.points_world);
+    s.label = "object";
+    out.push_back(std::move(s));
   }
   return out;
 }
 
 void ObjectMap::refit(MapObject* o) const {
+  if (o->sdf && static_cast<int>(o->sdf->surface_points().size()) >= config_.min_surface_points) {
+    o->sdf->fit(&o->box, &o->ellipsoid, config_.box_percentile);
+    o->fitted_from_sdf = true;
+    return;
+  }
+  o->fitted_from_sdf = false;
   o->box = fit_gravity_box(o->points, config_.box_percentile);
   o->ellipsoid = o->box.circumscribed_ellipsoid();
   o->ellipsoid.radii /= std::sqrt(3.0);  // inscribed: semi-axes = half extents
 }
 
-void ObjectMap::integrate(const std::vector<Eigen::Vector3f>& cluster, const std::string& label) {
+void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, const PinholeCamera* camera,
+                          const Eigen::Isometry3d* T_wc) {
+  const std::vector<Eigen::Vector3f>& cluster = object.points_world;
+  const std::string& label = object.label;
   if (static_cast<int>(cluster.size()) < config_.min_cluster_points) return;
   Eigen::Vector3f c = Eigen::Vector3f::Zero();
   for (const auto& p : cluster) c += p;
@@ -153,6 +167,14 @@ void ObjectMap::integrate(const std::vector<Eigen::Vector3f>& cluster, const std
   for (const auto& p : target->points) have.insert(voxel_key(p, config_.voxel_m));
   for (const auto& p : cluster)
     if (have.insert(voxel_key(p, config_.voxel_m)).second) target->points.push_back(p);
+  if (frame && camera && T_wc && !object.pixels.empty()) {
+    if (!target->sdf) {
+      target->sdf = std::make_shared<ObjectSdf>(cb, config_.sdf_voxel_m, config_.sdf_truncation_m, config_.sdf_margin_m);
+    }
+    std::vector<std::uint8_t> mask(static_cast<std::size_t>(frame->depth.width) * frame->depth.height, 0);
+    for (int px : object.pixels) mask[px] = 1;
+    target->sdf->integrate(frame->depth, mask, *camera, *T_wc);
+  }
   ++target->n_observations;
   refit(target);
   target->extent_history.push_back(target->box.extent);

@@ -32,9 +32,9 @@ Result<OfflineMappingResult> map_dataset_with_groundtruth(
     r.occupancy->insert(cloud, T);
     r.ms_octomap += ms_since(t);
     t = Clock::now();
-    std::vector<std::string> labels;
-    const auto clusters = extract_frame_objects(*frame, ds.intrinsics, T, ocfg, &labels);
-    for (std::size_t k = 0; k < clusters.size(); ++k) r.objects->integrate(clusters[k], labels[k]);
+    for (const FrameObject& fo : extract_frame_objects(*frame, ds.intrinsics, T, ocfg)) {
+      r.objects->integrate(fo, &*frame, &ds.intrinsics, &T);
+    }
     r.ms_objects += ms_since(t);
     r.trajectory.push_back(T);
     r.timestamps_s.push_back(frame->timestamp_s);

@@ -5,12 +5,14 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "opo/core/box.h"
 #include "opo/core/camera.h"
 #include "opo/perception/rgbd.h"
+#include "opo/mapping/object_sdf.h"
 #include "opo/perception/segmentation.h"
 
 namespace opo {
@@ -27,6 +29,10 @@ struct ObjectMapConfig {
   bool detections_only = false;
   double cluster_gap_m = 0.3;           // objects closer than this form one cluster
   double box_percentile = 0.02;         // extents from the 2nd..98th percentile (outliers)
+  double sdf_voxel_m = 0.02;            // per-object TSDF
+  double sdf_truncation_m = 0.06;
+  double sdf_margin_m = 0.4;            // grid = first box inflated by this much
+  int min_surface_points = 200;         // below: fit to the fused points instead of the SDF
   SegmentationConfig segmentation;
 };
 
@@ -38,6 +44,15 @@ struct MapObject {
   int n_observations = 0;
   std::vector<Eigen::Vector3f> points;  // voxelised fused cloud (world)
   std::vector<Eigen::Vector3d> extent_history;  // box extent after each observation
+  std::shared_ptr<ObjectSdf> sdf;               // truncated SDF fused from masked depth
+  bool fitted_from_sdf = false;
+};
+
+// One object seen in one frame: its points (world) and its pixels (organised frame indices).
+struct FrameObject {
+  std::vector<Eigen::Vector3f> points_world;
+  std::vector<int> pixels;
+  std::string label;
 };
 
 struct ObjectCluster {
@@ -53,16 +68,17 @@ GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& points, double pe
 
 // Object clusters of one frame in the world frame: inside each 2-D detection when given
 // (largest segment after support-plane removal), else every geometric segment.
-std::vector<std::vector<Eigen::Vector3f>> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& camera,
-                                                                const Eigen::Isometry3d& T_world_camera,
-                                                                const ObjectMapConfig& config,
-                                                                std::vector<std::string>* labels);
+std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& camera,
+                                               const Eigen::Isometry3d& T_world_camera,
+                                               const ObjectMapConfig& config);
 
 class ObjectMap {
  public:
   explicit ObjectMap(ObjectMapConfig config = ObjectMapConfig()) : config_(std::move(config)) {}
-  // Associates one cluster (world points) with a map object or starts a new one.
-  void integrate(const std::vector<Eigen::Vector3f>& cluster, const std::string& label);
+  // Associates one frame object with a map object (or starts a new one), adds its points and
+  // fuses its masked depth into the object's SDF when the frame is given.
+  void integrate(const FrameObject& object, const RgbdFrame* frame = nullptr,
+                 const PinholeCamera* camera = nullptr, const Eigen::Isometry3d* T_world_camera = nullptr);
   // Prunes objects seen too rarely and refits every box; call once at the end.
   void finalize();
   const std::vector<MapObject>& objects() const { return objects_; }

@@ -1,0 +1,132 @@
+#include "opo/mapping/object_sdf.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "opo/mapping/object_map.h"
+
+namespace opo {
+
+ObjectSdf::ObjectSdf(const GravityBox& box, double voxel, double trunc, double margin)
+    : voxel_(voxel), trunc_(trunc) {
+  // Axis-aligned bounds of the (yawed) box, inflated.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e18), hi = -lo;
+  for (const auto& c : box.corners()) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  lo -= Eigen::Vector3d::Constant(margin);
+  hi += Eigen::Vector3d::Constant(margin);
+  origin_ = lo;
+  nx_ = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / voxel)));
+  ny_ = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / voxel)));
+  nz_ = std::max(1, static_cast<int>(std::ceil((hi.z() - lo.z()) / voxel)));
+  const std::size_t n = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  sdf_.assign(n, static_cast<float>(trunc));
+  weight_.assign(n, 0.0f);
+  free_hits_.assign(n, 0);
+  surface_hits_.assign(n, 0);
+}
+
+bool ObjectSdf::cell_of(const Eigen::Vector3d& p, int* x, int* y, int* z) const {
+  const Eigen::Vector3d c = (p - origin_) / voxel_;
+  *x = static_cast<int>(std::floor(c.x()));
+  *y = static_cast<int>(std::floor(c.y()));
+  *z = static_cast<int>(std::floor(c.z()));
+  return *x >= 0 && *y >= 0 && *z >= 0 && *x < nx_ && *y < ny_ && *z < nz_;
+}
+
+void ObjectSdf::integrate(const DepthImage& depth, const std::vector<std::uint8_t>& mask, const PinholeCamera& K,
+                          const Eigen::Isometry3d& T_wc) {
+  const Eigen::Isometry3d T_cw = T_wc.inverse();
+  const Eigen::Matrix3d R = T_cw.linear();
+  const Eigen::Vector3d t = T_cw.translation();
+  const float tr = static_cast<float>(trunc_);
+  for (int z = 0; z < nz_; ++z)
+    for (int y = 0; y < ny_; ++y) {
+      const Eigen::Vector3d row0 = origin_ + voxel_ * Eigen::Vector3d(0.5, y + 0.5, z + 0.5);
+      Eigen::Vector3d pc = R * row0 + t;
+      const Eigen::Vector3d step = R.col(0) * voxel_;
+      for (int x = 0; x < nx_; ++x, pc += step) {
+        if (pc.z() <= 0.1) continue;
+        const int u = static_cast<int>(K.fx * pc.x() / pc.z() + K.cx), v = static_cast<int>(K.fy * pc.y() / pc.z() + K.cy);
+        if (u < 0 || v < 0 || u >= depth.width || v >= depth.height) continue;
+        const std::size_t pix = static_cast<std::size_t>(v) * depth.width + u;
+        const float zm = depth.depth_m[pix];
+        if (!(zm > 0.0f) || !std::isfinite(zm)) continue;
+        const float d = zm - static_cast<float>(pc.z());  // > 0: voxel in front of the surface
+        const int i = index(x, y, z);
+        if (d > tr) {  // the ray passed through this voxel: observed free
+          if (free_hits_[i] < 65535) ++free_hits_[i];
+          continue;
+        }
+        if (!mask[pix] || d < -tr) continue;  // another surface, or hidden behind this one
+        const float w = weight_[i];
+        sdf_[i] = (sdf_[i] * w + d) / (w + 1.0f);
+        weight_[i] = std::min(w + 1.0f, 100.0f);
+        if (std::abs(d) < 0.5f * voxel_ && surface_hits_[i] < 65535) ++surface_hits_[i];
+      }
+    }
+}
+
+std::vector<Eigen::Vector3f> ObjectSdf::surface_points() const {
+  std::vector<Eigen::Vector3f> out;
+  for (int z = 0; z < nz_; ++z)
+    for (int y = 0; y < ny_; ++y)
+      for (int x = 0; x < nx_; ++x) {
+        const int i = index(x, y, z);
+        if (weight_[i] >= 2.0f && std::abs(sdf_[i]) < 0.5 * voxel_ && free_hits_[i] <= surface_hits_[i]) {
+          out.emplace_back((origin_ + voxel_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5)).cast<float>());
+        }
+      }
+  return out;
+}
+
+bool ObjectSdf::observed_free(const Eigen::Vector3d& p) const {
+  int x, y, z;
+  if (!cell_of(p, &x, &y, &z)) return false;
+  const int i = index(x, y, z);
+  return free_hits_[i] > surface_hits_[i] + 1;
+}
+
+double ObjectSdf::sdf(const Eigen::Vector3d& p) const {
+  int x, y, z;
+  if (!cell_of(p, &x, &y, &z)) return trunc_;
+  return sdf_[index(x, y, z)];
+}
+
+void ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q) const {
+  const std::vector<Eigen::Vector3f> pts = surface_points();
+  *box = fit_gravity_box(pts, q);
+  ell->center = box->center;
+  ell->rotation = box->rotation();
+  ell->radii = 0.5 * box->extent;
+  if (pts.size() < 20) return;
+  // Linear least squares for u = (1/a², 1/b², 1/c²): sum (u · q²) = 1 in the box frame.
+  Eigen::MatrixXd A(pts.size(), 3);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d l = ell->rotation.transpose() * (pts[i].cast<double>() - ell->center);
+    A.row(i) = l.cwiseProduct(l).transpose();
+  }
+  const Eigen::Vector3d u = A.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(pts.size()));
+  if (u.minCoeff() > 0) {
+    const Eigen::Vector3d r = u.cwiseSqrt().cwiseInverse();
+    // Keep the quadric within reason of the box (a one-sided view can make it degenerate).
+    ell->radii = r.cwiseMin(box->extent).cwiseMax(0.25 * box->extent);
+  }
+  // Free-space evidence: shrink while more than 10 % of interior samples are observed free.
+  for (int it = 0; it < 10; ++it) {
+    int inside = 0, free = 0;
+    for (int a = 0; a < 12; ++a)
+      for (int e = -2; e <= 2; ++e)
+        for (double s : {0.5, 0.8}) {
+          const Eigen::Vector3d p = ell->center + s * (ell->surface_point(a * M_PI / 6, e * M_PI / 6) - ell->center);
+          ++inside;
+          free += observed_free(p);
+        }
+    if (free <= 0.1 * inside) break;
+    ell->radii *= 0.95;
+  }
+}
+
+}  // namespace opo
