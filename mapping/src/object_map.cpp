@@ -24,14 +24,23 @@ long long voxel_key(const Eigen::Vector3f& p, double voxel) {
 
 }  // namespace
 
-GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& pts, double q) {
+GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q) {
   GravityBox best;
-  if (pts.empty()) return best;
+  if (all_pts.empty()) return best;
+  // The yaw search runs on at most 4000 evenly strided points (percentiles are robust to it).
+  std::vector<Eigen::Vector3f> sub;
+  const std::size_t stride = std::max<std::size_t>(1, all_pts.size() / 4000);
+  for (std::size_t i = 0; i < all_pts.size(); i += stride) sub.push_back(all_pts[i]);
+  const std::vector<Eigen::Vector3f>& pts = sub;
   double best_area = 1e18;
   std::vector<double> xs(pts.size()), ys(pts.size()), zs(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) zs[i] = pts[i].z();
   const double z0 = percentile(zs, q), z1 = percentile(zs, 1.0 - q);
-  for (int deg = 0; deg < 90; ++deg) {
+  // Coarse 5-degree search, then 1-degree refinement around the best.
+  std::vector<int> candidates;
+  for (int deg = 0; deg < 90; deg += 5) candidates.push_back(deg);
+  int best_deg = 0;
+  auto evaluate = [&](int deg) {
     const double yaw = deg * kPi / 180.0, c = std::cos(yaw), s = std::sin(yaw);
     for (std::size_t i = 0; i < pts.size(); ++i) {
       xs[i] = c * pts[i].x() + s * pts[i].y();
@@ -42,12 +51,17 @@ GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& pts, double q) {
     const double area = (x1 - x0) * (y1 - y0);
     if (area < best_area) {
       best_area = area;
+      best_deg = deg;
       const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
       best.yaw_rad = yaw;
       best.center = {c * cx - s * cy, s * cx + c * cy, 0.5 * (z0 + z1)};
       best.extent = {std::max(x1 - x0, 0.01), std::max(y1 - y0, 0.01), std::max(z1 - z0, 0.01)};
     }
-  }
+  };
+  for (int deg : candidates) evaluate(deg);
+  const int coarse = best_deg;
+  for (int d = -4; d <= 4; ++d)
+    if (d != 0) evaluate(((coarse + d) % 90 + 90) % 90);
   return best;
 }
 

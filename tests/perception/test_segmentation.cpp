@@ -10,9 +10,9 @@ namespace {
 
 // The target over the five mOSD clouds together is 0.85 (plain RANSAC + Euclidean
 // clustering scores about 0.65). Not reached yet: this floor guards what the current method
-// measures (0.687: boxes and cylinders 0.77-0.99, the complex scene test56 0.49, where thin
+// measures (0.691: boxes and cylinders 0.73-0.98, the complex scene test56 0.49, where thin
 // objects lie flat on each other). Raise it as the method improves.
-constexpr double kRegressionFloorIou = 0.68;
+constexpr double kRegressionFloorIou = 0.68;  // measured 0.691
 
 TEST(Segmentation, MosdBestMatchIou) {
   double sum = 0.0;
