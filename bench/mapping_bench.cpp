@@ -1,17 +1,19 @@
-// Per-frame OctoMap fusion on the real 640x480 cabinet frames at 5 cm: opo's discretized
-// insertion (depth -> cloud -> world -> OcTree) against stock octomap insertPointCloud on the
-// raw cloud of the same frames, in the same run.
+// On the real 640x480 cabinet frames at 5 cm: the whole mapping step, opo's discretized OctoMap
+// insertion alone, and the reference cost of stock octomap insertPointCloud (no discretization)
+// on the raw cloud of the same frames, in the same run.
 // Run: taskset -c 0 build/bin/bench_mapping
 #include <benchmark/benchmark.h>
 
 #include "opo/core/io.h"
 #include "opo/datasets/tum.h"
+#include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
 
 namespace {
 
 struct Frames {
   opo::TumDataset ds;
+  std::vector<opo::RgbdFrame> rgbd;
   std::vector<opo::PointCloud> clouds;
   std::vector<Eigen::Isometry3d> poses;
 };
@@ -24,6 +26,7 @@ const Frames& frames() {
       const opo::RgbdFrame fr = opo::load_tum_frame(out.ds, i).value();
       out.clouds.push_back(opo::depth_to_cloud(fr, out.ds.intrinsics));
       out.poses.push_back(*fr.T_world_camera);
+      out.rgbd.push_back(fr);
     }
     return out;
   }();
@@ -46,6 +49,28 @@ void run(benchmark::State& state, bool discretize) {
   }
   state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
+
+// The whole mapping step of `opo map` (decoded frame in memory): depth -> cloud, OctoMap
+// (pixel stride 2, as opo map), detection-guided object extraction, association, SDF fusion.
+void BM_MappingStep(benchmark::State& state) {
+  const Frames& f = frames();
+  opo::OccupancyMapConfig occ_cfg;
+  occ_cfg.pixel_stride = 2;
+  opo::ObjectMapConfig obj_cfg;
+  obj_cfg.detections_only = true;
+  auto occ = std::make_unique<opo::OccupancyMap>(occ_cfg);
+  auto objects = std::make_unique<opo::ObjectMap>(obj_cfg);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ % f.rgbd.size();
+    const opo::PointCloud cloud = opo::depth_to_cloud(f.rgbd[i], f.ds.intrinsics);
+    occ->insert(cloud, f.poses[i]);
+    for (const auto& fo : opo::extract_frame_objects(f.rgbd[i], f.ds.intrinsics, f.poses[i], obj_cfg))
+      objects->integrate(fo, &f.rgbd[i], &f.ds.intrinsics, &f.poses[i]);
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MappingStep)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_Insert_Discretized(benchmark::State& s) { run(s, true); }
 void BM_Insert_StockInsertPointCloud(benchmark::State& s) { run(s, false); }
