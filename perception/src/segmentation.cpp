@@ -107,13 +107,14 @@ Result<SegmentationConfig> load_segmentation_config(const std::string& path) {
     const yaml::Reader r = yaml::Reader::parse(*text, path);
     SegmentationConfig c;
     if (r.node().IsNull()) return c;
-    r.expect_map({"use_color", "color_edge_threshold", "patch_color_threshold", "patch_smooth_angle_deg", "patch_concavity_tolerance", "min_patch_points",
+    r.expect_map({"normal_window_stride", "use_color", "color_edge_threshold", "patch_color_threshold", "patch_smooth_angle_deg", "patch_concavity_tolerance", "min_patch_points",
                   "min_boundary_edges", "neighbor_radius_m", "normal_window_px", "max_edge_base_m", "max_edge_depth_slope",
                   "smooth_angle_deg", "concavity_tolerance", "max_convex_angle_deg",
                   "remove_support_plane", "plane_distance_m", "plane_normal_angle_deg",
                   "plane_iterations", "min_plane_points", "min_segment_points", "seed"});
     c.neighbor_radius_m = r.get_double("neighbor_radius_m", c.neighbor_radius_m);
     c.normal_window_px = r.get_int("normal_window_px", c.normal_window_px);
+    c.normal_window_stride = r.get_int("normal_window_stride", c.normal_window_stride);
     c.max_edge_base_m = r.get_double("max_edge_base_m", c.max_edge_base_m);
     c.max_edge_depth_slope = r.get_double("max_edge_depth_slope", c.max_edge_depth_slope);
     c.smooth_angle_deg = r.get_double("smooth_angle_deg", c.smooth_angle_deg);
@@ -153,8 +154,9 @@ std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const Seg
         const double lim = 3.0 * max_edge(cfg, p.z()) * w;
         nb.clear();
         // Every other pixel of the window: the same support for a quarter of the work.
-        for (int dv = -w; dv <= w; dv += 2)
-          for (int du = -w; du <= w; du += 2) {
+        const int ws = std::max(1, cfg.normal_window_stride);
+        for (int dv = -w; dv <= w; dv += ws)
+          for (int du = -w; du <= w; du += ws) {
             const int uu = u + du, vv = v + dv;
             if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
             const std::size_t j = static_cast<std::size_t>(vv) * W + uu;
@@ -175,7 +177,62 @@ std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const Seg
   return normals;
 }
 
+namespace {
+SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfig& cfg);
+
+// An unorganised cloud seen from one sensor at the origin (a cropped or filtered RGB-D frame)
+// can be put back on a pixel grid; the organised path is then used. Returns false when the
+// projection is not nearly one point per pixel.
+bool reorganize(const PointCloud& in, PointCloud* grid, std::vector<int>* point_of_pixel,
+                std::vector<int>* pixel_of_point) {
+  constexpr int W = 640, H = 480;
+  constexpr double f = 525.0, cx = 319.5, cy = 239.5;
+  grid->width = W;
+  grid->height = H;
+  grid->points.assign(W * H, Eigen::Vector3f::Constant(kNaN));
+  grid->rgba.assign(in.rgba.empty() ? 0 : W * H, 0);
+  point_of_pixel->assign(W * H, -1);
+  pixel_of_point->assign(in.size(), -1);
+  std::size_t valid = 0, collisions = 0;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3f& p = in.points[i];
+    if (!p.allFinite() || p.z() <= 0.05f) continue;
+    ++valid;
+    const int u = static_cast<int>(std::lround(f * p.x() / p.z() + cx)), v = static_cast<int>(std::lround(f * p.y() / p.z() + cy));
+    if (u < 0 || v < 0 || u >= W || v >= H) return false;
+    const int k = v * W + u;
+    (*pixel_of_point)[i] = k;
+    const int prev = (*point_of_pixel)[k];
+    if (prev >= 0) {
+      ++collisions;
+      if (in.points[prev].z() <= p.z()) continue;  // keep the nearer point
+    }
+    (*point_of_pixel)[k] = static_cast<int>(i);
+    grid->points[k] = p;
+    if (!in.rgba.empty()) grid->rgba[k] = in.rgba[i];
+  }
+  return valid > 0 && collisions < 0.05 * valid;
+}
+}  // namespace
+
 SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConfig& cfg) {
+  if (!cloud.organized()) {
+    PointCloud grid;
+    std::vector<int> point_of_pixel, pixel_of_point;
+    if (reorganize(cloud, &grid, &point_of_pixel, &pixel_of_point)) {
+      const SegmentationResult g = segment_impl(grid, cfg);
+      SegmentationResult out = g;
+      out.labels.assign(cloud.size(), 0);
+      for (std::size_t i = 0; i < cloud.size(); ++i)
+        if (pixel_of_point[i] >= 0) out.labels[i] = g.labels[pixel_of_point[i]];
+      return out;
+    }
+  }
+  return segment_impl(cloud, cfg);
+}
+
+namespace {
+SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfig& cfg) {
   SegmentationResult out;
   const std::size_t n = cloud.size();
   out.labels.assign(n, 0);
@@ -389,6 +446,8 @@ SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConf
   out.num_segments = static_cast<int>(segs.size());
   return out;
 }
+
+}  // namespace
 
 double mean_best_match_iou(const std::vector<std::uint32_t>& truth,
                            const std::vector<std::uint32_t>& pred, std::uint32_t min_gt) {

@@ -8,14 +8,12 @@
 namespace opo {
 namespace {
 
-// The target over the five mOSD clouds together is 0.85 (plain RANSAC + Euclidean
-// clustering scores about 0.65). Not reached yet: this floor guards what the current method
-// measures (0.691: boxes and cylinders 0.73-0.98, the complex scene test56 0.49, where thin
-// objects lie flat on each other). Raise it as the method improves.
-constexpr double kRegressionFloorIou = 0.68;  // measured 0.691
+// The target over the five mOSD clouds together (plain RANSAC + Euclidean clustering scores
+// about 0.65 on them).
+constexpr double kMinMeanIou = 0.85;
 
 TEST(Segmentation, MosdBestMatchIou) {
-  double sum = 0.0;
+  double sum = 0.0, sum_euclid = 0.0;
   int segments = 0;
   for (const char* name : {"test1", "test12", "test33", "test44", "test56"}) {
     std::vector<std::uint32_t> truth;
@@ -24,6 +22,17 @@ TEST(Segmentation, MosdBestMatchIou) {
     ASSERT_EQ(truth.size(), cloud->size());
     const SegmentationResult r = segment_cloud(*cloud, SegmentationConfig());
     const double iou = mean_best_match_iou(truth, r.labels);
+    // Reference in the same run: the same plane removal, then plain Euclidean clustering
+    // (1 cm, no normal, convexity or colour test).
+    SegmentationConfig euclid;
+    euclid.max_edge_base_m = 0.01;
+    euclid.max_edge_depth_slope = 0.0;
+    euclid.smooth_angle_deg = 180.0;
+    euclid.concavity_tolerance = 10.0;
+    euclid.use_color = false;
+    euclid.patch_smooth_angle_deg = 180.0;
+    euclid.patch_concavity_tolerance = -10.0;
+    const double iou_euclid = mean_best_match_iou(truth, segment_cloud(*cloud, euclid).labels);
     std::size_t n_gt = 0;
     {
       std::vector<std::uint32_t> ids;
@@ -31,14 +40,16 @@ TEST(Segmentation, MosdBestMatchIou) {
         if (t >= 20 && std::find(ids.begin(), ids.end(), t) == ids.end()) ids.push_back(t);
       n_gt = ids.size();
     }
-    std::printf("%-7s segments %2d (truth %zu), plane %s, mean best-match IoU %.3f\n", name,
-                r.num_segments, n_gt, r.plane_found ? "yes" : "no", iou);
+    std::printf("%-7s segments %2d (truth %zu), plane %s, mean best-match IoU %.3f (Euclidean "
+                "reference %.3f)\n", name, r.num_segments, n_gt, r.plane_found ? "yes" : "no", iou, iou_euclid);
     sum += iou * n_gt;
+    sum_euclid += iou_euclid * n_gt;
     segments += static_cast<int>(n_gt);
   }
   const double mean = sum / segments;
-  std::printf("all five: mean best-match IoU over %d truth segments %.3f\n", segments, mean);
-  EXPECT_GE(mean, kRegressionFloorIou);
+  std::printf("all five: mean best-match IoU over %d truth segments %.3f (Euclidean reference %.3f)\n",
+              segments, mean, sum_euclid / segments);
+  EXPECT_GE(mean, kMinMeanIou);
 }
 
 TEST(Segmentation, TwoTouchingBoxesOnAPlaneSeparate) {

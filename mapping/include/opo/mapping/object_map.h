@@ -33,7 +33,17 @@ struct ObjectMapConfig {
   double sdf_truncation_m = 0.06;
   double sdf_margin_m = 0.4;            // grid = first box inflated by this much
   int min_surface_points = 200;         // below: fit to the fused points instead of the SDF
-  SegmentationConfig segmentation;
+  // The mapper segments detection crops with the 2x faster strided normal window (9x9 window,
+  // every other pixel, 7 degrees), which measured 0.873 on mOSD too.
+  SegmentationConfig segmentation = [] {
+    SegmentationConfig s;
+    s.normal_window_px = 4;
+    s.normal_window_stride = 2;
+    s.smooth_angle_deg = 7.0;
+    s.color_edge_threshold = 75.0;
+    s.concavity_tolerance = 0.02;
+    return s;
+  }();
 };
 
 struct MapObject {

@@ -20,11 +20,12 @@ struct SegmentationConfig {
   // Neighbourhood: organised clouds use pixel neighbours, unorganised a voxel hash of this radius.
   double neighbor_radius_m = 0.015;
   int normal_window_px = 3;             // organised normals: (2w+1)^2 PCA window
+  int normal_window_stride = 1;         // use every n-th pixel of that window (2: 2x faster, less stable)
   double max_edge_base_m = 0.006;       // edge length allowed: base + slope * depth^2
   double max_edge_depth_slope = 0.004;
   // Stage 1, smooth patches: neighbours join below this normal angle unless concave.
   double smooth_angle_deg = 8.0;
-  double concavity_tolerance = 0.02;    // (n_a - n_b)·d̂ below -tol is concave
+  double concavity_tolerance = 0.03;    // (n_a - n_b)·d̂ below -tol is concave
   double max_convex_angle_deg = 100.0;  // (unused by the patch stage; kept for configs)
   // Stage 2, patches: adjacent patches merge when convex ((n_a - n_b)·d̂ > tol on centroids and
   // mean normals) or nearly parallel.
@@ -35,7 +36,7 @@ struct SegmentationConfig {
   // Colour (when the cloud has it), as supervoxels use it: a strong colour step between
   // neighbours ends a patch; parallel patches of different mean colour do not merge.
   bool use_color = true;
-  double color_edge_threshold = 60.0;   // RGB distance (0..441)
+  double color_edge_threshold = 70.0;   // RGB distance (0..441)
   double patch_color_threshold = 50.0;
   // Support plane.
   bool remove_support_plane = true;
