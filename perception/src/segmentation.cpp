@@ -109,7 +109,7 @@ Result<SegmentationConfig> load_segmentation_config(const std::string& path) {
     if (r.node().IsNull()) return c;
     r.expect_map({"normal_window_stride", "use_color", "color_edge_threshold", "patch_color_threshold", "patch_smooth_angle_deg", "patch_concavity_tolerance", "min_patch_points",
                   "min_boundary_edges", "neighbor_radius_m", "normal_window_px", "max_edge_base_m", "max_edge_depth_slope",
-                  "smooth_angle_deg", "concavity_tolerance", "max_convex_angle_deg",
+                  "smooth_angle_deg", "concavity_tolerance",
                   "remove_support_plane", "plane_distance_m", "plane_normal_angle_deg",
                   "plane_iterations", "min_plane_points", "min_segment_points", "seed"});
     c.neighbor_radius_m = r.get_double("neighbor_radius_m", c.neighbor_radius_m);
@@ -126,7 +126,6 @@ Result<SegmentationConfig> load_segmentation_config(const std::string& path) {
     c.color_edge_threshold = r.get_double("color_edge_threshold", c.color_edge_threshold);
     c.patch_color_threshold = r.get_double("patch_color_threshold", c.patch_color_threshold);
     c.concavity_tolerance = r.get_double("concavity_tolerance", c.concavity_tolerance);
-    c.max_convex_angle_deg = r.get_double("max_convex_angle_deg", c.max_convex_angle_deg);
     c.remove_support_plane = r.get_bool("remove_support_plane", c.remove_support_plane);
     c.plane_distance_m = r.get_double("plane_distance_m", c.plane_distance_m);
     c.plane_normal_angle_deg = r.get_double("plane_normal_angle_deg", c.plane_normal_angle_deg);

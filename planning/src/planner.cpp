@@ -237,6 +237,25 @@ double circle_radius(const RobotModel& robot, const ObservationTarget& t, const 
   return std::max({cfg.initial_radius_scale * R_paper, std::min(d_needed, 1.3 * R_paper), footprint});
 }
 
+// A configuration whose camera sees the target completely, sees none of the robot (spheres
+// inflated by half the self-observation margin) and, with a map, keeps every sphere clear.
+bool good_view(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
+               const RobotConfig& c, const DistanceField* map) {
+  const RobotModel& robot = kin.robot();
+  const PinholeCamera& cam = robot.camera.intrinsics;
+  const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
+  const KinematicState s = kin.compute(c);
+  if (!object_completely_in_view(cam, fov, s.T_world_camera, t)) return false;
+  for (std::size_t k = 0; k < robot.spheres.size(); ++k) {
+    const double r = robot.spheres[k].radius_m;
+    if (sphere_in_frustum(cam, s.T_world_camera, s.sphere_centers_world[k], r + 0.5 * cfg.self_observation_margin_m)) {
+      return false;
+    }
+    if (map && !map->empty() && map->distance(s.sphere_centers_world[k]) < r + cfg.obstacle_safety_m) return false;
+  }
+  return true;
+}
+
 // The optimised method's initial circle: for a few arm postures (camera toward the object, above
 // the chassis, or leaning out behind it; high or low), the smallest radius from which every
 // direction sees the object completely (box corners in the image, ellipsoid filling the FOV
@@ -244,9 +263,6 @@ double circle_radius(const RobotModel& robot, const ObservationTarget& t, const 
 // tests the real views. Falls back to the paper's circle when no posture works.
 std::optional<Circle> search_initial_circle(const Kinematics& kin, const ObservationTarget& t,
                                             const PlannerConfig& cfg, double R_min, double R_max) {
-  const RobotModel& robot = kin.robot();
-  const PinholeCamera& cam = robot.camera.intrinsics;
-  const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
   constexpr int kAzimuths = 24;
   // Seeds: the authors' posture, and one leaning out away from the object with the wrist
   // folded back (camera behind the chassis, still looking at the object).
@@ -267,14 +283,7 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
     for (int i = 0; i < kAzimuths; ++i) {
       RobotConfig c;
       c << circle_pose(t.box, R, 2 * kPi * i / kAzimuths), q;
-      const KinematicState s = kin.compute(c);
-      if (!object_completely_in_view(cam, fov, s.T_world_camera, t)) return false;
-      for (std::size_t k = 0; k < robot.spheres.size(); ++k) {
-        if (sphere_in_frustum(cam, s.T_world_camera, s.sphere_centers_world[k],
-                              robot.spheres[k].radius_m + 0.5 * cfg.self_observation_margin_m)) {
-          return false;
-        }
-      }
+      if (!good_view(kin, t, cfg, c, nullptr)) return false;
     }
     *q_out = q;
     return true;
@@ -332,25 +341,10 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
 // smoothing (window maximum, then mean). Elongated objects get an elongated loop.
 void shape_loop(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
                 double R_min, const DistanceField* map, Circle* circle) {
-  const RobotModel& robot = kin.robot();
-  const PinholeCamera& cam = robot.camera.intrinsics;
-  const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
   auto ok = [&](double phi, double r) {
     RobotConfig c;
     c << circle_pose(t.box, r, phi), circle->joints;
-    const KinematicState s = kin.compute(c);
-    if (!object_completely_in_view(cam, fov, s.T_world_camera, t)) return false;
-    for (std::size_t k = 0; k < robot.spheres.size(); ++k) {
-      if (sphere_in_frustum(cam, s.T_world_camera, s.sphere_centers_world[k],
-                            robot.spheres[k].radius_m + 0.5 * cfg.self_observation_margin_m)) {
-        return false;
-      }
-      if (map && !map->empty() &&
-          map->distance(s.sphere_centers_world[k]) < robot.spheres[k].radius_m + cfg.obstacle_safety_m) {
-        return false;
-      }
-    }
-    return true;
+    return good_view(kin, t, cfg, c, map);
   };
   // The circle itself is free (checked by the caller); shrinking stops at obstacles too.
   const double R_far = circle->radius_m;
@@ -448,7 +442,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
 
 // Δt so that every interval of the trajectory respects the speed limits, then velocities by
 // central differences.
-void set_timing(const Kinematics& kin, double dt, Trajectory* traj) {
+void set_timing(double dt, Trajectory* traj) {
   traj->dt_s = dt;
   const int n = traj->size();
   for (int i = 0; i < n; ++i) {
@@ -458,7 +452,6 @@ void set_timing(const Kinematics& kin, double dt, Trajectory* traj) {
                 : RobotConfig::Zero();
     traj->states[i] = make_state(state_config(traj->states[i]), rate);
   }
-  (void)kin;
 }
 
 double required_dt(const Kinematics& kin, const Trajectory& traj) {
@@ -549,8 +542,8 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, cfg.num_states, &phi_orbit);
   // Same N and Δt for both methods; Δt keeps both initial circles within the speed limits.
   const double dt = std::max(required_dt(*kin, init_opo), required_dt(*kin, init_orbit));
-  set_timing(*kin, dt, &init_opo);
-  set_timing(*kin, dt, &init_orbit);
+  set_timing(dt, &init_opo);
+  set_timing(dt, &init_orbit);
 
   Plan plan;
   plan.method = method;

@@ -26,7 +26,6 @@ struct SegmentationConfig {
   // Stage 1, smooth patches: neighbours join below this normal angle unless concave.
   double smooth_angle_deg = 8.0;
   double concavity_tolerance = 0.03;    // (n_a - n_b)·d̂ below -tol is concave
-  double max_convex_angle_deg = 100.0;  // (unused by the patch stage; kept for configs)
   // Stage 2, patches: adjacent patches merge when convex ((n_a - n_b)·d̂ > tol on centroids and
   // mean normals) or nearly parallel.
   double patch_smooth_angle_deg = 10.0;
