@@ -7,5 +7,5 @@ endfunction()
 
 opo_add_bench(bench_kinematics kinematics_bench.cpp opo::robot)
 opo_add_bench(bench_planner planner_bench.cpp opo::planning)
-opo_add_bench(bench_mapping mapping_bench.cpp opo::mapping opo::datasets)
+opo_add_bench(bench_mapping mapping_bench.cpp opo::mapping opo::datasets octomap)
 target_compile_definitions(bench_mapping PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

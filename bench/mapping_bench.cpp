@@ -4,6 +4,10 @@
 // Run: taskset -c 0 build/bin/bench_mapping
 #include <benchmark/benchmark.h>
 
+#include <octomap/OcTree.h>
+
+#include <cstdlib>
+
 #include "opo/core/io.h"
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
@@ -33,6 +37,7 @@ const Frames& frames() {
   return f;
 }
 
+// opo's OccupancyMap insertion (discretized, lazy inner-node updates), full resolution.
 void run(benchmark::State& state, bool discretize) {
   const Frames& f = frames();
   opo::OccupancyMapConfig cfg;
@@ -73,7 +78,35 @@ void BM_MappingStep(benchmark::State& state) {
 BENCHMARK(BM_MappingStep)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_Insert_Discretized(benchmark::State& s) { run(s, true); }
-void BM_Insert_StockInsertPointCloud(benchmark::State& s) { run(s, false); }
+
+// The reference: stock OcTree::insertPointCloud with its default arguments (no discretization,
+// inner nodes updated every call) on the raw cloud of the same frames.
+void BM_Insert_StockInsertPointCloud(benchmark::State& state) {
+  const Frames& f = frames();
+  std::vector<octomap::Pointcloud> raw(f.clouds.size());
+  for (std::size_t i = 0; i < f.clouds.size(); ++i) {
+    const Eigen::Matrix3f R = f.poses[i].linear().cast<float>();
+    const Eigen::Vector3f t = f.poses[i].translation().cast<float>();
+    for (const auto& p : f.clouds[i].points) {
+      if (!p.allFinite()) continue;
+      const Eigen::Vector3f w = R * p + t;
+      raw[i].push_back(w.x(), w.y(), w.z());
+    }
+  }
+  auto tree = std::make_unique<octomap::OcTree>(0.05);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ % raw.size();
+    const Eigen::Vector3d o = f.poses[i].translation();
+    tree->insertPointCloud(raw[i], octomap::point3d(o.x(), o.y(), o.z()), 5.0);
+    if (k % raw.size() == 0) {
+      state.PauseTiming();
+      tree = std::make_unique<octomap::OcTree>(0.05);
+      state.ResumeTiming();
+    }
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
 BENCHMARK(BM_Insert_Discretized)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_Insert_StockInsertPointCloud)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 

@@ -87,14 +87,15 @@ std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const Pin
       const int v0 = std::clamp(static_cast<int>(d.y_min_px), 0, cloud.height - 1);
       const int u1 = std::clamp(static_cast<int>(d.x_min_px + d.width_px), u0 + 1, cloud.width);
       const int v1 = std::clamp(static_cast<int>(d.y_min_px + d.height_px), v0 + 1, cloud.height);
+      const int st = std::max(1, cfg.crop_pixel_stride);
       PointCloud crop;
-      crop.width = u1 - u0;
-      crop.height = v1 - v0;
-      for (int v = v0; v < v1; ++v)
-        for (int u = u0; u < u1; ++u) crop.points.push_back(cloud.points[static_cast<std::size_t>(v) * cloud.width + u]);
+      crop.width = (u1 - u0 + st - 1) / st;
+      crop.height = (v1 - v0 + st - 1) / st;
+      for (int v = v0; v < v1; v += st)
+        for (int u = u0; u < u1; u += st) crop.points.push_back(cloud.points[static_cast<std::size_t>(v) * cloud.width + u]);
       if (!cloud.rgba.empty())
-        for (int v = v0; v < v1; ++v)
-          for (int u = u0; u < u1; ++u) crop.rgba.push_back(cloud.rgba[static_cast<std::size_t>(v) * cloud.width + u]);
+        for (int v = v0; v < v1; v += st)
+          for (int u = u0; u < u1; u += st) crop.rgba.push_back(cloud.rgba[static_cast<std::size_t>(v) * cloud.width + u]);
       SegmentationConfig s2 = seg;
       s2.min_plane_points = std::min(seg.min_plane_points, static_cast<int>(crop.size() / 10));
       const SegmentationResult r = segment_cloud(crop, s2);
@@ -112,10 +113,11 @@ std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const Pin
       for (std::size_t i = 0; i < crop.size(); ++i) {
         if (r.labels[i] != best_label) continue;
         pts.push_back(crop.points[i]);
-        const int cu = static_cast<int>(i) % crop.width, cv = static_cast<int>(i) / crop.width;
-        pixels.push_back((v0 + cv) * cloud.width + (u0 + cu));
+        const int cu = u0 + st * (static_cast<int>(i) % crop.width), cv = v0 + st * (static_cast<int>(i) / crop.width);
+        for (int dv = 0; dv < st && cv + dv < v1; ++dv)
+          for (int du = 0; du < st && cu + du < u1; ++du) pixels.push_back((cv + dv) * cloud.width + (cu + du));
       }
-      if (static_cast<int>(pts.size()) < cfg.min_cluster_points) continue;
+      if (static_cast<int>(pts.size()) * st * st < cfg.min_cluster_points) continue;
       out.push_back({to_world(pts), std::move(pixels), d.label.empty() ? "object" : d.label});
     }
     return out;

@@ -33,15 +33,16 @@ struct ObjectMapConfig {
   double sdf_truncation_m = 0.06;
   double sdf_margin_m = 0.4;            // grid = first box inflated by this much
   int min_surface_points = 200;         // below: fit to the fused points instead of the SDF
-  // The mapper segments detection crops with the 2x faster strided normal window (9x9 window,
-  // every other pixel, 7 degrees), which measured 0.873 on mOSD too.
+  // Detection crops are segmented at half resolution (every other pixel and row): 4x fewer
+  // pixels; the mask is expanded back to full resolution for the SDF.
+  int crop_pixel_stride = 2;
   SegmentationConfig segmentation = [] {
     SegmentationConfig s;
-    s.normal_window_px = 4;
-    s.normal_window_stride = 2;
-    s.smooth_angle_deg = 7.0;
-    s.color_edge_threshold = 75.0;
-    s.concavity_tolerance = 0.02;
+    s.normal_window_px = 2;          // 5 x 5 at half resolution = 10 px at full resolution,
+    s.normal_window_stride = 2;      // sampled 3 x 3
+    s.max_edge_base_m = 0.012;       // neighbours are twice as far apart at half resolution
+    s.max_edge_depth_slope = 0.008;
+    s.min_segment_points = 40;
     return s;
   }();
 };
