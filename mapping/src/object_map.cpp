@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "opo/core/geometry.h"
@@ -14,12 +15,6 @@ double percentile(std::vector<double> v, double q) {
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
-}
-
-long long voxel_key(const Eigen::Vector3f& p, double voxel) {
-  const Eigen::Vector3i c = (p.cast<double>() / voxel).array().floor().cast<int>();
-  return (static_cast<long long>(c.x() & 0x1FFFFF) << 42) | (static_cast<long long>(c.y() & 0x1FFFFF) << 21) |
-         static_cast<long long>(c.z() & 0x1FFFFF);
 }
 
 }  // namespace
@@ -79,6 +74,27 @@ std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const Pin
     for (const auto& p : pc) w.push_back(R * p + t);
     return w;
   };
+  if (!frame.instance_mask.empty()) {  // instance masks: one object per id
+    std::unordered_map<int, std::size_t> index;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const int id = frame.instance_mask[i];
+      if (id == 0 || !cloud.valid(i)) continue;
+      auto it = index.find(id);
+      if (it == index.end()) {
+        it = index.emplace(id, out.size()).first;
+        out.push_back({{}, {}, "instance_" + std::to_string(id)});
+      }
+      out[it->second].points_world.push_back(cloud.points[i]);
+      out[it->second].pixels.push_back(static_cast<int>(i));
+    }
+    std::vector<FrameObject> kept;
+    for (auto& o : out) {
+      if (static_cast<int>(o.points_world.size()) < cfg.min_cluster_points) continue;
+      o.points_world = to_world(o.points_world);
+      kept.push_back(std::move(o));
+    }
+    return kept;
+  }
   if (!frame.detections.empty()) {
     for (const Detection2d& d : frame.detections) {
       if (d.score < cfg.min_detection_score) continue;
@@ -179,10 +195,8 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
     target->id = next_id_++;
     target->label = label;
   }
-  std::unordered_set<long long> have;
-  for (const auto& p : target->points) have.insert(voxel_key(p, config_.voxel_m));
-  for (const auto& p : cluster)
-    if (have.insert(voxel_key(p, config_.voxel_m)).second) target->points.push_back(p);
+  target->points.insert(target->points.end(), cluster.begin(), cluster.end());
+  target->points = voxel_downsample(target->points, config_.voxel_m);
   if (frame && camera && T_wc && !object.pixels.empty()) {
     if (!target->sdf) {
       target->sdf = std::make_shared<ObjectSdf>(cb, config_.sdf_voxel_m, config_.sdf_truncation_m, config_.sdf_margin_m);
@@ -197,6 +211,25 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
 }
 
 void ObjectMap::finalize() {
+  // Merge objects of the same label whose boxes overlap (one object split by early views).
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (std::size_t i = 0; i < objects_.size() && !merged; ++i)
+      for (std::size_t j = i + 1; j < objects_.size() && !merged; ++j) {
+        MapObject& a = objects_[i];
+        MapObject& b = objects_[j];
+        if (a.label != b.label) continue;
+        const bool overlap = a.box.signed_distance(b.box.center) < 0 || b.box.signed_distance(a.box.center) < 0;
+        if (!overlap) continue;
+        MapObject& keep = a.n_observations >= b.n_observations ? a : b;
+        MapObject& gone = &keep == &a ? b : a;
+        keep.points.insert(keep.points.end(), gone.points.begin(), gone.points.end());
+        keep.points = voxel_downsample(keep.points, config_.voxel_m);
+        keep.n_observations += gone.n_observations;
+        objects_.erase(objects_.begin() + static_cast<long>(&gone == &a ? i : j));
+        merged = true;
+      }
+  }
   objects_.erase(std::remove_if(objects_.begin(), objects_.end(),
                                 [&](const MapObject& o) { return o.n_observations < config_.min_observations; }),
                  objects_.end());

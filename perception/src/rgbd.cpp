@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <unordered_set>
 
 namespace opo {
 
@@ -25,6 +26,19 @@ PointCloud depth_to_cloud(const RgbdFrame& f, const PinholeCamera& cam, double m
       c.points[i] = cam.backproject({double(u), double(v)}, z).cast<float>();
     }
   return c;
+}
+
+std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& pts, double voxel) {
+  std::unordered_set<long long> seen;
+  std::vector<Eigen::Vector3f> out;
+  for (const auto& p : pts) {
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3i c = (p.cast<double>() / voxel).array().floor().cast<int>();
+    const long long key = (static_cast<long long>(c.x() & 0x1FFFFF) << 42) |
+                          (static_cast<long long>(c.y() & 0x1FFFFF) << 21) | static_cast<long long>(c.z() & 0x1FFFFF);
+    if (seen.insert(key).second) out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace opo

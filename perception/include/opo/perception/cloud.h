@@ -34,6 +34,10 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
 }  // namespace opo
 
 namespace opo {
+// Voxel-grid downsampling: the first point of every occupied voxel (deterministic, keeps input
+// order). Invalid points are dropped.
+std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double voxel_m);
+
 // Plain xyz (+ rgba when given) clouds: binary PCD, and standard binary PLY (no PCL camera
 // element, so MeshLab / Open3D / CloudCompare read it). Both atomic.
 Status write_points_pcd(const std::vector<Eigen::Vector3f>& points, const std::string& path);

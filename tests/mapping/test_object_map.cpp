@@ -1,0 +1,74 @@
+#include "opo/mapping/object_map.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "opo/datasets/tum.h"
+
+namespace opo {
+namespace {
+
+std::vector<Eigen::Vector3f> box_points(const Eigen::Vector3f& c, const Eigen::Vector3f& e, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < n; ++i) pts.push_back(c + Eigen::Vector3f(u(rng), u(rng), u(rng)).cwiseProduct(e));
+  return pts;
+}
+
+TEST(ObjectMap, GravityBoxFitRecoversYawAndExtent) {
+  std::vector<Eigen::Vector3f> pts = box_points({0, 0, 0.5f}, {1.0f, 0.4f, 1.0f}, 20000, 1);
+  const float yaw = 0.5f;
+  for (auto& p : pts) p.head<2>() = Eigen::Rotation2Df(yaw) * Eigen::Vector2f(p.head<2>());
+  const GravityBox b = fit_gravity_box(pts, 0.0);
+  EXPECT_NEAR(std::fmod(b.yaw_rad + 2 * M_PI, M_PI / 2), yaw, 0.02);
+  const double l = std::max(b.extent.x(), b.extent.y()), w = std::min(b.extent.x(), b.extent.y());
+  EXPECT_NEAR(l, 1.0, 0.02);
+  EXPECT_NEAR(w, 0.4, 0.02);
+  EXPECT_NEAR(b.extent.z(), 1.0, 0.02);
+}
+
+TEST(ObjectMap, OverlappingObjectsMergeAndRarelySeenArePruned) {
+  ObjectMapConfig cfg;
+  cfg.association_distance_m = -10.0;  // never associate: every cluster starts an object
+  cfg.min_observations = 1;
+  ObjectMap map(cfg);
+  map.integrate({box_points({0, 0, 0.5f}, {1, 1, 1}, 2000, 1), {}, "chair"});
+  map.integrate({box_points({0.2f, 0, 0.5f}, {1, 1, 1}, 2000, 2), {}, "chair"});   // overlaps the first
+  map.integrate({box_points({3, 0, 0.5f}, {1, 1, 1}, 2000, 3), {}, "chair"});      // elsewhere
+  map.integrate({box_points({0.1f, 0, 0.5f}, {1, 1, 1}, 2000, 4), {}, "table"});   // other label
+  EXPECT_EQ(map.objects().size(), 4u);
+  map.finalize();
+  EXPECT_EQ(map.objects().size(), 3u);
+  // Clusters: the table and the chair at the origin overlap, the far chair is alone.
+  EXPECT_EQ(map.clusters().size(), 2u);
+  ObjectMapConfig prune;
+  prune.min_observations = 2;
+  ObjectMap m2(prune);
+  m2.integrate({box_points({0, 0, 0.5f}, {1, 1, 1}, 2000, 5), {}, "x"});
+  m2.finalize();
+  EXPECT_TRUE(m2.objects().empty());
+}
+
+TEST(ObjectMap, InstanceMasksGuideTheClusters) {
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok());
+  RgbdFrame f = load_tum_frame(*ds, 0).value();
+  f.detections.clear();
+  f.instance_mask.assign(640 * 480, 0);
+  int expected = 0;
+  for (int v = 100; v < 300; ++v)
+    for (int u = 200; u < 400; ++u) {
+      f.instance_mask[v * 640 + u] = 7;
+      const float z = f.depth.depth_m[v * 640 + u];
+      expected += z >= 0.3f && z <= 8.0f;
+    }
+  const auto objs = extract_frame_objects(f, ds->intrinsics, *f.T_world_camera, ObjectMapConfig());
+  ASSERT_EQ(objs.size(), 1u);
+  EXPECT_EQ(objs[0].label, "instance_7");
+  EXPECT_EQ(static_cast<int>(objs[0].pixels.size()), expected);
+}
+
+}  // namespace
+}  // namespace opo
