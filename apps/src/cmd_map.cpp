@@ -25,8 +25,8 @@ struct MapOptions {
   std::string dataset, out, config, intrinsics;
   double depth_scale = 0.0;
   bool use_groundtruth = false;
-  double resolution = 0.05;
-  int stride = 2;
+  double resolution = 0.0;  // 0: from the config (default 0.05)
+  int stride = 0;            // 0: from the config (default 2)
 };
 
 std::vector<unsigned char> render_map_png(const OccupancyMap& occ, const ObjectMap& objects,
@@ -88,12 +88,14 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
   }
   if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
-  ObjectMapConfig ocfg;
+  OfflineMappingConfig mcfg;
   if (!o.config.empty()) {
-    auto sc = load_segmentation_config(o.config);
-    if (!sc) return report_error(err, cmd, sc.status());
-    ocfg.segmentation = *sc;
+    auto c = load_mapping_config(o.config);
+    if (!c) return report_error(err, cmd, c.status());
+    mcfg = *c;
   }
+  if (o.resolution > 0) mcfg.occupancy.resolution_m = o.resolution;
+  if (o.stride > 0) mcfg.occupancy.pixel_stride = o.stride;
   auto ds = open_tum_dataset(o.dataset, topt);
   if (!ds) return report_error(err, cmd, ds.status());
   if (!ds->has_groundtruth) {
@@ -103,10 +105,6 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   log::info(log::cat(ds->frames.size(), " frames; objects from ",
                      ds->has_detections ? "2-D detections" : "geometric segmentation"));
 
-  OfflineMappingConfig mcfg;
-  mcfg.occupancy.resolution_m = o.resolution;
-  mcfg.occupancy.pixel_stride = o.stride;
-  mcfg.objects = ocfg;
   auto mapped = map_dataset_with_groundtruth(*ds, mcfg, [](std::size_t i, std::size_t n, double fps) {
     log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));
   });
@@ -161,9 +159,10 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
                        {"objects_ms_per_frame", ms_objects / n},
                        {"total_s", mapped->total_s}};
   std::ostringstream cfg_used;
-  cfg_used << "dataset: " << o.dataset << "\nposes: groundtruth\noctomap_resolution_m: " << o.resolution
-           << "\npixel_stride: " << o.stride << "\nintrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", "
-           << ds->intrinsics.cx << ", " << ds->intrinsics.cy << "]\ndepth_scale: " << ds->depth_scale << "\n";
+  cfg_used << "# opo map: effective configuration of this run\n# dataset: " << o.dataset
+           << "\n# poses: groundtruth\n# intrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", "
+           << ds->intrinsics.cx << ", " << ds->intrinsics.cy << "], depth_scale: " << ds->depth_scale << "\n"
+           << mapping_config_to_yaml(mcfg);
   std::vector<unsigned char> png = render_map_png(occ, objects, path);
   fs::create_directories(dir / "objects");
   for (Status s : {write_file_atomic((dir / "objects.json").string(), json::dump(j)),
@@ -197,13 +196,13 @@ Command make_map_command() {
     CLI::App* sub = app.add_subcommand("map", "Map a TUM RGB-D dataset: OctoMap + object map (boxes, ellipsoids, clusters)");
     sub->add_option("--dataset", o->dataset, "TUM-layout folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml)")->required();
     sub->add_option("--out", o->out, "output folder")->required();
-    sub->add_option("--config", o->config, "segmentation YAML");
+    sub->add_option("--config", o->config, "mapping YAML (octomap / objects / segmentation sections; see config_used.yaml)");
     sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
     sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")
         ->check(CLI::PositiveNumber);
     sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses (required for now)");
-    sub->add_option("--resolution", o->resolution, "OctoMap resolution (m)")->check(CLI::Range(0.01, 1.0))->capture_default_str();
-    sub->add_option("--pixel-stride", o->stride, "use every n-th pixel for the OctoMap")->check(CLI::Range(1, 16))->capture_default_str();
+    sub->add_option("--resolution", o->resolution, "OctoMap resolution (m), overrides the config (default 0.05)")->check(CLI::Range(0.01, 1.0));
+    sub->add_option("--pixel-stride", o->stride, "use every n-th pixel for the OctoMap, overrides the config (default 2)")->check(CLI::Range(1, 16));
     return sub;
   };
   c.run = [o](std::ostream& out, std::ostream& err) { return run_map(*o, out, err); };

@@ -1,8 +1,76 @@
 #include "opo/mapping/offline_mapper.h"
 
 #include <chrono>
+#include <sstream>
+
+#include "opo/core/io.h"
+#include "opo/core/yaml.h"
 
 namespace opo {
+
+Result<OfflineMappingConfig> load_mapping_config(const std::string& path) {
+  auto text = read_text_file(path);
+  if (!text) return Status(text.status().code(), "mapping config: " + text.status().message());
+  try {
+    const yaml::Reader r = yaml::Reader::parse(*text, path);
+    OfflineMappingConfig c;
+    if (r.node().IsNull()) return c;
+    r.expect_map({"octomap", "objects", "segmentation"});
+    if (r.has("octomap")) {
+      const yaml::Reader o = r.child("octomap");
+      o.expect_map({"resolution_m", "max_range_m", "pixel_stride"});
+      c.occupancy.resolution_m = o.get_double("resolution_m", c.occupancy.resolution_m);
+      c.occupancy.max_range_m = o.get_double("max_range_m", c.occupancy.max_range_m);
+      c.occupancy.pixel_stride = o.get_int("pixel_stride", c.occupancy.pixel_stride);
+      if (!(c.occupancy.resolution_m >= 0.01 && c.occupancy.resolution_m <= 1.0)) o.fail("resolution_m must be in [0.01, 1]");
+      if (!(c.occupancy.max_range_m > 0.1)) o.fail("max_range_m must be > 0.1");
+      if (c.occupancy.pixel_stride < 1) o.fail("pixel_stride must be >= 1");
+    }
+    if (r.has("objects")) {
+      const yaml::Reader o = r.child("objects");
+      o.expect_map({"voxel_m", "association_distance_m", "min_cluster_points", "min_object_height_m",
+                    "min_observations", "min_detection_score", "cluster_gap_m", "crop_pixel_stride", "sdf_voxel_m",
+                    "sdf_truncation_m", "sdf_margin_m"});
+      auto& b = c.objects;
+      b.voxel_m = o.get_double("voxel_m", b.voxel_m);
+      b.association_distance_m = o.get_double("association_distance_m", b.association_distance_m);
+      b.min_cluster_points = o.get_int("min_cluster_points", b.min_cluster_points);
+      b.min_object_height_m = o.get_double("min_object_height_m", b.min_object_height_m);
+      b.min_observations = o.get_int("min_observations", b.min_observations);
+      b.min_detection_score = o.get_double("min_detection_score", b.min_detection_score);
+      b.cluster_gap_m = o.get_double("cluster_gap_m", b.cluster_gap_m);
+      b.crop_pixel_stride = o.get_int("crop_pixel_stride", b.crop_pixel_stride);
+      b.sdf_voxel_m = o.get_double("sdf_voxel_m", b.sdf_voxel_m);
+      b.sdf_truncation_m = o.get_double("sdf_truncation_m", b.sdf_truncation_m);
+      b.sdf_margin_m = o.get_double("sdf_margin_m", b.sdf_margin_m);
+      if (!(b.voxel_m > 0 && b.sdf_voxel_m > 0 && b.sdf_truncation_m > 0)) o.fail("voxel sizes and truncation must be positive");
+      if (b.crop_pixel_stride < 1) o.fail("crop_pixel_stride must be >= 1");
+    }
+    if (r.has("segmentation")) read_segmentation_config(r.child("segmentation"), &c.objects.segmentation);
+    return c;
+  } catch (const yaml::ConfigError& e) {
+    return Status::parse_error(e.what());
+  }
+}
+
+std::string mapping_config_to_yaml(const OfflineMappingConfig& c) {
+  std::ostringstream os;
+  const auto& b = c.objects;
+  os << "octomap:\n  resolution_m: " << format_double(c.occupancy.resolution_m)
+     << "\n  max_range_m: " << format_double(c.occupancy.max_range_m) << "\n  pixel_stride: " << c.occupancy.pixel_stride
+     << "\nobjects:\n  voxel_m: " << format_double(b.voxel_m)
+     << "\n  association_distance_m: " << format_double(b.association_distance_m)
+     << "\n  min_cluster_points: " << b.min_cluster_points
+     << "\n  min_object_height_m: " << format_double(b.min_object_height_m)
+     << "\n  min_observations: " << b.min_observations
+     << "\n  min_detection_score: " << format_double(b.min_detection_score)
+     << "\n  cluster_gap_m: " << format_double(b.cluster_gap_m) << "\n  crop_pixel_stride: " << b.crop_pixel_stride
+     << "\n  sdf_voxel_m: " << format_double(b.sdf_voxel_m) << "\n  sdf_truncation_m: " << format_double(b.sdf_truncation_m)
+     << "\n  sdf_margin_m: " << format_double(b.sdf_margin_m) << "\nsegmentation:\n"
+     << segmentation_config_to_yaml(b.segmentation, "  ");
+  return os.str();
+}
+
 
 Result<OfflineMappingResult> map_dataset_with_groundtruth(
     const TumDataset& ds, const OfflineMappingConfig& cfg,

@@ -16,7 +16,7 @@ struct OccupancyMapConfig {
   double resolution_m = 0.05;
   double max_range_m = 5.0;       // rays are truncated here (free space up to it, no endpoint)
   bool discretize = true;         // OctoMap's discretized insertion: one ray per voxel endpoint
-  int pixel_stride = 1;           // use every n-th pixel of organised clouds
+  int pixel_stride = 2;           // use every n-th pixel (and row) of organised clouds
 };
 
 class OccupancyMap {

@@ -17,6 +17,14 @@ struct OfflineMappingConfig {
   ObjectMapConfig objects;
 };
 
+// mapping.yaml: {octomap: {resolution_m, max_range_m, pixel_stride}, objects: {voxel_m,
+// association_distance_m, min_cluster_points, min_object_height_m, min_observations,
+// min_detection_score, cluster_gap_m, crop_pixel_stride, sdf_voxel_m, sdf_truncation_m,
+// sdf_margin_m}, segmentation: {... as opo segment's config}}; every key optional, unknown keys
+// are errors.
+Result<OfflineMappingConfig> load_mapping_config(const std::string& path);
+std::string mapping_config_to_yaml(const OfflineMappingConfig& c);
+
 struct OfflineMappingResult {
   std::unique_ptr<OccupancyMap> occupancy;
   std::unique_ptr<ObjectMap> objects;
