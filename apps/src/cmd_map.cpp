@@ -167,6 +167,7 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   fs::create_directories(dir / "objects");
   for (Status s : {write_file_atomic((dir / "objects.json").string(), json::dump(j)),
                    occ.write((dir / "octomap.bt").string()),
+                   occ.write((dir / "octomap.ot").string()),
                    write_points_pcd(map_points, (dir / "map.pcd").string()),
                    write_points_ply(map_points, (dir / "map.ply").string()),
                    write_file_atomic((dir / "trajectory.tum").string(), tum),
@@ -182,7 +183,7 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   out << "mapped " << path.size() << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
       << " without a pose) with ground-truth poses; " << objects.objects().size() << " objects, "
       << occ.num_occupied() << " occupied voxels\nwrote " << o.out
-      << "/: objects.json, octomap.bt, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, timing.json, "
+      << "/: objects.json, octomap.bt, octomap.ot, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, timing.json, "
          "config_used.yaml, map.png\n";
   return 0;
 }

@@ -49,7 +49,7 @@ TEST(OfflineMapper, OpoMapOutputsLoadBack) {
   fs::remove_all(out);
   std::ostringstream o, e;
   ASSERT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--use-groundtruth-poses", "--out", out.string()}, o, e), 0) << e.str();
-  for (const char* f : {"objects.json", "octomap.bt", "map.pcd", "map.ply", "trajectory.tum", "timing.json",
+  for (const char* f : {"objects.json", "octomap.bt", "octomap.ot", "map.pcd", "map.ply", "trajectory.tum", "timing.json",
                         "config_used.yaml", "map.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   auto j = json::load_file((out / "objects.json").string());
@@ -107,6 +107,37 @@ TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {
   EXPECT_NE(e3.str().find("cannot be decoded"), std::string::npos) << e3.str();
   EXPECT_FALSE(fs::exists(out / "objects.json"));
   EXPECT_FALSE(fs::exists(out / "octomap.bt"));
+  // A depth image of the wrong size.
+  {
+    const fs::path victim = broken / "depth" / "1341841280.1825.png";
+    fs::remove(victim);
+    fs::copy_file(fs::path(kCabinet) / "rgb" / "1341841280.1825.jpg", victim);  // 8-bit colour, not depth
+    std::ostringstream o4, e4;
+    EXPECT_EQ(apps::run_cli({"map", "--dataset", broken.string(), "--use-groundtruth-poses", "--out", out.string()}, o4, e4), 1);
+    EXPECT_NE(e4.str().find("is not 16-bit single channel"), std::string::npos) << e4.str();
+    EXPECT_FALSE(fs::exists(out / "objects.json"));
+  }
+  // A non-monotonic timestamp.
+  {
+    std::ifstream in(broken / "rgb.txt");
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    const auto pos = text.find("1341841280.1825 rgb");
+    text.replace(pos, 15, "1341841270.0000");
+    std::ofstream(broken / "rgb.txt", std::ios::trunc) << text;
+    std::ostringstream o5, e5;
+    EXPECT_EQ(apps::run_cli({"map", "--dataset", broken.string(), "--use-groundtruth-poses", "--out", out.string()}, o5, e5), 2);
+    EXPECT_NE(e5.str().find("rgb.txt:5: timestamp 1341841270.0000 is not after the previous one"), std::string::npos) << e5.str();
+  }
+  // An output folder that cannot be created (a file is in the way).
+  {
+    const fs::path file = fs::path(::testing::TempDir()) / "map_out_is_a_file";
+    { std::ofstream(file) << "x"; }
+    std::ostringstream o6, e6;
+    EXPECT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--use-groundtruth-poses", "--out", file.string()}, o6, e6), 2);
+    EXPECT_NE(e6.str().find("exists and is not a directory"), std::string::npos) << e6.str();
+  }
+  for (const auto& f : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << f.path();
 }
 
 }  // namespace
