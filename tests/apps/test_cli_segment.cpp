@@ -6,6 +6,7 @@
 
 #include "opo/apps/cli.h"
 #include "opo/perception/cloud.h"
+#include "opo/perception/segmentation.h"
 
 namespace opo {
 namespace {
@@ -51,6 +52,36 @@ TEST(CliSegment, BadInputs) {
   EXPECT_EQ(apps::run_cli({"segment", "--cloud", bad.string(), "--out", out.string()}, o2, e2), 2);
   EXPECT_NE(e2.str().find("not a readable PCD"), std::string::npos) << e2.str();
   EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace opo
+
+namespace opo {
+namespace {
+
+// The measure, end to end: `opo segment` on the five mOSD clouds, labels read back from
+// the written PCDs, mean over all truth segments of the best-matching segment's point IoU.
+TEST(CliSegment, MosdThroughTheCommandLine) {
+  constexpr double kMinMeanIou = 0.85;
+  double sum = 0.0;
+  int segments = 0;
+  for (const char* name : {"test1", "test12", "test33", "test44", "test56"}) {
+    const std::string in = std::string(OPO_DATASETS_DIR) + "/mosd/" + name + ".pcd";
+    const fs::path out = fs::path(::testing::TempDir()) / (std::string("cli_") + name + ".pcd");
+    std::ostringstream o, e;
+    ASSERT_EQ(apps::run_cli({"segment", "--cloud", in, "--out", out.string()}, o, e), 0) << e.str();
+    std::vector<std::uint32_t> truth, labels;
+    ASSERT_TRUE(load_pcd(in, &truth).is_ok());
+    ASSERT_TRUE(load_pcd(out.string(), &labels).is_ok());
+    std::vector<std::uint32_t> ids;
+    for (auto t : truth)
+      if (t >= 20 && std::find(ids.begin(), ids.end(), t) == ids.end()) ids.push_back(t);
+    sum += mean_best_match_iou(truth, labels) * ids.size();
+    segments += static_cast<int>(ids.size());
+  }
+  std::printf("opo segment on mOSD: mean best-match IoU over %d truth segments %.3f\n", segments, sum / segments);
+  EXPECT_GE(sum / segments, kMinMeanIou);
 }
 
 }  // namespace
