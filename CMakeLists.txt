@@ -23,6 +23,7 @@ add_subdirectory(perception)
 add_subdirectory(datasets)
 add_subdirectory(mapping)
 add_subdirectory(planning)
+add_subdirectory(sim)
 add_subdirectory(apps)
 
 if(OPO_BUILD_TESTS)

@@ -32,3 +32,4 @@ opo_add_test(test_mapping_occupancy_map mapping/test_occupancy_map.cpp opo::mapp
 opo_add_test(test_mapping_offline_mapper mapping/test_offline_mapper.cpp opo::mapping opo_cli)
 opo_add_test(test_mapping_object_sdf mapping/test_object_sdf.cpp opo::mapping)
 opo_add_test(test_mapping_object_map mapping/test_object_map.cpp opo::mapping)
+opo_add_test(test_sim_renderer sim/test_renderer.cpp opo::sim)

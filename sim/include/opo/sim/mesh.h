@@ -1,0 +1,33 @@
+// Triangle meshes for the simulator (assimp stays in mesh.cpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "opo/core/box.h"
+#include "opo/core/status.h"
+
+namespace opo {
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+
+  // Axis-aligned bounds (min, max).
+  std::pair<Eigen::Vector3f, Eigen::Vector3f> bounds() const;
+  TriangleMesh transformed(const Eigen::Isometry3d& T, double scale = 1.0) const;
+  void append(const TriangleMesh& other);
+  static TriangleMesh box(const Eigen::Vector3f& min_corner, const Eigen::Vector3f& max_corner);
+};
+
+// Loads every mesh of a model file (Collada, OBJ, ...) in metres with +z up: Collada's unit is
+// applied and its up axis is honoured (Z_UP files are not rotated to y-up).
+Result<TriangleMesh> load_mesh(const std::string& path);
+
+// Gravity-aligned box of a mesh placed with yaw: in the object frame (yaw 0) the mesh's
+// bounds, then rotated — the ground truth an estimated object box is compared with.
+GravityBox mesh_box(const TriangleMesh& mesh_in_object_frame, const Eigen::Vector3d& xyz, double yaw_rad);
+
+}  // namespace opo
