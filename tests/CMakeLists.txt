@@ -33,3 +33,4 @@ opo_add_test(test_mapping_offline_mapper mapping/test_offline_mapper.cpp opo::ma
 opo_add_test(test_mapping_object_sdf mapping/test_object_sdf.cpp opo::mapping)
 opo_add_test(test_mapping_object_map mapping/test_object_map.cpp opo::mapping)
 opo_add_test(test_sim_renderer sim/test_renderer.cpp opo::sim)
+opo_add_test(test_sim_scene sim/test_scene.cpp opo::sim)

@@ -1,0 +1,42 @@
+// Simulator scenes from YAML (schema in README "Scenes"); unknown keys are errors, every error
+// names the file, line and key.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "opo/core/box.h"
+#include "opo/robot/robot_model.h"
+#include "opo/sim/mesh.h"
+
+namespace opo {
+
+struct SceneObject {
+  std::string id, label, cluster;
+  std::string mesh_path;  // resolved
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  double scale = 1.0;
+  TriangleMesh mesh_world;  // placed
+  GravityBox truth;         // ground-truth gravity-aligned box
+};
+
+struct Scene {
+  std::string name;
+  Eigen::Vector2d room_min = Eigen::Vector2d::Zero(), room_max = Eigen::Vector2d::Zero();
+  double wall_height_m = 2.5;
+  std::vector<SceneObject> objects;
+  std::string robot_config_path;
+  RobotModel robot;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();  // x, y, yaw
+  JointVector start_joints = JointVector::Zero();
+  // Floor and four walls as meshes (instance id 0 when rendered).
+  TriangleMesh room_mesh() const;
+};
+
+// Relative paths (mesh, robot config) are looked up from the scene file's folder, then its
+// parent and grandparent (so datasets/scenes/x.yaml can name meshes/... and robot/config/...).
+Result<Scene> load_scene(const std::string& path);
+
+}  // namespace opo
