@@ -18,6 +18,7 @@ include(cmake/OpoModule.cmake)
 
 # Module order (DESIGN.md §2): core <- robot <- ... <- apps; eval depends only on core.
 add_subdirectory(core)
+add_subdirectory(eval)
 add_subdirectory(robot)
 add_subdirectory(perception)
 add_subdirectory(datasets)
