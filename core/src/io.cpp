@@ -29,6 +29,10 @@ Status write_file_atomic(const std::string& path, const std::string& content) {
       return Status::io_error("writing '" + tmp + "' failed (disk full?)");
     }
   }
+  return commit_temp_file(tmp, path);
+}
+
+Status commit_temp_file(const std::string& tmp, const std::string& path) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(tmp.c_str());

@@ -1,5 +1,7 @@
 #include "opo/mapping/occupancy_map.h"
 
+#include "opo/core/io.h"
+
 #include <octomap/OcTree.h>
 
 #include <cstdio>
@@ -77,13 +79,7 @@ Status OccupancyMap::write(const std::string& path) const {
     std::remove(tmp.c_str());
     return Status::io_error("cannot write the OctoMap '" + path + "'");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    return Status::io_error("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
-  }
-  return Status::ok();
+  return commit_temp_file(tmp, path);
 }
 
 }  // namespace opo

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "opo/core/io.h"
 #include "opo/perception/cloud.h"
 
 namespace opo {
@@ -151,13 +152,7 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
     std::filesystem::remove(tmp);
     return Status::io_error("cannot write '" + output_path + "'");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, output_path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    return Status::io_error("cannot rename '" + tmp + "' to '" + output_path + "': " + ec.message());
-  }
-  return Status::ok();
+  return commit_temp_file(tmp, output_path);
 }
 
 }  // namespace opo
@@ -179,10 +174,7 @@ Status write_points(const std::vector<Eigen::Vector3f>& pts, const std::string& 
     std::filesystem::remove(tmp);
     return Status::io_error("cannot write '" + path + "'");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return Status::io_error("cannot rename '" + tmp + "': " + ec.message());
-  return Status::ok();
+  return commit_temp_file(tmp, path);
 }
 }  // namespace
 

@@ -34,9 +34,7 @@ std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>
   for (const auto& p : pts) {
     if (!p.allFinite()) continue;
     const Eigen::Vector3i c = (p.cast<double>() / voxel).array().floor().cast<int>();
-    const long long key = (static_cast<long long>(c.x() & 0x1FFFFF) << 42) |
-                          (static_cast<long long>(c.y() & 0x1FFFFF) << 21) | static_cast<long long>(c.z() & 0x1FFFFF);
-    if (seen.insert(key).second) out.push_back(p);
+    if (seen.insert(voxel_cell_key(c.x(), c.y(), c.z())).second) out.push_back(p);
   }
   return out;
 }

@@ -59,8 +59,7 @@ class VoxelNeighbors {
     return (p.cast<double>() / r_).array().floor().cast<int>();
   }
   static long long key(const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x() & 0x1FFFFF) << 42) | (static_cast<long long>(c.y() & 0x1FFFFF) << 21) |
-           static_cast<long long>(c.z() & 0x1FFFFF);
+    return voxel_cell_key(c.x(), c.y(), c.z());
   }
   const PointCloud& cloud_;
   double r_;

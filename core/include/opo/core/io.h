@@ -11,6 +11,10 @@ namespace opo {
 // Writes content to path via "<path>.tmp.<pid>" and rename(2). The directory must exist.
 Status write_file_atomic(const std::string& path, const std::string& content);
 
+// Moves a finished temporary file into place (rename(2)); on failure removes it and says why.
+// For writers that need their own file name (PCD, PLY, OctoMap): write to tmp, then call this.
+Status commit_temp_file(const std::string& tmp, const std::string& path);
+
 // Whole file as a string.
 Result<std::string> read_text_file(const std::string& path);
 

@@ -34,6 +34,12 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
 }  // namespace opo
 
 namespace opo {
+// Hash key of an integer voxel cell (21 bits per axis), shared by voxel grids and hashes.
+inline long long voxel_cell_key(int x, int y, int z) {
+  return (static_cast<long long>(x & 0x1FFFFF) << 42) | (static_cast<long long>(y & 0x1FFFFF) << 21) |
+         static_cast<long long>(z & 0x1FFFFF);
+}
+
 // Voxel-grid downsampling: the first point of every occupied voxel (deterministic, keeps input
 // order). Invalid points are dropped.
 std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double voxel_m);
