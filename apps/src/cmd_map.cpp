@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include "commands.h"
+#include "map_outputs.h"
 #include "opo/core/io.h"
 #include "opo/core/json.h"
 #include "opo/core/log.h"
@@ -119,39 +120,9 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   for (const auto& p : occ.occupied_centers()) map_points.push_back(p.cast<float>());
 
   // ---- outputs, each written atomically
-  json::Json j;
-  j["frame"] = "world";
-  j["objects"] = json::Json::array();
-  for (const auto& ob : objects.objects()) {
-    const Eigen::Quaterniond q(ob.ellipsoid.rotation);
-    j["objects"].push_back({{"id", std::to_string(ob.id)},
-                            {"label", ob.label},
-                            {"center", json::from_vector(ob.box.center)},
-                            {"yaw_rad", ob.box.yaw_rad},
-                            {"extent", json::from_vector(ob.box.extent)},
-                            {"ellipsoid",
-                             {{"center", json::from_vector(ob.ellipsoid.center)},
-                              {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
-                              {"radii", json::from_vector(ob.ellipsoid.radii)}}},
-                            {"n_observations", ob.n_observations},
-                            {"n_points", ob.points.size()}});
-  }
-  j["clusters"] = json::Json::array();
-  for (const auto& c : objects.clusters()) {
-    json::Json ids = json::Json::array();
-    for (int id : c.object_ids) ids.push_back(std::to_string(id));
-    j["clusters"].push_back({{"id", c.id}, {"object_ids", ids}, {"center", json::from_vector(c.box.center)},
-                             {"yaw_rad", c.box.yaw_rad}, {"extent", json::from_vector(c.box.extent)}});
-  }
+  const json::Json j = object_map_json(objects);
   const fs::path dir(o.out);
-  std::string tum = "# camera trajectory used for mapping (T_world_camera): t tx ty tz qx qy qz qw\n";
-  char line[256];
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    const Eigen::Quaterniond q(path[i].linear());
-    const Eigen::Vector3d p = path[i].translation();
-    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamps[i], p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w());
-    tum += line;
-  }
+  const std::string tum = format_tum_trajectory(stamps, path, "camera trajectory used for mapping (T_world_camera)");
   const double n = std::max<double>(1, path.size());
   json::Json timing = {{"frames", path.size()},
                        {"load_and_cloud_ms_per_frame", ms_load / n},

@@ -23,6 +23,7 @@ Command make_project_command();
 Command make_plan_command();
 Command make_segment_command();
 Command make_map_command();
+Command make_sim_command();
 
 std::vector<Command> all_commands();
 

@@ -271,63 +271,98 @@ Result<RgbdFrame> load_tum_frame(const TumDataset& ds, std::size_t index) {
   return f;
 }
 
-Status write_tum_dataset(const std::string& dir, const std::vector<RgbdFrame>& frames,
-                         const PinholeCamera& K, double depth_scale) {
-  std::error_code ec;
-  for (const char* sub : {"rgb", "depth", "masks"}) fs::create_directories(fs::path(dir) / sub, ec);
-  if (ec) return Status::io_error("cannot create '" + dir + "': " + ec.message());
-  std::string rgb_txt = "# color images\n# timestamp filename\n", depth_txt = "# depth maps, 16-bit PNG\n# timestamp filename\n";
-  std::string gt_txt = "# ground truth camera poses, camera-to-world\n# timestamp tx ty tz qx qy qz qw\n";
-  bool any_pose = false;
+std::string format_tum_trajectory(const std::vector<double>& stamps, const std::vector<Eigen::Isometry3d>& poses,
+                                  const std::string& header) {
+  std::string out = "# " + header + "\n# t tx ty tz qx qy qz qw\n";
+  char line[256];
+  for (std::size_t i = 0; i < poses.size() && i < stamps.size(); ++i) {
+    const Eigen::Quaterniond q(poses[i].linear());
+    const Eigen::Vector3d p = poses[i].translation();
+    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamps[i], p.x(), p.y(), p.z(), q.x(),
+                  q.y(), q.z(), q.w());
+    out += line;
+  }
+  return out;
+}
+
+TumWriter::TumWriter(std::string dir, const PinholeCamera& K, double depth_scale)
+    : dir_(std::move(dir)), K_(K), scale_(depth_scale),
+      rgb_txt_("# color images\n# timestamp filename\n"),
+      depth_txt_("# depth maps, 16-bit PNG\n# timestamp filename\n"),
+      gt_txt_("# ground truth camera poses, camera-to-world\n# timestamp tx ty tz qx qy qz qw\n") {}
+
+Status TumWriter::add(const RgbdFrame& f) {
+  if (!dirs_ready_) {
+    std::error_code ec;
+    for (const char* sub : {"rgb", "depth", "masks"}) fs::create_directories(fs::path(dir_) / sub, ec);
+    if (ec) return Status::io_error("cannot create '" + dir_ + "': " + ec.message());
+    dirs_ready_ = true;
+  }
   char buf[256];
-  for (const RgbdFrame& f : frames) {
-    std::snprintf(buf, sizeof(buf), "%.6f", f.timestamp_s);
-    const std::string stamp = buf;
-    cv::Mat d(f.depth.height, f.depth.width, CV_16UC1);
-    for (int v = 0; v < d.rows; ++v)
-      for (int u = 0; u < d.cols; ++u) {
-        const float z = f.depth.at(u, v);
-        d.at<std::uint16_t>(v, u) = std::isfinite(z) && z > 0 ? static_cast<std::uint16_t>(std::min(65535.0, std::round(z * depth_scale))) : 0;
+  std::snprintf(buf, sizeof(buf), "%.6f", f.timestamp_s);
+  const std::string stamp = buf;
+  cv::Mat d(f.depth.height, f.depth.width, CV_16UC1);
+  for (int v = 0; v < d.rows; ++v)
+    for (int u = 0; u < d.cols; ++u) {
+      const float z = f.depth.at(u, v);
+      d.at<std::uint16_t>(v, u) = std::isfinite(z) && z > 0 ? static_cast<std::uint16_t>(std::min(65535.0, std::round(z * scale_))) : 0;
+    }
+  std::vector<unsigned char> png;
+  cv::imencode(".png", d, png);
+  if (Status s = write_file_atomic((fs::path(dir_) / "depth" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
+  depth_txt_ += stamp + " depth/" + stamp + ".png\n";
+  if (!f.color.rgb.empty()) {
+    cv::Mat c(f.color.height, f.color.width, CV_8UC3);
+    for (int v = 0; v < c.rows; ++v)
+      for (int u = 0; u < c.cols; ++u) {
+        const std::uint8_t* p = &f.color.rgb[3 * (static_cast<std::size_t>(v) * c.cols + u)];
+        c.at<cv::Vec3b>(v, u) = {p[2], p[1], p[0]};
       }
-    std::vector<unsigned char> png;
-    cv::imencode(".png", d, png);
-    if (Status s = write_file_atomic((fs::path(dir) / "depth" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
-    depth_txt += stamp + " depth/" + stamp + ".png\n";
-    if (!f.color.rgb.empty()) {
-      cv::Mat c(f.color.height, f.color.width, CV_8UC3);
-      for (int v = 0; v < c.rows; ++v)
-        for (int u = 0; u < c.cols; ++u) {
-          const std::uint8_t* p = &f.color.rgb[3 * (static_cast<std::size_t>(v) * c.cols + u)];
-          c.at<cv::Vec3b>(v, u) = {p[2], p[1], p[0]};
-        }
-      cv::imencode(".png", c, png);
-      if (Status s = write_file_atomic((fs::path(dir) / "rgb" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
-      rgb_txt += stamp + " rgb/" + stamp + ".png\n";
-    }
-    if (!f.instance_mask.empty()) {
-      cv::Mat m(f.depth.height, f.depth.width, CV_16UC1, const_cast<std::uint16_t*>(f.instance_mask.data()));
-      cv::imencode(".png", m, png);
-      if (Status s = write_file_atomic((fs::path(dir) / "masks" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
-    }
-    if (f.T_world_camera) {
-      any_pose = true;
-      const Eigen::Quaterniond q(f.T_world_camera->linear());
-      const Eigen::Vector3d t = f.T_world_camera->translation();
-      std::snprintf(buf, sizeof(buf), "%s %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamp.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-      gt_txt += buf;
-    }
+    cv::imencode(".png", c, png);
+    if (Status s = write_file_atomic((fs::path(dir_) / "rgb" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
+    rgb_txt_ += stamp + " rgb/" + stamp + ".png\n";
+  }
+  if (!f.instance_mask.empty()) {
+    cv::Mat m(f.depth.height, f.depth.width, CV_16UC1, const_cast<std::uint16_t*>(f.instance_mask.data()));
+    cv::imencode(".png", m, png);
+    if (Status s = write_file_atomic((fs::path(dir_) / "masks" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
+  }
+  if (f.T_world_camera) {
+    any_pose_ = true;
+    const Eigen::Quaterniond q(f.T_world_camera->linear());
+    const Eigen::Vector3d t = f.T_world_camera->translation();
+    std::snprintf(buf, sizeof(buf), "%s %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamp.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    gt_txt_ += buf;
+  }
+  ++count_;
+  return Status::ok();
+}
+
+Status TumWriter::finish() {
+  if (!dirs_ready_) {
+    std::error_code ec;
+    fs::create_directories(dir_, ec);
+    if (ec) return Status::io_error("cannot create '" + dir_ + "': " + ec.message());
   }
   std::ostringstream cam;
-  cam << "fx: " << format_double(K.fx) << "\nfy: " << format_double(K.fy) << "\ncx: " << format_double(K.cx)
-      << "\ncy: " << format_double(K.cy) << "\nwidth: " << K.width << "\nheight: " << K.height
-      << "\ndepth_scale: " << format_double(depth_scale) << "\n";
-  if (Status s = write_file_atomic((fs::path(dir) / "camera.yaml").string(), cam.str()); !s) return s;
-  if (Status s = write_file_atomic((fs::path(dir) / "depth.txt").string(), depth_txt); !s) return s;
-  if (Status s = write_file_atomic((fs::path(dir) / "rgb.txt").string(), rgb_txt); !s) return s;
-  if (any_pose) {
-    if (Status s = write_file_atomic((fs::path(dir) / "groundtruth.txt").string(), gt_txt); !s) return s;
+  cam << "fx: " << format_double(K_.fx) << "\nfy: " << format_double(K_.fy) << "\ncx: " << format_double(K_.cx)
+      << "\ncy: " << format_double(K_.cy) << "\nwidth: " << K_.width << "\nheight: " << K_.height
+      << "\ndepth_scale: " << format_double(scale_) << "\n";
+  if (Status s = write_file_atomic((fs::path(dir_) / "camera.yaml").string(), cam.str()); !s) return s;
+  if (Status s = write_file_atomic((fs::path(dir_) / "depth.txt").string(), depth_txt_); !s) return s;
+  if (Status s = write_file_atomic((fs::path(dir_) / "rgb.txt").string(), rgb_txt_); !s) return s;
+  if (any_pose_) {
+    if (Status s = write_file_atomic((fs::path(dir_) / "groundtruth.txt").string(), gt_txt_); !s) return s;
   }
   return Status::ok();
+}
+
+Status write_tum_dataset(const std::string& dir, const std::vector<RgbdFrame>& frames,
+                         const PinholeCamera& K, double depth_scale) {
+  TumWriter w(dir, K, depth_scale);
+  for (const RgbdFrame& f : frames)
+    if (Status s = w.add(f); !s) return s;
+  return w.finish();
 }
 
 }  // namespace opo

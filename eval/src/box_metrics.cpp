@@ -55,14 +55,27 @@ double iou_3d(const GravityBox& a, const GravityBox& b) {
   return inter <= 0 ? 0.0 : inter / (va + vb - inter);
 }
 
-double size_iou(const GravityBox& e, const GravityBox& t) {
+GravityBox equivalent_box_nearest(const GravityBox& e, const GravityBox& t) {
+  auto yaw_gap = [&](double yaw) {
+    const double d = std::fmod(std::abs(yaw - t.yaw_rad), kPi);
+    return std::min(d, kPi - d);
+  };
+  GravityBox turned = e;
+  turned.yaw_rad = e.yaw_rad + kPi / 2;
+  turned.extent = Eigen::Vector3d(e.extent.y(), e.extent.x(), e.extent.z());
+  return yaw_gap(turned.yaw_rad) < yaw_gap(e.yaw_rad) ? turned : e;
+}
+
+double size_iou(const GravityBox& estimate, const GravityBox& t) {
+  const GravityBox e = equivalent_box_nearest(estimate, t);
   const double inter = e.extent.cwiseMin(t.extent).prod();
   return inter / (e.extent.prod() + t.extent.prod() - inter);
 }
 
 double translation_error_m(const GravityBox& e, const GravityBox& t) { return (e.center - t.center).norm(); }
 
-double rotation_error_rad(const GravityBox& e, const GravityBox& t) {
+double rotation_error_rad(const GravityBox& estimate, const GravityBox& t) {
+  const GravityBox e = equivalent_box_nearest(estimate, t);
   const bool square = std::abs(t.extent.x() - t.extent.y()) < 0.1 * std::max(t.extent.x(), t.extent.y());
   const double period = square ? kPi / 2 : kPi;
   double d = std::fmod(std::abs(e.yaw_rad - t.yaw_rad), period);

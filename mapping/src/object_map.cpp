@@ -200,6 +200,8 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
   if (frame && camera && T_wc && !object.pixels.empty()) {
     if (!target->sdf) {
       target->sdf = std::make_shared<ObjectSdf>(cb, config_.sdf_voxel_m, config_.sdf_truncation_m, config_.sdf_margin_m);
+    } else {
+      target->sdf->cover(cb, config_.sdf_margin_m);  // a part not seen before
     }
     std::vector<std::uint8_t> mask(static_cast<std::size_t>(frame->depth.width) * frame->depth.height, 0);
     for (int px : object.pixels) mask[px] = 1;
@@ -208,10 +210,10 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
   ++target->n_observations;
   refit(target);
   target->extent_history.push_back(target->box.extent);
+  merge_overlapping();
 }
 
-void ObjectMap::finalize() {
-  // Merge objects of the same label whose boxes overlap (one object split by early views).
+void ObjectMap::merge_overlapping() {
   for (bool merged = true; merged;) {
     merged = false;
     for (std::size_t i = 0; i < objects_.size() && !merged; ++i)
@@ -226,18 +228,26 @@ void ObjectMap::finalize() {
         keep.points.insert(keep.points.end(), gone.points.begin(), gone.points.end());
         keep.points = voxel_downsample(keep.points, config_.voxel_m);
         keep.n_observations += gone.n_observations;
+        if (keep.sdf) keep.sdf->cover(fit_gravity_box(keep.points, config_.box_percentile), config_.sdf_margin_m);
         objects_.erase(objects_.begin() + static_cast<long>(&gone == &a ? i : j));
         merged = true;
       }
   }
+}
+
+void ObjectMap::finalize() {
+  merge_overlapping();
   objects_.erase(std::remove_if(objects_.begin(), objects_.end(),
                                 [&](const MapObject& o) { return o.n_observations < config_.min_observations; }),
                  objects_.end());
   for (auto& o : objects_) refit(&o);
 }
 
-std::vector<ObjectCluster> ObjectMap::clusters() const {
-  const int n = static_cast<int>(objects_.size());
+std::vector<ObjectCluster> ObjectMap::clusters(int min_observations) const {
+  std::vector<const MapObject*> objs;
+  for (const auto& o : objects_)
+    if (o.n_observations >= min_observations) objs.push_back(&o);
+  const int n = static_cast<int>(objs.size());
   std::vector<int> group(n);
   for (int i = 0; i < n; ++i) group[i] = i;
   auto root = [&](int i) {
@@ -247,8 +257,8 @@ std::vector<ObjectCluster> ObjectMap::clusters() const {
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
       // Gap between the two boxes, approximated by the footprint-circle distance.
-      const auto& a = objects_[i].box;
-      const auto& b = objects_[j].box;
+      const auto& a = objs[i]->box;
+      const auto& b = objs[j]->box;
       double gap = 1e18;
       for (const auto& p : a.corners()) gap = std::min(gap, b.signed_distance(p));
       for (const auto& p : b.corners()) gap = std::min(gap, a.signed_distance(p));
@@ -263,7 +273,7 @@ std::vector<ObjectCluster> ObjectMap::clusters() const {
       out.push_back(ObjectCluster{});
       out.back().id = static_cast<int>(out.size()) - 1;
     }
-    out[index[r]].object_ids.push_back(objects_[i].id);
+    out[index[r]].object_ids.push_back(objs[i]->id);
   }
   for (auto& c : out) {
     std::vector<Eigen::Vector3f> pts;

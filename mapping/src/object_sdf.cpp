@@ -28,6 +28,45 @@ ObjectSdf::ObjectSdf(const GravityBox& box, double voxel, double trunc, double m
   surface_hits_.assign(n, 0);
 }
 
+void ObjectSdf::cover(const GravityBox& box, double margin) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e18), hi = -lo;
+  for (const auto& c : box.corners()) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  const Eigen::Vector3d a = (lo - Eigen::Vector3d::Constant(margin) - origin_) / voxel_;
+  const Eigen::Vector3d b = (hi + Eigen::Vector3d::Constant(margin) - origin_) / voxel_;
+  const Eigen::Vector3i n(nx_, ny_, nz_);
+  Eigen::Vector3i l, h;
+  for (int k = 0; k < 3; ++k) {
+    l[k] = std::min(0, static_cast<int>(std::floor(a[k])));
+    h[k] = std::max(n[k], static_cast<int>(std::ceil(b[k])));
+  }
+  if (l == Eigen::Vector3i::Zero() && h == n) return;
+  const Eigen::Vector3i m = h - l;
+  const std::size_t total = static_cast<std::size_t>(m.x()) * m.y() * m.z();
+  std::vector<float> sdf(total, static_cast<float>(trunc_)), weight(total, 0.0f);
+  std::vector<std::uint16_t> fh(total, 0), sh(total, 0);
+  for (int z = 0; z < nz_; ++z)
+    for (int y = 0; y < ny_; ++y)
+      for (int x = 0; x < nx_; ++x) {
+        const int i = index(x, y, z);
+        const std::size_t j = (static_cast<std::size_t>(z - l.z()) * m.y() + (y - l.y())) * m.x() + (x - l.x());
+        sdf[j] = sdf_[i];
+        weight[j] = weight_[i];
+        fh[j] = free_hits_[i];
+        sh[j] = surface_hits_[i];
+      }
+  origin_ += voxel_ * l.cast<double>();
+  nx_ = m.x();
+  ny_ = m.y();
+  nz_ = m.z();
+  sdf_.swap(sdf);
+  weight_.swap(weight);
+  free_hits_.swap(fh);
+  surface_hits_.swap(sh);
+}
+
 bool ObjectSdf::cell_of(const Eigen::Vector3d& p, int* x, int* y, int* z) const {
   const Eigen::Vector3d c = (p - origin_) / voxel_;
   *x = static_cast<int>(std::floor(c.x()));

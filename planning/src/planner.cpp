@@ -377,6 +377,48 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
   circle->shape = out;
 }
 
+// Bends the loop around obstacles: every azimuth whose pose on the circle collides with the map
+// gets the nearest free radius (inward first, down to R_min, then outward up to 1.3 R); the view
+// there may be incomplete, which the optimiser then improves. False when an azimuth has no free
+// radius at all.
+bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const DistanceField* map, double safety,
+               Circle* circle) {
+  if (!map || map->empty()) return true;
+  auto free_at = [&](double phi, double r) {
+    RobotConfig c;
+    c << circle_pose(box, r, phi), circle->joints;
+    const KinematicState s = kin.compute(c);
+    for (std::size_t k = 0; k < s.sphere_centers_world.size(); ++k)
+      if (map->distance(s.sphere_centers_world[k]) <= kin.robot().spheres[k].radius_m + safety) return false;
+    return true;
+  };
+  std::vector<double> r(kLoopSamples);
+  const double R = circle->radius_m;
+  for (int k = 0; k < kLoopSamples; ++k) {
+    const double phi = 2 * kPi * k / kLoopSamples;
+    const double r0 = circle->shape.empty() ? R : circle->shape[k];
+    r[k] = -1;
+    if (free_at(phi, r0)) {
+      r[k] = r0;
+      continue;
+    }
+    for (double x = r0 - 0.05; x >= R_min - 1e-9 && r[k] < 0; x -= 0.05)
+      if (free_at(phi, x)) r[k] = x;
+    for (double x = r0 + 0.05; x <= 1.3 * R && r[k] < 0; x += 0.05)
+      if (free_at(phi, x)) r[k] = x;
+    if (r[k] < 0) return false;
+  }
+  // Smooth (mean over 25 degrees) where the smoothed loop stays free.
+  std::vector<double> out(kLoopSamples);
+  for (int k = 0; k < kLoopSamples; ++k) {
+    double sum = 0;
+    for (int d = -2; d <= 2; ++d) sum += r[(k + d + kLoopSamples) % kLoopSamples];
+    out[k] = free_at(2 * kPi * k / kLoopSamples, sum / 5) ? sum / 5 : r[k];
+  }
+  circle->shape = out;
+  return true;
+}
+
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
                               int N, double* entry_phi_out) {
   const GravityBox& box = req.target.box;
@@ -532,14 +574,24 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     if (searched_is_free) shape_loop(*kin, req.target, cfg, R_min, req.map.get(), &*searched);
     opo_circle = searched_is_free ? Result<Circle>(*searched)
                      : make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
+    // Cluttered surroundings: no free circle at any radius; bend the searched loop around the
+    // obstacles instead.
+    if (!opo_circle && searched) {
+      Circle bent = *searched;
+      if (bend_loop(*kin, box, R_min, req.map.get(), cfg.obstacle_safety_m, &bent)) {
+        log::info(log::cat("no free circle around the object; the loop bends around obstacles (R = ", bent.radius_m, " m)"));
+        opo_circle = bent;
+      }
+    }
   }
-  if (!opo_circle) return opo_circle.status();
+  // The orbit ignores obstacles (as in the paper), so it never depends on the opo loop.
+  if (!opo_circle && method == PlanMethod::kOpo) return opo_circle.status();
   auto orbit_circle = make_circle(PlanMethod::kOrbit, circle_radius(robot, req.target, cfg, PlanMethod::kOrbit));
   if (!orbit_circle) return orbit_circle.status();
 
   double phi_opo = 0, phi_orbit = 0;
-  Trajectory init_opo = initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo);
   Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, cfg.num_states, &phi_orbit);
+  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo) : init_orbit;
   // Same N and Δt for both methods; Δt keeps both initial circles within the speed limits.
   const double dt = std::max(required_dt(*kin, init_opo), required_dt(*kin, init_orbit));
   set_timing(dt, &init_opo);

@@ -75,5 +75,21 @@ TEST(BoxErrors, SizeIouTranslationRotation) {
   EXPECT_NEAR(rotation_error_rad(sq2, sq), 0.05, 1e-9);
 }
 
+TEST(BoxErrors, QuarterTurnWithSwappedExtentsIsTheSameBox) {
+  GravityBox t = cube(0, 0, 0.5);
+  t.extent = {0.73, 0.47, 0.68};
+  GravityBox e = t;
+  e.yaw_rad = kPi / 2 + 0.02;  // the same footprint described the other way round
+  e.extent = {0.47, 0.73, 0.68};
+  EXPECT_NEAR(rotation_error_rad(e, t), 0.02, 1e-9);
+  EXPECT_NEAR(size_iou(e, t), 1.0, kTol);
+  EXPECT_NEAR(iou_3d(e, t), iou_3d(equivalent_box_nearest(e, t), t), kTol);
+  // A genuinely turned box keeps its error: same extents, 90 degrees off.
+  GravityBox turned = t;
+  turned.yaw_rad = kPi / 2;
+  EXPECT_NEAR(rotation_error_rad(turned, t), 0.0, 1e-9);  // described as (0.47, 0.73) at yaw 0 ...
+  EXPECT_LT(size_iou(turned, t), 0.7);                     // ... whose size does not match
+}
+
 }  // namespace
 }  // namespace opo

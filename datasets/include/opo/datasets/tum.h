@@ -47,6 +47,29 @@ Result<RgbdFrame> load_tum_frame(const TumDataset& dataset, std::size_t index);
 
 // Writes frames in the same layout (rgb/, depth/, masks/, the index files, camera.yaml,
 // groundtruth.txt when poses are present). Each file is written atomically.
+// Trajectory text in the TUM format ("t tx ty tz qx qy qz qw" per line, '#' header lines), as
+// evo_ape/evo_rpe read it.
+std::string format_tum_trajectory(const std::vector<double>& timestamps_s,
+                                  const std::vector<Eigen::Isometry3d>& poses, const std::string& header);
+
+// Incremental writer of the same layout as write_tum_dataset: frames are written as they come
+// (each file atomically); the index files and camera.yaml at finish().
+class TumWriter {
+ public:
+  TumWriter(std::string dir, const PinholeCamera& intrinsics, double depth_scale = 5000.0);
+  Status add(const RgbdFrame& frame);
+  Status finish();
+  std::size_t frames() const { return count_; }
+
+ private:
+  std::string dir_;
+  PinholeCamera K_;
+  double scale_;
+  std::string rgb_txt_, depth_txt_, gt_txt_;
+  bool any_pose_ = false, dirs_ready_ = false;
+  std::size_t count_ = 0;
+};
+
 Status write_tum_dataset(const std::string& dir, const std::vector<RgbdFrame>& frames,
                          const PinholeCamera& intrinsics, double depth_scale = 5000.0);
 

@@ -11,6 +11,10 @@ namespace opo {
 // Exact 3-D IoU of two gravity-aligned boxes: footprint rectangles intersected by convex
 // polygon clipping, times the vertical overlap.
 double iou_3d(const GravityBox& a, const GravityBox& b);
+// A gravity box with yaw + pi/2 and its x/y extents swapped is the same box: the one of the two
+// descriptions of `estimate` whose yaw is nearest the truth's (modulo pi). Size IoU and
+// rotation error compare that description.
+GravityBox equivalent_box_nearest(const GravityBox& estimate, const GravityBox& truth);
 // The paper's measure: IoU after aligning centre and orientation (sizes only).
 double size_iou(const GravityBox& estimate, const GravityBox& truth);
 double translation_error_m(const GravityBox& estimate, const GravityBox& truth);

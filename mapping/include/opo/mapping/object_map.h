@@ -93,10 +93,14 @@ class ObjectMap {
   // Prunes objects seen too rarely and refits every box; call once at the end.
   void finalize();
   const std::vector<MapObject>& objects() const { return objects_; }
-  std::vector<ObjectCluster> clusters() const;
+  // Clusters of the objects seen at least min_observations times (all objects by default).
+  std::vector<ObjectCluster> clusters(int min_observations = 0) const;
 
  private:
   void refit(MapObject* o) const;
+  // Merges same-label objects whose boxes overlap (an object split by early partial views);
+  // the object seen more often absorbs the other's points and its SDF grows over both.
+  void merge_overlapping();
   ObjectMapConfig config_;
   std::vector<MapObject> objects_;
   int next_id_ = 0;

@@ -21,6 +21,9 @@ class ObjectSdf {
   ObjectSdf(const GravityBox& initial_box, double voxel_m = 0.02, double truncation_m = 0.06,
             double margin_m = 0.4);
 
+  // Extends the grid (every fused value kept, same voxel lattice) so that it covers `box`
+  // inflated by margin_m: objects first seen in part grow as more of them comes into view.
+  void cover(const GravityBox& box, double margin_m);
   // mask: width*height, non-zero where the pixel belongs to this object.
   void integrate(const DepthImage& depth, const std::vector<std::uint8_t>& mask, const PinholeCamera& camera,
                  const Eigen::Isometry3d& T_world_camera);

@@ -16,6 +16,9 @@ struct RenderOutput {
   int width = 0, height = 0;
   std::vector<float> depth_m;          // 0 = no hit
   std::vector<std::uint16_t> labels;   // instance id given at add_mesh, 0 = none
+  // |cos| of the angle between the viewing ray and the surface normal (1 = facing the camera,
+  // 0 = grazing), for shading and the sensor model's grazing-angle dropout.
+  std::vector<float> cos_incidence;
 };
 
 class Renderer {
@@ -30,6 +33,10 @@ class Renderer {
   // Must be called after adding meshes and before rendering.
   void commit();
   RenderOutput render(const PinholeCamera& camera, const Eigen::Isometry3d& T_world_camera) const;
+  // Same, with moving geometry (the robot's body at this instant) rendered over the static scene
+  // under `dynamic_id`; the dynamic mesh is built into a throw-away Embree scene per call.
+  RenderOutput render(const PinholeCamera& camera, const Eigen::Isometry3d& T_world_camera,
+                      const TriangleMesh& dynamic_mesh, std::uint16_t dynamic_id) const;
 
  private:
   struct Impl;

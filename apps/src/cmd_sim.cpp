@@ -1,0 +1,185 @@
+// opo sim: closed-loop active object mapping in the simulator, optimised method vs orbiting.
+#include <filesystem>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <ostream>
+
+#include "commands.h"
+#include "map_outputs.h"
+#include "opo/core/io.h"
+#include "opo/core/log.h"
+#include "opo/datasets/tum.h"
+#include "opo/planning/planner_config.h"
+#include "opo/sim/closed_loop.h"
+#include "opo/sim/scene.h"
+#include "sim_report.h"
+
+#ifndef OPO_DEFAULT_DATASETS_DIR
+#define OPO_DEFAULT_DATASETS_DIR "datasets"
+#endif
+
+namespace opo::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimOptions {
+  std::string scene, method = "both", out, planner_config;
+  bool save_frames = false, describe = false;
+  double frame_rate_hz = 10.0;
+  std::uint64_t seed = 1;
+};
+
+// A scene file, or a bundled scene's name (datasets/scenes/NAME.yaml).
+Result<std::string> resolve_scene(const std::string& s) {
+  std::error_code ec;
+  if (fs::is_regular_file(s, ec)) return s;
+  for (const fs::path& dir : {fs::path("datasets"), fs::path(OPO_DEFAULT_DATASETS_DIR)}) {
+    const fs::path p = dir / "scenes" / (s + ".yaml");
+    if (fs::is_regular_file(p, ec)) return p.string();
+  }
+  return Status::invalid_argument("--scene: '" + s + "' is neither a file nor a bundled scene (bedroom, living_room, suv)");
+}
+
+Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, const fs::path& dir) {
+  std::vector<double> stamps;
+  std::vector<Eigen::Isometry3d> used, truth;
+  for (const auto& f : run.frames) {
+    stamps.push_back(f.t_s);
+    used.push_back(f.T_world_camera_used);
+    truth.push_back(f.T_world_camera_true);
+  }
+  const std::vector<unsigned char> png = render_sim_png(scene, {&run}, scene.name + " - " + run.method);
+  for (Status s : {write_file_atomic((dir / "metrics.json").string(), json::dump(sim_metrics_json(m, run))),
+                   write_file_atomic((dir / "objects.json").string(), json::dump(object_map_json(*run.objects))),
+                   write_file_atomic((dir / "trajectory.tum").string(),
+                                     format_tum_trajectory(stamps, used, std::string("camera poses used for mapping (") +
+                                                                              (run.true_poses ? "true" : "estimated") + ")")),
+                   write_file_atomic((dir / "ground_truth.tum").string(),
+                                     format_tum_trajectory(stamps, truth, "true camera poses (T_world_camera)")),
+                   write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end()))}) {
+    if (!s) return s;
+  }
+  return Status::ok();
+}
+
+int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
+  const std::string cmd = "sim";
+  auto path = resolve_scene(o.scene);
+  if (!path) return report_error(err, cmd, path.status());
+  auto scene = load_scene(*path);
+  if (!scene) return report_error(err, cmd, scene.status());
+  if (o.describe) {
+    out << "scene " << scene->name << " (" << *path << "): room " << scene->room_min.transpose() << " .. "
+        << scene->room_max.transpose() << "\n";
+    for (const auto& ob : scene->objects)
+      out << "  " << ob.id << " (" << ob.label << ", cluster " << ob.cluster << "): centre " << ob.truth.center.transpose()
+          << ", extent " << ob.truth.extent.transpose() << ", yaw " << ob.truth.yaw_rad << "\n";
+    return 0;
+  }
+  std::vector<PlanMethod> methods;
+  if (o.method == "opo" || o.method == "both") methods.push_back(PlanMethod::kOpo);
+  if (o.method == "orbit" || o.method == "both") methods.push_back(PlanMethod::kOrbit);
+  SimConfig base;
+  if (!o.planner_config.empty()) {
+    auto pc = load_planner_config(o.planner_config);
+    if (!pc) return report_error(err, cmd, pc.status());
+    base.planner = *pc;
+  }
+  base.executor.frame_rate_hz = o.frame_rate_hz;
+  base.sensor.seed = o.seed;
+  base.executor.seed = o.seed + 6;
+  if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
+  for (PlanMethod m : methods) {
+    std::error_code ec;
+    fs::create_directories(fs::path(o.out) / plan_method_name(m), ec);
+    if (ec) return report_error(err, cmd, Status::io_error("cannot create '" + o.out + "/" + plan_method_name(m) + "': " + ec.message()));
+  }
+  log::info(log::cat("scene ", scene->name, ": ", scene->objects.size(), " objects; running ", o.method,
+                     methods.size() > 1 ? " (both methods in parallel)" : ""));
+  std::mutex say_mutex;
+  auto progress = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(say_mutex);
+    log::info(line);
+  };
+  // Each method in its own thread (2 cores): independent renderer, maps and random streams.
+  std::vector<std::future<Result<SimRun>>> jobs;
+  for (PlanMethod m : methods) {
+    jobs.push_back(std::async(std::launch::async, [&, m]() -> Result<SimRun> {
+      SimConfig cfg = base;
+      cfg.method = m;
+      std::unique_ptr<TumWriter> writer;
+      SimFrameSink sink;
+      if (o.save_frames) {
+        writer = std::make_unique<TumWriter>((fs::path(o.out) / plan_method_name(m) / "frames").string(),
+                                             scene->robot.camera.intrinsics);
+        sink = [&writer](const RgbdFrame& f, const SimFrameRecord&) { return writer->add(f); };
+      }
+      auto run = run_closed_loop(*scene, cfg, progress, sink);
+      if (run && writer) {
+        if (Status s = writer->finish(); !s) return s;
+      }
+      return run;
+    }));
+  }
+  std::vector<SimRun> runs;
+  for (auto& j : jobs) {
+    auto r = j.get();
+    if (!r) return report_error(err, cmd, r.status());
+    runs.push_back(std::move(*r));
+  }
+  std::vector<SimMetrics> metrics;
+  for (const SimRun& r : runs) {
+    metrics.push_back(compute_sim_metrics(*scene, r));
+    if (Status s = write_run(*scene, r, metrics.back(), fs::path(o.out) / r.method); !s) return report_error(err, cmd, s);
+  }
+  out << "scene " << scene->name << " (mapping with " << (runs.front().true_poses ? "true" : "estimated") << " poses)\n"
+      << sim_summary_table(metrics);
+  if (runs.size() == 2) {
+    std::vector<const SimRun*> rp = {&runs[0], &runs[1]};
+    const std::string fig = scene->name + "_top.png";
+    const std::vector<unsigned char> png = render_sim_png(*scene, rp, scene->name + ": ours (opo) vs orbiting");
+    for (Status s : {write_file_atomic((fs::path(o.out) / fig).string(), std::string(png.begin(), png.end())),
+                     write_file_atomic((fs::path(o.out) / "report.md").string(), sim_report_markdown(*scene, metrics, fig))}) {
+      if (!s) return report_error(err, cmd, s);
+    }
+    out << "wrote " << o.out << "/report.md, " << fig << " and";
+  } else {
+    out << "wrote";
+  }
+  for (const auto& r : runs) out << " " << o.out << "/" << r.method << "/";
+  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, map.png"
+      << (o.save_frames ? ", frames/" : "") << ")\n";
+  return 0;
+}
+
+}  // namespace
+
+Command make_sim_command() {
+  auto o = std::make_shared<SimOptions>();
+  Command c;
+  c.setup = [o](CLI::App& app) {
+    CLI::App* sub = app.add_subcommand("sim", "Closed-loop active object mapping in the simulator: opo vs orbiting");
+    sub->add_option("--scene", o->scene, "bundled scene name (bedroom, living_room, suv) or a scene YAML file")->required();
+    sub->add_option("--method", o->method, "opo, orbit or both (default both)")
+        ->check(CLI::IsMember({"opo", "orbit", "both"}));
+    sub->add_option("--out", o->out, "output folder");
+    sub->add_option("--planner-config", o->planner_config, "planner YAML (as opo plan --config)");
+    sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default 10)")->check(CLI::Range(0.5, 60.0));
+    sub->add_option("--seed", o->seed, "random seed of the sensor noise and odometry drift (default 1)");
+    sub->add_flag("--save-frames", o->save_frames, "also write every frame in the TUM layout (OUT/<method>/frames/)");
+    sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");
+    return sub;
+  };
+  c.run = [o](std::ostream& out, std::ostream& err) {
+    if (!o->describe && o->out.empty()) {
+      err << "opo sim: --out is required\n";
+      return 2;
+    }
+    return run_sim(*o, out, err);
+  };
+  return c;
+}
+
+}  // namespace opo::apps

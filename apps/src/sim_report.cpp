@@ -1,0 +1,252 @@
+#include "sim_report.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "opo/sim/robot_body.h"
+
+namespace opo::apps {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+struct PaperRow {
+  double iou_ours, iou_orbit, trans_ours, trans_orbit, rot_ours, rot_orbit, path_ours, path_orbit, plan_ours,
+      exec_ours, time_orbit;
+};
+
+// DESIGN.md §4 "Paper results" (Gazebo; compare ratios).
+const std::map<std::string, PaperRow>& paper_rows() {
+  static const std::map<std::string, PaperRow> rows = {
+      {"suv", {0.795, 0.758, 0.141, 0.314, 7.3, 17.2, 40.8, 43.0, 5.3, 109, 170}},
+      {"bedroom", {0.769, 0.649, 0.189, 0.327, 9.9, 36.4, 18.5, 20.7, 9.2, 330, 487}},
+      {"living_room", {0.694, 0.502, 0.152, 0.362, 8.9, 30.1, 27.4, 31.5, 14.8, 431, 672}},
+  };
+  return rows;
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(prec) << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<LabelledBox> truth_boxes(const Scene& scene) {
+  std::vector<LabelledBox> out;
+  for (const auto& o : scene.objects) out.push_back({o.id, o.label, o.truth});
+  return out;
+}
+
+std::vector<LabelledBox> estimated_boxes(const ObjectMap& objects) {
+  std::vector<LabelledBox> out;
+  for (const auto& o : objects.objects()) out.push_back({std::to_string(o.id), o.label, o.box});
+  return out;
+}
+
+SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
+  SimMetrics m;
+  m.scene = run.scene;
+  m.method = run.method;
+  m.score = evaluate_object_map(truth_boxes(scene), estimated_boxes(*run.objects));
+  m.chassis_path_length_m = run.chassis_path_length_m;
+  m.planning_time_s = run.planning_time_s;
+  m.execution_time_s = run.execution_time_s;
+  m.look_around_time_s = run.look_around_time_s;
+  m.true_poses = run.true_poses;
+  m.frames = static_cast<int>(run.frames.size());
+  int self = 0, complete = 0;
+  for (const auto& f : run.frames) {
+    if (f.phase != SimPhase::kObservation) continue;
+    ++m.observation_frames;
+    self += f.robot_pixels > 0;
+    complete += f.target_complete;
+  }
+  if (m.observation_frames > 0) {
+    m.self_observation_frame_rate = double(self) / m.observation_frames;
+    m.complete_view_frame_rate = double(complete) / m.observation_frames;
+  }
+  return m;
+}
+
+json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
+  json::Json j;
+  j["scene"] = m.scene;
+  j["method"] = m.method;
+  j["objects"] = json::Json::array();
+  for (const auto& o : m.score.objects) {
+    json::Json e = {{"id", o.truth_id}, {"label", o.label}, {"size_iou", o.size_iou}, {"iou_3d", o.iou_3d}};
+    if (o.estimate_id) {
+      e["estimate_id"] = *o.estimate_id;
+      e["trans_err_m"] = o.trans_err_m;
+      e["rot_err_deg"] = o.rot_err_rad * kRadToDeg;
+    } else {
+      e["estimate_id"] = nullptr;
+      e["trans_err_m"] = nullptr;
+      e["rot_err_deg"] = nullptr;
+    }
+    j["objects"].push_back(e);
+  }
+  j["objects_missed"] = m.score.missed;
+  j["mean_size_iou"] = m.score.mean_size_iou;
+  j["mean_iou_3d"] = m.score.mean_iou_3d;
+  j["mean_trans_err_m"] = m.score.mean_trans_err_m;
+  j["mean_rot_err_deg"] = m.score.mean_rot_err_rad * kRadToDeg;
+  j["chassis_path_length_m"] = m.chassis_path_length_m;
+  j["planning_time_s"] = m.planning_time_s;
+  j["execution_time_s"] = m.execution_time_s;
+  j["look_around_time_s"] = m.look_around_time_s;
+  j["self_observation_frame_rate"] = m.self_observation_frame_rate;
+  j["complete_view_frame_rate"] = m.complete_view_frame_rate;
+  j["frames"] = m.frames;
+  j["observation_frames"] = m.observation_frames;
+  j["poses"] = m.true_poses ? "true" : "estimated";
+  j["targets"] = json::Json::array();
+  for (const auto& t : run.targets) {
+    json::Json ids = json::Json::array();
+    for (const auto& id : t.truth_ids) ids.push_back(id);
+    j["targets"].push_back({{"center", json::from_vector(t.cluster_box.center)},
+                            {"extent", json::from_vector(t.cluster_box.extent)},
+                            {"true_objects", ids},
+                            {"status", t.status},
+                            {"planning_time_s", t.planning_time_s},
+                            {"execution_time_s", t.execution_time_s},
+                            {"chassis_path_length_m", t.chassis_path_length_m},
+                            {"frames", t.frames}});
+  }
+  j["wall_time_s"] = run.wall_time_s;
+  const double n = std::max<std::size_t>(1, run.frames.size());
+  j["ms_per_frame"] = {{"render", run.ms_render / n}, {"sensor", run.ms_sensor / n}, {"octomap", run.ms_octomap / n},
+                       {"objects", run.ms_objects / n}};
+  return j;
+}
+
+std::vector<unsigned char> render_sim_png(const Scene& scene, const std::vector<const SimRun*>& runs,
+                                          const std::string& title) {
+  const double margin = 0.5;
+  const Eigen::Vector2d lo = scene.room_min - Eigen::Vector2d::Constant(margin);
+  const Eigen::Vector2d hi = scene.room_max + Eigen::Vector2d::Constant(margin);
+  const double ppm = std::min(900.0 / (hi.x() - lo.x()), 900.0 / (hi.y() - lo.y()));
+  const int W = static_cast<int>((hi.x() - lo.x()) * ppm), H = static_cast<int>((hi.y() - lo.y()) * ppm) + 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](const Eigen::Vector2d& p) {
+    return cv::Point(static_cast<int>((p.x() - lo.x()) * ppm), static_cast<int>(60 + (hi.y() - p.y()) * ppm));
+  };
+  auto draw_box = [&](const GravityBox& b, const cv::Scalar& col, int thick) {
+    const auto c = b.corners();
+    std::vector<cv::Point> poly = {px(c[0].head<2>()), px(c[1].head<2>()), px(c[3].head<2>()), px(c[2].head<2>())};
+    cv::polylines(img, poly, true, col, thick, cv::LINE_AA);
+  };
+  cv::rectangle(img, px(scene.room_min), px(scene.room_max), cv::Scalar(60, 60, 60), 3);
+  for (const auto& o : scene.objects) {
+    draw_box(o.truth, cv::Scalar(60, 170, 60), 3);
+    cv::putText(img, o.id, px(o.truth.center.head<2>()) + cv::Point(-20, 0), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(40, 120, 40), 1, cv::LINE_AA);
+  }
+  const cv::Scalar colours[] = {cv::Scalar(220, 90, 0), cv::Scalar(0, 80, 230)};  // BGR: blue opo, red orbit
+  int k = 0;
+  std::string legend = "green: true boxes";
+  for (const SimRun* r : runs) {
+    const cv::Scalar col = colours[k++ % 2];
+    for (std::size_t i = 1; i < r->frames.size(); ++i)
+      cv::line(img, px(r->frames[i - 1].config_true.head<2>()), px(r->frames[i].config_true.head<2>()), col, 2, cv::LINE_AA);
+    for (const auto& o : r->objects->objects()) draw_box(o.box, col, 1);
+    legend += std::string("   ") + (k == 1 ? "blue: " : "red: ") + r->method + " path + boxes";
+  }
+  cv::circle(img, px(scene.start.head<2>()), 6, cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(img, title, cv::Point(8, 22), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, legend + "   dot: start", cv::Point(8, 46), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  std::vector<unsigned char> png;
+  cv::imencode(".png", img, png);
+  return png;
+}
+
+std::string sim_summary_table(const std::vector<SimMetrics>& ms) {
+  std::ostringstream os;
+  os << "method  size IoU  3D IoU  trans err m  rot err deg  missed  path m  plan s  exec s  self-obs  complete\n";
+  for (const auto& m : ms) {
+    os << std::left << std::setw(8) << m.method << std::right << std::setw(8) << fmt(m.score.mean_size_iou)
+       << std::setw(8) << fmt(m.score.mean_iou_3d) << std::setw(13) << fmt(m.score.mean_trans_err_m)
+       << std::setw(13) << fmt(m.score.mean_rot_err_rad * kRadToDeg, 1) << std::setw(8) << m.score.missed
+       << std::setw(8) << fmt(m.chassis_path_length_m, 2) << std::setw(8) << fmt(m.planning_time_s, 1)
+       << std::setw(8) << fmt(m.execution_time_s, 1) << std::setw(10) << fmt(m.self_observation_frame_rate)
+       << std::setw(10) << fmt(m.complete_view_frame_rate) << "\n";
+  }
+  return os.str();
+}
+
+std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics>& ms, const std::string& figure) {
+  std::ostringstream os;
+  const SimMetrics* ours = nullptr;
+  const SimMetrics* orbit = nullptr;
+  for (const auto& m : ms) (m.method == "opo" ? ours : orbit) = &m;
+  const auto it = paper_rows().find(scene.name);
+  const PaperRow* p = it == paper_rows().end() ? nullptr : &it->second;
+  os << "# opo sim: " << scene.name << "\n\n"
+     << "Closed loop (look around, then plan and execute an observation of the nearest unexplored cluster until "
+        "every cluster is observed) with the optimised method (ours, `opo`) and the orbiting baseline (`orbit`). "
+        "Mapping used the "
+     << (ms.empty() || ms.front().true_poses ? "true" : "estimated") << " camera poses. The paper's numbers come from "
+     << "Gazebo with Mask R-CNN; this simulator differs, so compare ratios, not absolute values.\n\n";
+  auto ratio = [](double a, double b) { return b != 0 ? fmt(a / b, 2) : std::string("-"); };
+  os << "## Table 1. Object modelling\n\n"
+     << "| measure | ours | orbiting | ours / orbiting | paper ours | paper orbiting | paper ratio |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  if (ours && orbit) {
+    os << "| size IoU (centre and orientation aligned) | " << fmt(ours->score.mean_size_iou) << " | "
+       << fmt(orbit->score.mean_size_iou) << " | " << ratio(ours->score.mean_size_iou, orbit->score.mean_size_iou)
+       << " | " << (p ? fmt(p->iou_ours) : "-") << " | " << (p ? fmt(p->iou_orbit) : "-") << " | "
+       << (p ? ratio(p->iou_ours, p->iou_orbit) : "-") << " |\n";
+    os << "| 3D IoU (oriented, not aligned) | " << fmt(ours->score.mean_iou_3d) << " | " << fmt(orbit->score.mean_iou_3d)
+       << " | " << ratio(ours->score.mean_iou_3d, orbit->score.mean_iou_3d) << " | - | - | - |\n";
+    os << "| translation error (m) | " << fmt(ours->score.mean_trans_err_m) << " | "
+       << fmt(orbit->score.mean_trans_err_m) << " | "
+       << ratio(ours->score.mean_trans_err_m, orbit->score.mean_trans_err_m) << " | "
+       << (p ? fmt(p->trans_ours) : "-") << " | " << (p ? fmt(p->trans_orbit) : "-") << " | "
+       << (p ? ratio(p->trans_ours, p->trans_orbit) : "-") << " |\n";
+    os << "| rotation error (deg) | " << fmt(ours->score.mean_rot_err_rad * kRadToDeg, 1) << " | "
+       << fmt(orbit->score.mean_rot_err_rad * kRadToDeg, 1) << " | "
+       << ratio(ours->score.mean_rot_err_rad, orbit->score.mean_rot_err_rad) << " | "
+       << (p ? fmt(p->rot_ours, 1) : "-") << " | " << (p ? fmt(p->rot_orbit, 1) : "-") << " | "
+       << (p ? ratio(p->rot_ours, p->rot_orbit) : "-") << " |\n";
+    os << "| objects missed | " << ours->score.missed << " | " << orbit->score.missed << " | | | | |\n\n";
+    os << "## Table 2. Travel distance and motion time\n\n"
+       << "| measure | ours | orbiting | ours / orbiting | paper ours | paper orbiting | paper ratio |\n"
+       << "|---|---|---|---|---|---|---|\n";
+    os << "| chassis path (m) | " << fmt(ours->chassis_path_length_m, 2) << " | " << fmt(orbit->chassis_path_length_m, 2)
+       << " | " << ratio(ours->chassis_path_length_m, orbit->chassis_path_length_m) << " | "
+       << (p ? fmt(p->path_ours, 1) : "-") << " | " << (p ? fmt(p->path_orbit, 1) : "-") << " | "
+       << (p ? ratio(p->path_ours, p->path_orbit) : "-") << " |\n";
+    os << "| motion time (s), planning + execution | " << fmt(ours->planning_time_s, 1) << " + "
+       << fmt(ours->execution_time_s, 1) << " | " << fmt(orbit->planning_time_s + orbit->execution_time_s, 1) << " | "
+       << ratio(ours->planning_time_s + ours->execution_time_s, orbit->planning_time_s + orbit->execution_time_s)
+       << " | " << (p ? fmt(p->plan_ours, 1) + " + " + fmt(p->exec_ours, 0) : "-") << " | "
+       << (p ? fmt(p->time_orbit, 0) : "-") << " | " << (p ? ratio(p->plan_ours + p->exec_ours, p->time_orbit) : "-")
+       << " |\n";
+    os << "| frames with robot pixels (self-observation rate) | " << fmt(ours->self_observation_frame_rate) << " | "
+       << fmt(orbit->self_observation_frame_rate) << " | | | | |\n";
+    os << "| frames with the target entirely in the image | " << fmt(ours->complete_view_frame_rate) << " | "
+       << fmt(orbit->complete_view_frame_rate) << " | | | | |\n\n";
+  }
+  os << "Both runs share the initial look-around (" << (ms.empty() ? 0.0 : ms.front().look_around_time_s)
+     << " s, not counted above).\n\n## Per object\n\n| method | object | size IoU | 3D IoU | trans err m | rot err deg |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const auto& m : ms)
+    for (const auto& o : m.score.objects)
+      os << "| " << m.method << " | " << o.truth_id << " | " << fmt(o.size_iou) << " | " << fmt(o.iou_3d) << " | "
+         << (o.estimate_id ? fmt(o.trans_err_m) : "missed") << " | "
+         << (o.estimate_id ? fmt(o.rot_err_rad * kRadToDeg, 1) : "missed") << " |\n";
+  os << "\n## Figure\n\n![top view](" << figure << ")\n\nTop view: true boxes green, ours blue, orbiting red "
+     << "(paths and estimated boxes).\n";
+  return os.str();
+}
+
+}  // namespace opo::apps
