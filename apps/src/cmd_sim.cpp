@@ -58,7 +58,8 @@ Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, con
                                                                               (run.true_poses ? "true" : "estimated") + ")")),
                    write_file_atomic((dir / "ground_truth.tum").string(),
                                      format_tum_trajectory(stamps, truth, "true camera poses (T_world_camera)")),
-                   write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end()))}) {
+                   write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end())),
+                   run.occupancy->write((dir / "octomap.bt").string())}) {
     if (!s) return s;
   }
   return Status::ok();
@@ -149,7 +150,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     out << "wrote";
   }
   for (const auto& r : runs) out << " " << o.out << "/" << r.method << "/";
-  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, map.png"
+  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, map.png, octomap.bt"
       << (o.save_frames ? ", frames/" : "") << ")\n";
   return 0;
 }

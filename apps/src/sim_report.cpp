@@ -64,6 +64,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.frames = static_cast<int>(run.frames.size());
   int self = 0, complete = 0;
   for (const auto& f : run.frames) {
+    m.collision_frames += f.collision;
     if (f.phase != SimPhase::kObservation) continue;
     ++m.observation_frames;
     self += f.robot_pixels > 0;
@@ -107,6 +108,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["complete_view_frame_rate"] = m.complete_view_frame_rate;
   j["frames"] = m.frames;
   j["observation_frames"] = m.observation_frames;
+  j["collision_frames"] = m.collision_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
   j["targets"] = json::Json::array();
   for (const auto& t : run.targets) {
@@ -171,14 +173,15 @@ std::vector<unsigned char> render_sim_png(const Scene& scene, const std::vector<
 
 std::string sim_summary_table(const std::vector<SimMetrics>& ms) {
   std::ostringstream os;
-  os << "method  size IoU  3D IoU  trans err m  rot err deg  missed  path m  plan s  exec s  self-obs  complete\n";
+  os << "method  size IoU  3D IoU  trans err m  rot err deg  missed  path m  plan s  exec s  self-obs  complete  "
+        "collisions\n";
   for (const auto& m : ms) {
     os << std::left << std::setw(8) << m.method << std::right << std::setw(8) << fmt(m.score.mean_size_iou)
        << std::setw(8) << fmt(m.score.mean_iou_3d) << std::setw(13) << fmt(m.score.mean_trans_err_m)
        << std::setw(13) << fmt(m.score.mean_rot_err_rad * kRadToDeg, 1) << std::setw(8) << m.score.missed
        << std::setw(8) << fmt(m.chassis_path_length_m, 2) << std::setw(8) << fmt(m.planning_time_s, 1)
        << std::setw(8) << fmt(m.execution_time_s, 1) << std::setw(10) << fmt(m.self_observation_frame_rate)
-       << std::setw(10) << fmt(m.complete_view_frame_rate) << "\n";
+       << std::setw(10) << fmt(m.complete_view_frame_rate) << std::setw(12) << m.collision_frames << "\n";
   }
   return os.str();
 }
@@ -234,7 +237,9 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
     os << "| frames with robot pixels (self-observation rate) | " << fmt(ours->self_observation_frame_rate) << " | "
        << fmt(orbit->self_observation_frame_rate) << " | | | | |\n";
     os << "| frames with the target entirely in the image | " << fmt(ours->complete_view_frame_rate) << " | "
-       << fmt(orbit->complete_view_frame_rate) << " | | | | |\n\n";
+       << fmt(orbit->complete_view_frame_rate) << " | | | | |\n";
+    os << "| frames with the chassis inside furniture (no physics here) | " << ours->collision_frames << " | "
+       << orbit->collision_frames << " | | | | |\n\n";
   }
   os << "Both runs share the initial look-around (" << (ms.empty() ? 0.0 : ms.front().look_around_time_s)
      << " s, not counted above).\n\n## Per object\n\n| method | object | size IoU | 3D IoU | trans err m | rot err deg |\n"

@@ -17,6 +17,7 @@ struct SimMetrics {
   double chassis_path_length_m = 0, planning_time_s = 0, execution_time_s = 0, look_around_time_s = 0;
   double self_observation_frame_rate = 0, complete_view_frame_rate = 0;
   int observation_frames = 0, frames = 0;
+  int collision_frames = 0;  // chassis footprint inside a true object box (the simulator has no physics)
   bool true_poses = true;
 };
 

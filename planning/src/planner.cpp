@@ -379,8 +379,8 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
 
 // Bends the loop around obstacles: every azimuth whose pose on the circle collides with the map
 // gets the nearest free radius (inward first, down to R_min, then outward up to 1.3 R); the view
-// there may be incomplete, which the optimiser then improves. False when an azimuth has no free
-// radius at all.
+// there may be incomplete, which the optimiser then improves. Azimuths without any free radius
+// keep the circle (the obstacle factor is left to clear them); false when none is free.
 bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const DistanceField* map, double safety,
                Circle* circle) {
   if (!map || map->empty()) return true;
@@ -394,6 +394,7 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const
   };
   std::vector<double> r(kLoopSamples);
   const double R = circle->radius_m;
+  int blocked = 0;
   for (int k = 0; k < kLoopSamples; ++k) {
     const double phi = 2 * kPi * k / kLoopSamples;
     const double r0 = circle->shape.empty() ? R : circle->shape[k];
@@ -406,7 +407,10 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const
       if (free_at(phi, x)) r[k] = x;
     for (double x = r0 + 0.05; x <= 1.3 * R && r[k] < 0; x += 0.05)
       if (free_at(phi, x)) r[k] = x;
-    if (r[k] < 0) return false;
+    if (r[k] < 0) {  // no free radius: keep the circle; the obstacle factor pushes it out
+      r[k] = r0;
+      ++blocked;
+    }
   }
   // Smooth (mean over 25 degrees) where the smoothed loop stays free.
   std::vector<double> out(kLoopSamples);
@@ -416,7 +420,10 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const
     out[k] = free_at(2 * kPi * k / kLoopSamples, sum / 5) ? sum / 5 : r[k];
   }
   circle->shape = out;
-  return true;
+  if (blocked > 0)
+    log::warn(log::cat(blocked, " of ", kLoopSamples, " loop directions have no free radius in [", R_min, ", ",
+                       1.3 * R, "] m; the optimiser's obstacle factor has to clear them"));
+  return blocked < kLoopSamples;
 }
 
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
@@ -576,8 +583,15 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
                      : make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
     // Cluttered surroundings: no free circle at any radius; bend the searched loop around the
     // obstacles instead.
-    if (!opo_circle && searched) {
-      Circle bent = *searched;
+    if (!opo_circle) {
+      Circle bent;
+      if (searched) {
+        bent = *searched;
+      } else {
+        bent.radius_m = circle_radius(robot, req.target, cfg, PlanMethod::kOpo);
+        bent.joints = look_at_joints(*kin, circle_pose(box, bent.radius_m, -kPi / 2), box.center, default_posture(),
+                                     nullptr, nullptr);
+      }
       if (bend_loop(*kin, box, R_min, req.map.get(), cfg.obstacle_safety_m, &bent)) {
         log::info(log::cat("no free circle around the object; the loop bends around obstacles (R = ", bent.radius_m, " m)"));
         opo_circle = bent;

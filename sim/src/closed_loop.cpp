@@ -237,6 +237,10 @@ class LoopRunner {
       rec.T_world_camera_used = T_used;
       rec.robot_pixels = st.robot_pixels;
       rec.max_image_motion_px = st.max_image_motion_px;
+      for (const auto& o : scene_.objects) {
+        const Eigen::Vector3d c(ef.config_true.x(), ef.config_true.y(), std::min(0.1, o.truth.center.z()));
+        if (o.truth.signed_distance(c) < scene_.robot.chassis.footprint_radius_m) rec.collision = true;
+      }
       if (truth && !truth->empty()) {
         rec.target_complete = true;
         for (const GravityBox& b : *truth) rec.target_complete = rec.target_complete && box_inside_image(K, ef.T_world_camera_true, b);

@@ -59,6 +59,7 @@ struct SimFrameRecord {
   Eigen::Isometry3d T_world_camera_used = Eigen::Isometry3d::Identity();  // pose given to mapping
   int robot_pixels = 0;                // rendered pixels of the robot's own body
   bool target_complete = false;        // the target's true boxes entirely inside the image
+  bool collision = false;              // the chassis footprint overlaps a true object box
   double max_image_motion_px = 0.0;
 };
 

@@ -1,0 +1,96 @@
+// `opo sim` end to end on a small scene (one nightstand), its outputs and its failure behaviour.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "opo/apps/cli.h"
+#include "opo/core/json.h"
+
+namespace opo {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kMinSizeIou = 0.6;      // a nightstand observed from every side with true poses
+constexpr double kMaxTransErrM = 0.08;
+
+fs::path small_scene() {
+  const fs::path p = fs::path(::testing::TempDir()) / "opo_sim_small.yaml";
+  std::ofstream(p) << "name: small\nroom: {min: [-3.5, -3.5], max: [3.5, 3.5], wall_height_m: 2.5}\nobjects:\n"
+                   << "  - {id: stand, label: nightstand, mesh: " << OPO_DATASETS_DIR
+                   << "/meshes/aws_NightStand_01/aws_NightStand_01_visual.DAE, xyz: [0.0, 0.0, 0.0], yaw_rad: 0.4}\n"
+                   << "robot: {config: " << OPO_SOURCE_DIR
+                   << "/robot/config/wam_diffdrive.yaml, start: [-2.6, -0.8, 0.0], joints: [1.5707963, 0, 0, 0.3, 0, 0, 0]}\n";
+  return p;
+}
+
+TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
+  const fs::path out = fs::path(::testing::TempDir()) / "opo_sim_small_out";
+  fs::remove_all(out);
+  std::ostringstream o, e;
+  ASSERT_EQ(apps::run_cli({"sim", "--scene", small_scene().string(), "--method", "opo", "--out", out.string(),
+                           "--frame-rate", "5"},
+                          o, e),
+            0)
+      << e.str();
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "map.png", "octomap.bt"})
+    EXPECT_TRUE(fs::is_regular_file(out / "opo" / f)) << f;
+  auto m = json::load_file((out / "opo" / "metrics.json").string());
+  ASSERT_TRUE(m.is_ok()) << m.status().message();
+  EXPECT_EQ((*m)["scene"], "small");
+  EXPECT_EQ((*m)["method"], "opo");
+  EXPECT_EQ((*m)["poses"], "true");
+  ASSERT_EQ((*m)["objects"].size(), 1u);
+  EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
+  EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);
+  EXPECT_EQ((*m)["self_observation_frame_rate"].get<double>(), 0.0);
+  EXPECT_GT((*m)["complete_view_frame_rate"].get<double>(), 0.5);
+  EXPECT_GT((*m)["chassis_path_length_m"].get<double>(), 3.0);
+  EXPECT_NE(o.str().find("size IoU"), std::string::npos);
+}
+
+TEST(CliSim, FailureHalfWayLeavesNoResultFiles) {
+  // --save-frames into a folder whose frames/ is a file: the run stops at the first frame and
+  // no result file appears (they are written only at the end, each atomically).
+  const fs::path out = fs::path(::testing::TempDir()) / "opo_sim_fail_out";
+  fs::remove_all(out);
+  fs::create_directories(out / "opo");
+  std::ofstream(out / "opo" / "frames") << "not a folder";
+  std::ostringstream o, e;
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", small_scene().string(), "--method", "opo", "--out", out.string(),
+                           "--save-frames"},
+                          o, e),
+            1);
+  EXPECT_NE(e.str().find("frames"), std::string::npos) << e.str();
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "map.png"})
+    EXPECT_FALSE(fs::exists(out / "opo" / f)) << f;
+  for (const auto& entry : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+TEST(CliSim, BadSceneAndFlagsAreUsageErrors) {
+  std::ostringstream o, e;
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", "no_such_scene", "--out", "/tmp/x"}, o, e), 2);
+  EXPECT_NE(e.str().find("no_such_scene"), std::string::npos);
+  const fs::path bad = fs::path(::testing::TempDir()) / "opo_sim_bad.yaml";
+  std::ofstream(bad) << "name: bad\nroom: {min: [-3, -3], max: [3, 3]}\nobjects: []\nrobot: {config: x.yaml, start: [0, 0, 0]}\ncolour: red\n";
+  std::ostringstream o2, e2;
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", bad.string(), "--out", "/tmp/x"}, o2, e2), 2);
+  EXPECT_NE(e2.str().find("colour"), std::string::npos) << e2.str();
+  std::ostringstream o3, e3;
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", bad.string(), "--method", "spiral", "--out", "/tmp/x"}, o3, e3), 2);
+}
+
+TEST(CliSim, DescribeListsTrueBoxesOfABundledScene) {
+  std::ostringstream o, e;
+  ASSERT_EQ(apps::run_cli({"sim", "--scene", std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml", "--describe"}, o, e),
+            0)
+      << e.str();
+  EXPECT_NE(o.str().find("nightstand_2"), std::string::npos);
+  EXPECT_NE(o.str().find("desk_chair"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace opo

@@ -1,0 +1,179 @@
+// Sensor model and the render -> sense -> map chain on a box of known size at a known pose.
+#include "opo/sim/sensor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "opo/core/geometry.h"
+#include "opo/eval/box_metrics.h"
+#include "opo/mapping/object_map.h"
+#include "opo/sim/renderer.h"
+#include "opo/sim/robot_body.h"
+
+namespace opo {
+namespace {
+
+constexpr double kDepthTol = 1e-3;      // noise-free depth vs the analytic plane distance (m)
+constexpr double kPixelAreaTol = 0.02;  // mask area vs the projected face area (fraction)
+constexpr double kBoxTol = 0.05;        // fitted box vs truth (m): 2.5 SDF voxels (robust percentiles trim edges)
+
+PinholeCamera kinect() {
+  PinholeCamera K;
+  K.fx = K.fy = 525.0;
+  K.cx = 319.5;
+  K.cy = 239.5;
+  K.width = 640;
+  K.height = 480;
+  return K;
+}
+
+// A camera at `eye` looking at `target` (x right, y down, z forward), world z up.
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d R;
+  R << x, y, z;
+  return make_pose(eye, R);
+}
+
+SensorModelConfig noise_free() {
+  SensorModelConfig c;
+  c.noise_coeff_per_m = 0.0;
+  c.dropout_cos = 0.0;
+  return c;
+}
+
+// A 0.6 x 0.4 x 0.5 box standing on the floor at (2, 0.5), yawed by 0.3 rad.
+struct BoxScene {
+  GravityBox truth;
+  Renderer renderer;
+  BoxScene() {
+    truth.center = {2.0, 0.5, 0.25};
+    truth.extent = {0.6, 0.4, 0.5};
+    truth.yaw_rad = 0.3;
+    const TriangleMesh local = TriangleMesh::box({-0.3f, -0.2f, 0.0f}, {0.3f, 0.2f, 0.5f});
+    renderer.add_mesh(local.transformed(make_pose({2.0, 0.5, 0.0}, so3_exp({0, 0, 0.3}))), 1);
+    renderer.add_mesh(TriangleMesh::box({-10, -10, -0.1f}, {10, 10, 0}), 0);
+    renderer.commit();
+  }
+};
+
+TEST(Sensor, NoiseFreeDepthAndMaskOfAKnownBox) {
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  // Face-on: the camera 1.5 m in front of the box's -x face (its normal is the box's -x axis).
+  const Eigen::Vector3d n = so3_exp({0, 0, 0.3}) * Eigen::Vector3d(-1, 0, 0);
+  const Eigen::Vector3d face_centre = s.truth.center + 0.3 * n;
+  const Eigen::Isometry3d T = look_at(face_centre + 1.5 * n, face_centre);
+  const RenderOutput r = s.renderer.render(K, T);
+  const RgbdFrame f = apply_sensor_model(r, K, CameraTwist{}, noise_free(), 0, 0.0);
+  const int c = 240 * 640 + 320;
+  EXPECT_NEAR(f.depth.depth_m[c], 1.5, kDepthTol);
+  EXPECT_EQ(f.instance_mask[c], 1);
+  // Mask area: the face (0.4 x 0.5 m at 1.5 m) projects to (525 * 0.4 / 1.5) x (525 * 0.5 / 1.5) px.
+  int area = 0;
+  for (auto m : f.instance_mask) area += m == 1;
+  const double expected = (525 * 0.4 / 1.5) * (525 * 0.5 / 1.5);
+  EXPECT_NEAR(area / expected, 1.0, kPixelAreaTol);
+  // Colour is shaded, not black, where the box is.
+  EXPECT_GT(int(f.color.rgb[3 * c]) + f.color.rgb[3 * c + 1] + f.color.rgb[3 * c + 2], 60);
+}
+
+TEST(Sensor, NoiseGrowsWithDepthSquaredAndIsSeeded) {
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  SensorModelConfig cfg;
+  cfg.dropout_cos = 0.0;
+  const Eigen::Isometry3d T = look_at({-1.0, 0.5, 3.0}, {2.0, 0.5, 0.0});  // floor at 3-6 m
+  const RenderOutput r = s.renderer.render(K, T);
+  const RgbdFrame a = apply_sensor_model(r, K, CameraTwist{}, cfg, 3, 0.0);
+  const RgbdFrame b = apply_sensor_model(r, K, CameraTwist{}, cfg, 3, 0.0);
+  EXPECT_EQ(a.depth.depth_m, b.depth.depth_m);  // deterministic
+  double sq = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < r.depth_m.size(); ++i)
+    if (r.labels[i] == 0 && a.depth.depth_m[i] > 0) {
+      const double e = a.depth.depth_m[i] - r.depth_m[i];
+      sq += e * e / std::pow(r.depth_m[i], 4);
+      ++n;
+    }
+  ASSERT_GT(n, 10000);
+  EXPECT_NEAR(std::sqrt(sq / n), cfg.noise_coeff_per_m, 0.1 * cfg.noise_coeff_per_m);  // sigma / z^2
+}
+
+TEST(Sensor, MotionBlurInvalidatesFastMovingPixels) {
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  const Eigen::Isometry3d T = look_at({0.0, 0.5, 1.2}, {2.0, 0.5, 0.25});
+  const RenderOutput r = s.renderer.render(K, T);
+  CameraTwist slow, fast;
+  slow.angular_radps = {0, 0.1, 0};  // 525 * 0.1 * 0.015 = 0.8 px: sharp
+  fast.angular_radps = {0, 1.0, 0};  // 7.9 px: blurred out
+  SensorStats ss, sf;
+  apply_sensor_model(r, K, slow, noise_free(), 0, 0.0, &ss);
+  apply_sensor_model(r, K, fast, noise_free(), 0, 0.0, &sf);
+  EXPECT_EQ(ss.blurred_invalid, 0);
+  EXPECT_GT(sf.blurred_invalid, ss.valid / 2);
+  EXPECT_NEAR(pixel_motion_px(K, {0, 0, 2}, fast, 0.015), 525 * 1.0 * 0.015, 1e-9);
+}
+
+TEST(Sensor, TruncatedInstancesAndTheRobotAreNotInTheMask) {
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  // Looking 0.8 m to the side of the box from 1.5 m: the box is cut by the image border, so it
+  // has no mask, but its depth stays.
+  const Eigen::Vector3d n = so3_exp({0, 0, 0.3}) * Eigen::Vector3d(-1, 0, 0);
+  const Eigen::Vector3d side = so3_exp({0, 0, 0.3}) * Eigen::Vector3d(0, 1, 0);
+  const Eigen::Vector3d face_centre = s.truth.center + 0.3 * n;
+  const Eigen::Isometry3d T = look_at(face_centre + 1.5 * n, face_centre + 0.8 * side);
+  const RenderOutput r = s.renderer.render(K, T);
+  SensorStats st;
+  const RgbdFrame f = apply_sensor_model(r, K, CameraTwist{}, noise_free(), 0, 0.0, &st);
+  EXPECT_EQ(st.truncated_instances, 1);
+  int masked = 0;
+  for (auto m : f.instance_mask) masked += m != 0;
+  EXPECT_EQ(masked, 0);
+  int box_depth = 0;
+  for (std::size_t i = 0; i < r.labels.size(); ++i) box_depth += r.labels[i] == 1 && f.depth.depth_m[i] > 0;
+  EXPECT_GT(box_depth, 1000);
+  // Robot pixels have depth but never a mask.
+  RenderOutput robot = r;
+  std::fill(robot.labels.begin(), robot.labels.end(), kRobotLabel);
+  const RgbdFrame g = apply_sensor_model(robot, K, CameraTwist{}, noise_free(), 0, 0.0, &st);
+  EXPECT_GT(st.robot_pixels, 0);
+  for (auto m : g.instance_mask) ASSERT_EQ(m, 0);
+}
+
+TEST(Sensor, MappedBoxMatchesTheTruth) {
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  ObjectMapConfig oc;
+  oc.sdf_voxel_m = 0.02;
+  ObjectMap map(oc);
+  // Eight views around the box at 1.8 m, camera 1.2 m high.
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * M_PI * k / 8;
+    const Eigen::Isometry3d T = look_at(s.truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.95),
+                                        s.truth.center);
+    RgbdFrame f = apply_sensor_model(s.renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, k, 0.1 * k);
+    for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map.integrate(fo, &f, &K, &T);
+  }
+  map.finalize();
+  for (const auto& o : map.objects())
+    std::printf("object %s: centre %.3f %.3f %.3f extent %.3f %.3f %.3f yaw %.3f, %d observations\n", o.label.c_str(),
+                o.box.center.x(), o.box.center.y(), o.box.center.z(), o.box.extent.x(), o.box.extent.y(),
+                o.box.extent.z(), o.box.yaw_rad, o.n_observations);
+  ASSERT_EQ(map.objects().size(), 1u);
+  const GravityBox& b = map.objects()[0].box;
+  EXPECT_LT(translation_error_m(b, s.truth), kBoxTol);
+  const GravityBox e = equivalent_box_nearest(b, s.truth);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.extent[i], s.truth.extent[i], kBoxTol) << i;
+  EXPECT_LT(rotation_error_rad(b, s.truth), 0.05);
+  EXPECT_GT(iou_3d(b, s.truth), 0.8);
+}
+
+}  // namespace
+}  // namespace opo
