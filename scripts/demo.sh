@@ -1,27 +1,17 @@
 #!/usr/bin/env bash
-# The main job on the bundled data (until the simulator lands): plan where to look at the
-# bedroom bed (2.04 x 2.00 x 1.26 m) with the optimised whole-body method and with the paper's
-# orbiting baseline, on the bundled robot, and compare the plans.
+# The main job on the bundled data: closed-loop active object mapping in the simulated bedroom
+# (bed, desk + chair, two nightstands) with the optimised whole-body method and with the paper's
+# orbiting baseline, run side by side, then the paper's Tables 1 and 2 for this run.
 set -euo pipefail
 BUILD_DIR=${1:-build}
 OPO="$BUILD_DIR/bin/opo"
 OUT=out/demo
-ROBOT=robot/config/wam_diffdrive.yaml
-BED="0 0 0.63 0 2.04 2.00 1.26"   # x y z yaw l w h
 mkdir -p "$OUT"
-
-echo "demo: robot $ROBOT; forward kinematics in the authors' orbiting posture -> $OUT/fk.json" >&2
-"$OPO" fk --robot "$ROBOT" --joints "1.5707963 0 0 0.3 0 0 0" --out "$OUT/fk.json"
-
-for method in opo orbit; do
-  echo "demo: planning the bed observation with method '$method' (240 states)" >&2
-  "$OPO" plan --robot "$ROBOT" --object "$BED" --method "$method" --out "$OUT/plan_$method" \
-    > "$OUT/plan_$method.txt"
-  cat "$OUT/plan_$method.txt"
-done
-
+echo "demo: opo sim --scene bedroom --method both --out $OUT (both methods in parallel, a few minutes)" >&2
+start=$(date +%s)
+"$OPO" sim --scene bedroom --method both --out "$OUT"
 echo
-echo "demo: outputs in $OUT/:"
-echo "  plan_opo/ and plan_orbit/: plan.json (states, timing, metrics, solver), camera.tum,"
-echo "  plan.png (top view + per-state completeness / self-observation / camera speed),"
-echo "  config_used.yaml; fk.json (camera, frames, spheres)"
+echo "demo: finished in $(( $(date +%s) - start )) s."
+echo "  $OUT/report.md         Tables 1-2 (ours vs orbiting, the paper's numbers beside them), per object"
+echo "  $OUT/bedroom_top.png   top view: true boxes, both methods' boxes and paths"
+echo "  $OUT/opo/, $OUT/orbit/ metrics.json, objects.json, trajectory.tum, ground_truth.tum, map.png, octomap.bt"

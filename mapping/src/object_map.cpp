@@ -88,6 +88,10 @@ std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const Pin
       out[it->second].pixels.push_back(static_cast<int>(i));
     }
     std::vector<FrameObject> kept;
+    for (auto& [id, k] : index) {
+      FrameObject& o = out[k];
+      o.truncated = std::find(frame.truncated_ids.begin(), frame.truncated_ids.end(), id) != frame.truncated_ids.end();
+    }
     for (auto& o : out) {
       if (static_cast<int>(o.points_world.size()) < cfg.min_cluster_points) continue;
       o.points_world = to_world(o.points_world);
@@ -162,7 +166,7 @@ void ObjectMap::refit(MapObject* o) const {
     return;
   }
   o->fitted_from_sdf = false;
-  o->box = fit_gravity_box(o->points, config_.box_percentile);
+  o->box = fit_gravity_box(o->points.empty() ? o->partial_points : o->points, config_.box_percentile);
   o->ellipsoid = o->box.circumscribed_ellipsoid();
   o->ellipsoid.radii /= std::sqrt(3.0);  // inscribed: semi-axes = half extents
 }
@@ -195,9 +199,14 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
     target->id = next_id_++;
     target->label = label;
   }
-  target->points.insert(target->points.end(), cluster.begin(), cluster.end());
-  target->points = voxel_downsample(target->points, config_.voxel_m);
-  if (frame && camera && T_wc && !object.pixels.empty()) {
+  if (object.truncated) {
+    target->partial_points.insert(target->partial_points.end(), cluster.begin(), cluster.end());
+    target->partial_points = voxel_downsample(target->partial_points, config_.voxel_m);
+  } else {
+    target->points.insert(target->points.end(), cluster.begin(), cluster.end());
+    target->points = voxel_downsample(target->points, config_.voxel_m);
+  }
+  if (frame && camera && T_wc && !object.pixels.empty() && !object.truncated) {
     if (!target->sdf) {
       target->sdf = std::make_shared<ObjectSdf>(cb, config_.sdf_voxel_m, config_.sdf_truncation_m, config_.sdf_margin_m);
     } else {
@@ -227,8 +236,12 @@ void ObjectMap::merge_overlapping() {
         MapObject& gone = &keep == &a ? b : a;
         keep.points.insert(keep.points.end(), gone.points.begin(), gone.points.end());
         keep.points = voxel_downsample(keep.points, config_.voxel_m);
+        keep.partial_points.insert(keep.partial_points.end(), gone.partial_points.begin(), gone.partial_points.end());
+        keep.partial_points = voxel_downsample(keep.partial_points, config_.voxel_m);
+        if (!keep.sdf && gone.sdf) keep.sdf = gone.sdf;
         keep.n_observations += gone.n_observations;
-        if (keep.sdf) keep.sdf->cover(fit_gravity_box(keep.points, config_.box_percentile), config_.sdf_margin_m);
+        if (keep.sdf && !keep.points.empty())
+          keep.sdf->cover(fit_gravity_box(keep.points, config_.box_percentile), config_.sdf_margin_m);
         objects_.erase(objects_.begin() + static_cast<long>(&gone == &a ? i : j));
         merged = true;
       }
@@ -279,7 +292,10 @@ std::vector<ObjectCluster> ObjectMap::clusters(int min_observations) const {
     std::vector<Eigen::Vector3f> pts;
     for (int id : c.object_ids)
       for (const auto& o : objects_)
-        if (o.id == id) pts.insert(pts.end(), o.points.begin(), o.points.end());
+        if (o.id == id) {
+          pts.insert(pts.end(), o.points.begin(), o.points.end());
+          pts.insert(pts.end(), o.partial_points.begin(), o.partial_points.end());
+        }
     c.box = fit_gravity_box(pts, config_.box_percentile);
     c.ellipsoid = c.box.circumscribed_ellipsoid();
     c.ellipsoid.radii /= std::sqrt(3.0);

@@ -88,7 +88,7 @@ RgbdFrame apply_sensor_model(const RenderOutput& r, const PinholeCamera& K, cons
       if (id != kRobotLabel) f.instance_mask[i] = id;
       ++st.valid;
     }
-  if (cfg.drop_truncated_masks) {
+  if (cfg.report_truncated) {
     std::vector<std::uint16_t> truncated;
     const int b = cfg.truncation_border_px;
     for (int v = 0; v < r.height; ++v)
@@ -98,9 +98,7 @@ RgbdFrame apply_sensor_model(const RenderOutput& r, const PinholeCamera& K, cons
         if (id != 0 && id != kRobotLabel && std::find(truncated.begin(), truncated.end(), id) == truncated.end())
           truncated.push_back(id);
       }
-    if (!truncated.empty())
-      for (auto& m : f.instance_mask)
-        if (m != 0 && std::find(truncated.begin(), truncated.end(), m) != truncated.end()) m = 0;
+    f.truncated_ids = truncated;
     st.truncated_instances = static_cast<int>(truncated.size());
   }
   if (stats) *stats = st;

@@ -120,11 +120,11 @@ TEST(Sensor, MotionBlurInvalidatesFastMovingPixels) {
   EXPECT_NEAR(pixel_motion_px(K, {0, 0, 2}, fast, 0.015), 525 * 1.0 * 0.015, 1e-9);
 }
 
-TEST(Sensor, TruncatedInstancesAndTheRobotAreNotInTheMask) {
+TEST(Sensor, TruncatedInstancesAreReportedAndTheRobotIsNeverMasked) {
   BoxScene s;
   const PinholeCamera K = kinect();
   // Looking 0.8 m to the side of the box from 1.5 m: the box is cut by the image border, so it
-  // has no mask, but its depth stays.
+  // is reported truncated (mapping does not model from it); mask and depth stay.
   const Eigen::Vector3d n = so3_exp({0, 0, 0.3}) * Eigen::Vector3d(-1, 0, 0);
   const Eigen::Vector3d side = so3_exp({0, 0, 0.3}) * Eigen::Vector3d(0, 1, 0);
   const Eigen::Vector3d face_centre = s.truth.center + 0.3 * n;
@@ -133,9 +133,11 @@ TEST(Sensor, TruncatedInstancesAndTheRobotAreNotInTheMask) {
   SensorStats st;
   const RgbdFrame f = apply_sensor_model(r, K, CameraTwist{}, noise_free(), 0, 0.0, &st);
   EXPECT_EQ(st.truncated_instances, 1);
+  ASSERT_EQ(f.truncated_ids.size(), 1u);
+  EXPECT_EQ(f.truncated_ids[0], 1);
   int masked = 0;
-  for (auto m : f.instance_mask) masked += m != 0;
-  EXPECT_EQ(masked, 0);
+  for (auto m : f.instance_mask) masked += m == 1;
+  EXPECT_GT(masked, 1000);
   int box_depth = 0;
   for (std::size_t i = 0; i < r.labels.size(); ++i) box_depth += r.labels[i] == 1 && f.depth.depth_m[i] > 0;
   EXPECT_GT(box_depth, 1000);
@@ -143,6 +145,7 @@ TEST(Sensor, TruncatedInstancesAndTheRobotAreNotInTheMask) {
   RenderOutput robot = r;
   std::fill(robot.labels.begin(), robot.labels.end(), kRobotLabel);
   const RgbdFrame g = apply_sensor_model(robot, K, CameraTwist{}, noise_free(), 0, 0.0, &st);
+  EXPECT_TRUE(g.truncated_ids.empty());
   EXPECT_GT(st.robot_pixels, 0);
   for (auto m : g.instance_mask) ASSERT_EQ(m, 0);
 }

@@ -53,7 +53,8 @@ struct MapObject {
   GravityBox box;
   Ellipsoid ellipsoid;
   int n_observations = 0;
-  std::vector<Eigen::Vector3f> points;  // voxelised fused cloud (world)
+  std::vector<Eigen::Vector3f> points;  // voxelised fused cloud (world) of complete views
+  std::vector<Eigen::Vector3f> partial_points;  // from truncated views: the box until a complete view
   std::vector<Eigen::Vector3d> extent_history;  // box extent after each observation
   std::shared_ptr<ObjectSdf> sdf;               // truncated SDF fused from masked depth
   bool fitted_from_sdf = false;
@@ -64,6 +65,7 @@ struct FrameObject {
   std::vector<Eigen::Vector3f> points_world;
   std::vector<int> pixels;
   std::string label;
+  bool truncated = false;  // cut by the image border: a sighting, not modelled from
 };
 
 struct ObjectCluster {

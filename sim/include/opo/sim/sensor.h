@@ -28,9 +28,10 @@ struct SensorModelConfig {
   double blur_noisy_px = 1.5;
   double blur_invalid_px = 6.0;
   // Detector stand-in: an instance whose mask touches the image border (truncated by the field
-  // of view) is not reported, as object SLAM front ends discard truncated detections (their
-  // boxes do not bound the object); its depth stays.
-  bool drop_truncated_masks = true;
+  // of view) is reported in RgbdFrame::truncated_ids; mapping counts it as a sighting but does
+  // not model the object from it, as object SLAM front ends discard truncated detections (their
+  // boxes do not bound the object).
+  bool report_truncated = true;
   int truncation_border_px = 2;
   std::uint64_t seed = 1;
 };
@@ -44,7 +45,7 @@ struct CameraTwist {
 struct SensorStats {
   int valid = 0, out_of_range = 0, grazing = 0, blurred_invalid = 0, blurred_noisy = 0;
   int robot_pixels = 0;  // rendered robot pixels (before any dropout)
-  int truncated_instances = 0;  // instances dropped from the mask for touching the border
+  int truncated_instances = 0;  // instances whose mask touches the border
   double max_image_motion_px = 0.0;
 };
 
