@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "opo/eval/trajectory_metrics.h"
 #include "opo/sim/robot_body.h"
 
 namespace opo::apps {
@@ -70,6 +71,15 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
     self += f.robot_pixels > 0;
     complete += f.target_complete;
   }
+  std::vector<double> t;
+  std::vector<Eigen::Isometry3d> truth, odom;
+  for (const auto& f : run.frames) {
+    t.push_back(f.t_s);
+    truth.push_back(f.T_world_camera_true);
+    odom.push_back(f.T_world_camera_odom);
+  }
+  if (auto ate = absolute_trajectory_error(t, truth, t, odom)) m.odometry_ate_rmse_m = ate->rmse_m;
+  m.odometry_rpe_1s_trans_m = relative_pose_error(t, truth, t, odom, 1.0).trans_rmse_m;
   if (m.observation_frames > 0) {
     m.self_observation_frame_rate = double(self) / m.observation_frames;
     m.complete_view_frame_rate = double(complete) / m.observation_frames;
@@ -110,6 +120,8 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["observation_frames"] = m.observation_frames;
   j["collision_frames"] = m.collision_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
+  j["odometry_ate_rmse_m"] = m.odometry_ate_rmse_m;
+  j["odometry_rpe_1s_trans_m"] = m.odometry_rpe_1s_trans_m;
   j["targets"] = json::Json::array();
   for (const auto& t : run.targets) {
     json::Json ids = json::Json::array();

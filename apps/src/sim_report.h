@@ -19,6 +19,8 @@ struct SimMetrics {
   int observation_frames = 0, frames = 0;
   int collision_frames = 0;  // chassis footprint inside a true object box (the simulator has no physics)
   bool true_poses = true;
+  // Odometry-only camera trajectory against the truth (what tracking has to improve on).
+  double odometry_ate_rmse_m = 0, odometry_rpe_1s_trans_m = 0;
 };
 
 std::vector<LabelledBox> truth_boxes(const Scene& scene);

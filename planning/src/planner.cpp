@@ -380,7 +380,8 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
 // Bends the loop around obstacles: every azimuth whose pose on the circle collides with the map
 // gets the nearest free radius (inward first, down to R_min, then outward up to 1.3 R); the view
 // there may be incomplete, which the optimiser then improves. Azimuths without any free radius
-// keep the circle (the obstacle factor is left to clear them); false when none is free.
+// keep the circle (the obstacle factor is left to clear them); false when more than a quarter
+// of the directions have no free radius.
 bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const DistanceField* map, double safety,
                Circle* circle) {
   if (!map || map->empty()) return true;
@@ -423,7 +424,8 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const
   if (blocked > 0)
     log::warn(log::cat(blocked, " of ", kLoopSamples, " loop directions have no free radius in [", R_min, ", ",
                        1.3 * R, "] m; the optimiser's obstacle factor has to clear them"));
-  return blocked < kLoopSamples;
+  // Mostly blocked (more than a quarter of the directions): no loop worth optimising.
+  return blocked <= kLoopSamples / 4;
 }
 
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,

@@ -235,6 +235,7 @@ class LoopRunner {
       rec.config_true = ef.config_true;
       rec.T_world_camera_true = ef.T_world_camera_true;
       rec.T_world_camera_used = T_used;
+      rec.T_world_camera_odom = ef.T_world_camera_odom;
       rec.robot_pixels = st.robot_pixels;
       rec.max_image_motion_px = st.max_image_motion_px;
       for (const auto& o : scene_.objects) {

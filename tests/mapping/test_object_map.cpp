@@ -38,7 +38,7 @@ TEST(ObjectMap, OverlappingObjectsMergeAndRarelySeenArePruned) {
   map.integrate({box_points({0.2f, 0, 0.5f}, {1, 1, 1}, 2000, 2), {}, "chair"});   // overlaps the first
   map.integrate({box_points({3, 0, 0.5f}, {1, 1, 1}, 2000, 3), {}, "chair"});      // elsewhere
   map.integrate({box_points({0.1f, 0, 0.5f}, {1, 1, 1}, 2000, 4), {}, "table"});   // other label
-  EXPECT_EQ(map.objects().size(), 4u);
+  EXPECT_EQ(map.objects().size(), 3u);  // the two overlapping chairs merge as soon as they overlap
   map.finalize();
   EXPECT_EQ(map.objects().size(), 3u);
   // Clusters: the table and the chair at the origin overlap, the far chair is alone.

@@ -57,6 +57,7 @@ struct SimFrameRecord {
   RobotConfig config_true = RobotConfig::Zero();
   Eigen::Isometry3d T_world_camera_true = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_camera_used = Eigen::Isometry3d::Identity();  // pose given to mapping
+  Eigen::Isometry3d T_world_camera_odom = Eigen::Isometry3d::Identity();  // chassis odometry + exact arm
   int robot_pixels = 0;                // rendered pixels of the robot's own body
   bool target_complete = false;        // the target's true boxes entirely inside the image
   bool collision = false;              // the chassis footprint overlaps a true object box
