@@ -40,3 +40,4 @@ opo_add_test(test_sim_sensor sim/test_sensor.cpp opo::sim opo::eval)
 opo_add_test(test_eval_object_eval eval/test_object_eval.cpp opo::eval)
 opo_add_test(test_apps_cli_sim apps/test_cli_sim.cpp opo_cli)
 opo_add_test(test_eval_trajectory_metrics eval/test_trajectory_metrics.cpp opo::eval)
+target_include_directories(test_apps_cli_sim PRIVATE ${PROJECT_SOURCE_DIR}/apps/src)  # sim_report.h: the evaluator

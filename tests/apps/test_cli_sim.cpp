@@ -7,6 +7,11 @@
 
 #include "opo/apps/cli.h"
 #include "opo/core/json.h"
+#include "opo/sim/renderer.h"
+#include "opo/sim/robot_body.h"
+#include "opo/sim/scene.h"
+#include "opo/sim/sensor.h"
+#include "sim_report.h"  // the simulator's evaluator (apps/src)
 
 namespace opo {
 namespace {
@@ -90,6 +95,51 @@ TEST(CliSim, DescribeListsTrueBoxesOfABundledScene) {
       << e.str();
   EXPECT_NE(o.str().find("nightstand_2"), std::string::npos);
   EXPECT_NE(o.str().find("desk_chair"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace opo
+
+// The simulator's evaluator: a frame rendered with the arm folded so the camera sees the robot's
+// own body has robot pixels (but no mask), and the run's self-observation rate counts it.
+
+namespace opo {
+namespace {
+
+TEST(SimMetrics, FramesShowingTheRobotAreCountedAsSelfObservation) {
+  auto scene = load_scene(small_scene().string());
+  ASSERT_TRUE(scene.is_ok()) << scene.status().message();
+  const Kinematics kin(scene->robot);
+  Renderer r;
+  r.add_mesh(scene->room_mesh(), 0);
+  r.commit();
+  RobotConfig away = RobotConfig::Zero();
+  away[3] = M_PI / 2;
+  away[6] = 0.3;
+  RobotConfig down = away;
+  down[4] = 0.9;  // shoulder forward, elbow folded: the camera looks back at the base
+  down[6] = 2.2;
+  SimRun run;
+  run.scene = "small";
+  run.method = "opo";
+  run.objects = std::make_shared<ObjectMap>();
+  for (const RobotConfig& c : {away, down, away, away}) {
+    const PinholeCamera& K = scene->robot.camera.intrinsics;
+    const RenderOutput out = r.render(K, kin.camera_pose(c), robot_body_mesh(kin, c), kRobotLabel);
+    SensorStats st;
+    const RgbdFrame f = apply_sensor_model(out, K, CameraTwist{}, SensorModelConfig{}, 0, 0.0, &st);
+    for (auto m : f.instance_mask) ASSERT_NE(m, kRobotLabel);
+    SimFrameRecord rec;
+    rec.phase = SimPhase::kObservation;
+    rec.config_true = c;
+    rec.robot_pixels = st.robot_pixels;
+    run.frames.push_back(rec);
+  }
+  EXPECT_EQ(run.frames[0].robot_pixels, 0);
+  EXPECT_GT(run.frames[1].robot_pixels, 500);
+  const apps::SimMetrics m = apps::compute_sim_metrics(*scene, run);
+  EXPECT_EQ(m.observation_frames, 4);
+  EXPECT_DOUBLE_EQ(m.self_observation_frame_rate, 0.25);
 }
 
 }  // namespace
