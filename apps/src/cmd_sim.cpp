@@ -43,21 +43,15 @@ Result<std::string> resolve_scene(const std::string& s) {
 }
 
 Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, const fs::path& dir) {
-  std::vector<double> stamps;
-  std::vector<Eigen::Isometry3d> used, truth;
-  for (const auto& f : run.frames) {
-    stamps.push_back(f.t_s);
-    used.push_back(f.T_world_camera_used);
-    truth.push_back(f.T_world_camera_true);
-  }
+  const SimTrajectories tr = sim_trajectories(run);
   const std::vector<unsigned char> png = render_sim_png(scene, {&run}, scene.name + " - " + run.method);
   for (Status s : {write_file_atomic((dir / "metrics.json").string(), json::dump(sim_metrics_json(m, run))),
                    write_file_atomic((dir / "objects.json").string(), json::dump(object_map_json(*run.objects))),
                    write_file_atomic((dir / "trajectory.tum").string(),
-                                     format_tum_trajectory(stamps, used, std::string("camera poses used for mapping (") +
+                                     format_tum_trajectory(tr.t_s, tr.used, std::string("camera poses used for mapping (") +
                                                                               (run.true_poses ? "true" : "estimated") + ")")),
                    write_file_atomic((dir / "ground_truth.tum").string(),
-                                     format_tum_trajectory(stamps, truth, "true camera poses (T_world_camera)")),
+                                     format_tum_trajectory(tr.t_s, tr.truth, "true camera poses (T_world_camera)")),
                    write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end())),
                    run.occupancy->write((dir / "octomap.bt").string())}) {
     if (!s) return s;

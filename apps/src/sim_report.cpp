@@ -71,15 +71,9 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
     self += f.robot_pixels > 0;
     complete += f.target_complete;
   }
-  std::vector<double> t;
-  std::vector<Eigen::Isometry3d> truth, odom;
-  for (const auto& f : run.frames) {
-    t.push_back(f.t_s);
-    truth.push_back(f.T_world_camera_true);
-    odom.push_back(f.T_world_camera_odom);
-  }
-  if (auto ate = absolute_trajectory_error(t, truth, t, odom)) m.odometry_ate_rmse_m = ate->rmse_m;
-  m.odometry_rpe_1s_trans_m = relative_pose_error(t, truth, t, odom, 1.0).trans_rmse_m;
+  const SimTrajectories tr = sim_trajectories(run);
+  if (auto ate = absolute_trajectory_error(tr.t_s, tr.truth, tr.t_s, tr.odometry)) m.odometry_ate_rmse_m = ate->rmse_m;
+  m.odometry_rpe_1s_trans_m = relative_pose_error(tr.t_s, tr.truth, tr.t_s, tr.odometry, 1.0).trans_rmse_m;
   if (m.observation_frames > 0) {
     m.self_observation_frame_rate = double(self) / m.observation_frames;
     m.complete_view_frame_rate = double(complete) / m.observation_frames;

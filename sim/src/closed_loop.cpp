@@ -24,6 +24,17 @@ bool box_inside_image(const PinholeCamera& K, const Eigen::Isometry3d& T_wc, con
   return true;
 }
 
+SimTrajectories sim_trajectories(const SimRun& run) {
+  SimTrajectories tr;
+  for (const auto& f : run.frames) {
+    tr.t_s.push_back(f.t_s);
+    tr.truth.push_back(f.T_world_camera_true);
+    tr.used.push_back(f.T_world_camera_used);
+    tr.odometry.push_back(f.T_world_camera_odom);
+  }
+  return tr;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

@@ -91,13 +91,14 @@ RgbdFrame apply_sensor_model(const RenderOutput& r, const PinholeCamera& K, cons
   if (cfg.report_truncated) {
     std::vector<std::uint16_t> truncated;
     const int b = cfg.truncation_border_px;
-    for (int v = 0; v < r.height; ++v)
-      for (int u = 0; u < r.width; ++u) {
-        if (u >= b && u < r.width - b && v >= b && v < r.height - b) continue;
+    for (int v = 0; v < r.height; ++v) {
+      const bool edge_row = v < b || v >= r.height - b;
+      for (int u = 0; u < r.width; u = (edge_row || u + 1 < b || u + 1 >= r.width - b) ? u + 1 : r.width - b) {
         const std::uint16_t id = r.labels[static_cast<std::size_t>(v) * r.width + u];
         if (id != 0 && id != kRobotLabel && std::find(truncated.begin(), truncated.end(), id) == truncated.end())
           truncated.push_back(id);
       }
+    }
     f.truncated_ids = truncated;
     st.truncated_instances = static_cast<int>(truncated.size());
   }

@@ -87,6 +87,13 @@ struct SimRun {
   double ms_render = 0, ms_sensor = 0, ms_octomap = 0, ms_objects = 0;
 };
 
+// The run's camera trajectories, one pose per frame: true, used for mapping, odometry.
+struct SimTrajectories {
+  std::vector<double> t_s;
+  std::vector<Eigen::Isometry3d> truth, used, odometry;
+};
+SimTrajectories sim_trajectories(const SimRun& run);
+
 // Called for every frame (after mapping it) with the sensed frame; for saving frames.
 using SimFrameSink = std::function<Status(const RgbdFrame& frame, const SimFrameRecord& record)>;
 // Progress: a short human-readable line per event.
