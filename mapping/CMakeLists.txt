@@ -1,4 +1,4 @@
 opo_add_module(mapping
-  SOURCES src/occupancy_map.cpp src/object_map.cpp src/object_sdf.cpp src/offline_mapper.cpp
+  SOURCES src/occupancy_map.cpp src/object_map.cpp src/object_sdf.cpp src/offline_mapper.cpp src/tracker.cpp
   PUBLIC_DEPS opo::datasets
   PRIVATE_DEPS octomap)

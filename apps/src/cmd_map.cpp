@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <ostream>
@@ -13,6 +14,7 @@
 #include "opo/core/json.h"
 #include "opo/core/log.h"
 #include "opo/datasets/tum.h"
+#include "opo/eval/trajectory_metrics.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
 #include "opo/mapping/offline_mapper.h"
@@ -78,10 +80,6 @@ std::vector<unsigned char> render_map_png(const OccupancyMap& occ, const ObjectM
 
 int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   const char* cmd = "map";
-  if (!o.use_groundtruth) {
-    return report_error(err, cmd, Status::invalid_argument(
-        "camera tracking is not implemented yet: pass --use-groundtruth-poses (the dataset needs groundtruth.txt)"));
-  }
   TumOptions topt;
   if (!o.intrinsics.empty()) {
     auto k = parse_number_list(o.intrinsics, "--intrinsics (fx fy cx cy)", 4);
@@ -99,14 +97,16 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   if (o.stride > 0) mcfg.occupancy.pixel_stride = o.stride;
   auto ds = open_tum_dataset(o.dataset, topt);
   if (!ds) return report_error(err, cmd, ds.status());
-  if (!ds->has_groundtruth) {
+  if (o.use_groundtruth && !ds->has_groundtruth) {
     return report_error(err, cmd, Status::invalid_argument("--use-groundtruth-poses: '" + o.dataset + "' has no groundtruth.txt"));
   }
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
   log::info(log::cat(ds->frames.size(), " frames; objects from ",
-                     ds->has_detections ? "2-D detections" : "geometric segmentation"));
+                     ds->has_detections ? "2-D detections" : "geometric segmentation", "; poses from ",
+                     o.use_groundtruth ? "groundtruth.txt" : ds->has_groundtruth ? "the tracker (first frame at its ground-truth pose)"
+                                                                                 : "the tracker (first frame: level camera at the origin)"));
 
-  auto mapped = map_dataset_with_groundtruth(*ds, mcfg, [](std::size_t i, std::size_t n, double fps) {
+  auto mapped = map_dataset(*ds, mcfg, o.use_groundtruth, [](std::size_t i, std::size_t n, double fps) {
     log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));
   });
   if (!mapped) return report_error(err, cmd, mapped.status());
@@ -116,6 +116,49 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   const std::vector<double>& stamps = mapped->timestamps_s;
   const int frames_without_pose = mapped->frames_without_pose;
   const double ms_load = mapped->ms_load, ms_octomap = mapped->ms_octomap, ms_objects = mapped->ms_objects;
+  // Tracking report: per-frame status, and the accuracy against ground truth when there is one.
+  json::Json tracking = nullptr;
+  if (mapped->tracked) {
+    json::Json frames = json::Json::array();
+    for (std::size_t i = 0; i < mapped->tracking.size(); ++i) {
+      const TrackResult& tr = mapped->tracking[i];
+      json::Json f = {{"t", stamps[i]}, {"status", track_status_name(tr.status)}, {"inlier_fraction", tr.inlier_fraction},
+                      {"rmse_m", tr.rmse_m}, {"valid_points", tr.valid_points}};
+      f["min_eigenvalue"] = tr.min_eigenvalue;
+      if (!tr.failure.empty()) f["failure"] = tr.failure;
+      frames.push_back(f);
+    }
+    tracking = {{"frames", mapped->tracking.size()},
+                {"fallback_frames", mapped->tracking_fallbacks},
+                {"tracking_ms_per_frame", mapped->ms_tracking / std::max<double>(1, mapped->tracking.size())},
+                {"per_frame", frames}};
+    for (std::size_t i = 0; i < mapped->tracking.size(); ++i) {
+      if (!mapped->tracking[i].ok()) log::warn(log::cat("tracking fell back at t = ", stamps[i], ": ", mapped->tracking[i].failure));
+    }
+    if (ds->has_groundtruth) {
+      std::vector<double> gt_t;
+      std::vector<Eigen::Isometry3d> gt;
+      for (const auto& f : ds->frames) {
+        if (f.T_world_camera) {
+          gt_t.push_back(f.timestamp_s);
+          gt.push_back(*f.T_world_camera);
+        }
+      }
+      auto ate = absolute_trajectory_error(gt_t, gt, stamps, path);
+      if (ate) {
+        const RpeResult rpe = relative_pose_error(gt_t, gt, stamps, path, 1.0);
+        tracking["ate_rmse_m"] = ate->rmse_m;
+        tracking["ate_mean_m"] = ate->mean_m;
+        tracking["ate_median_m"] = ate->median_m;
+        tracking["ate_max_m"] = ate->max_m;
+        tracking["ate_pairs"] = ate->pairs;
+        tracking["rpe_1s_trans_rmse_m"] = rpe.trans_rmse_m;
+        tracking["rpe_1s_rot_rmse_deg"] = rpe.rot_rmse_deg;
+      } else {
+        log::warn("no ATE: " + ate.status().message());
+      }
+    }
+  }
   std::vector<Eigen::Vector3f> map_points;
   for (const auto& p : occ.occupied_centers()) map_points.push_back(p.cast<float>());
 
@@ -126,12 +169,13 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   const double n = std::max<double>(1, path.size());
   json::Json timing = {{"frames", path.size()},
                        {"load_and_cloud_ms_per_frame", ms_load / n},
+                       {"tracking_ms_per_frame", mapped->ms_tracking / n},
                        {"octomap_ms_per_frame", ms_octomap / n},
                        {"objects_ms_per_frame", ms_objects / n},
                        {"total_s", mapped->total_s}};
   std::ostringstream cfg_used;
   cfg_used << "# opo map: effective configuration of this run\n# dataset: " << o.dataset
-           << "\n# poses: groundtruth\n# intrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", "
+           << "\n# poses: " << (o.use_groundtruth ? "groundtruth" : "tracked") << "\n# intrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", "
            << ds->intrinsics.cx << ", " << ds->intrinsics.cy << "], depth_scale: " << ds->depth_scale << "\n"
            << mapping_config_to_yaml(mcfg);
   std::vector<unsigned char> png = render_map_png(occ, objects, path);
@@ -143,6 +187,7 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
                    write_points_ply(map_points, (dir / "map.ply").string()),
                    write_file_atomic((dir / "trajectory.tum").string(), tum),
                    write_file_atomic((dir / "timing.json").string(), json::dump(timing)),
+                   tracking.is_null() ? Status::ok() : write_file_atomic((dir / "tracking.json").string(), json::dump(tracking)),
                    write_file_atomic((dir / "config_used.yaml").string(), cfg_used.str()),
                    write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end()))}) {
     if (!s) return report_error(err, cmd, s);
@@ -151,8 +196,16 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     if (Status s = write_points_ply(ob.points, (dir / "objects" / (std::to_string(ob.id) + ".ply")).string()); !s)
       return report_error(err, cmd, s);
   }
-  out << "mapped " << path.size() << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
-      << " without a pose) with ground-truth poses; " << objects.objects().size() << " objects, "
+  if (mapped->tracked) {
+    out << "tracked " << mapped->tracking.size() << " frames, " << mapped->tracking_fallbacks
+        << " fell back to the motion prediction (not mapped)";
+    if (tracking.contains("ate_rmse_m"))
+      out << "; ATE RMSE " << std::round(tracking["ate_rmse_m"].get<double>() * 1e4) / 1e4 << " m, max "
+          << std::round(tracking["ate_max_m"].get<double>() * 1e4) / 1e4 << " m against groundtruth.txt";
+    out << "\n";
+  }
+  out << "mapped " << path.size() - mapped->tracking_fallbacks << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
+      << " without a pose) with " << (mapped->tracked ? "tracked" : "ground-truth") << " poses; " << objects.objects().size() << " objects, "
       << occ.num_occupied() << " occupied voxels\nwrote " << o.out
       << "/: objects.json, octomap.bt, octomap.ot, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, timing.json, "
          "config_used.yaml, map.png\n";
@@ -172,7 +225,7 @@ Command make_map_command() {
     sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
     sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")
         ->check(CLI::PositiveNumber);
-    sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses (required for now)");
+    sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses instead of tracking the camera");
     sub->add_option("--resolution", o->resolution, "OctoMap resolution (m), overrides the config (default 0.05)")->check(CLI::Range(0.01, 1.0));
     sub->add_option("--pixel-stride", o->stride, "use every n-th pixel for the OctoMap, overrides the config (default 2)")->check(CLI::Range(1, 16));
     return sub;

@@ -72,8 +72,18 @@ std::string mapping_config_to_yaml(const OfflineMappingConfig& c) {
 }
 
 
-Result<OfflineMappingResult> map_dataset_with_groundtruth(
-    const TumDataset& ds, const OfflineMappingConfig& cfg,
+Eigen::Isometry3d initial_tracking_pose(const TumDataset& ds) {
+  for (const auto& f : ds.frames) {
+    if (f.T_world_camera) return *f.T_world_camera;
+    break;
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // columns: camera x, y, z in the world
+  return T;
+}
+
+Result<OfflineMappingResult> map_dataset(
+    const TumDataset& ds, const OfflineMappingConfig& cfg, bool use_gt,
     const std::function<void(std::size_t, std::size_t, double)>& progress) {
   using Clock = std::chrono::steady_clock;
   auto ms_since = [](Clock::time_point t) {
@@ -84,16 +94,41 @@ Result<OfflineMappingResult> map_dataset_with_groundtruth(
   ObjectMapConfig ocfg = cfg.objects;
   ocfg.detections_only = ocfg.detections_only || ds.has_detections;
   r.objects = std::make_unique<ObjectMap>(ocfg);
+  r.tracked = !use_gt;
+  Tracker tracker(cfg.tracking);
+  const Eigen::Isometry3d T_init = initial_tracking_pose(ds);
   const auto t0 = Clock::now();
   for (std::size_t i = 0; i < ds.frames.size(); ++i) {
     auto t = Clock::now();
     auto frame = load_tum_frame(ds, i);
     if (!frame) return Status(StatusCode::kInternal, frame.status().message());
-    if (!frame->T_world_camera) {
-      ++r.frames_without_pose;
-      continue;
+    r.ms_load += ms_since(t);
+    Eigen::Isometry3d T;
+    if (use_gt) {
+      if (!frame->T_world_camera) {
+        ++r.frames_without_pose;
+        continue;
+      }
+      T = *frame->T_world_camera;
+    } else {
+      t = Clock::now();
+      TrackResult tr = tracker.track(*frame, ds.intrinsics, std::nullopt, T_init);
+      r.ms_tracking += ms_since(t);
+      r.tracking.push_back(tr);
+      if (!tr.ok()) {
+        ++r.tracking_fallbacks;
+        r.trajectory.push_back(tr.T_world_camera);
+        r.timestamps_s.push_back(frame->timestamp_s);
+        if (progress) {
+          const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+          progress(i + 1, ds.frames.size(), (i + 1) / std::max(s, 1e-9));
+        }
+        continue;
+      }
+      T = tr.T_world_camera;
+      frame.value().T_world_camera = T;
     }
-    const Eigen::Isometry3d T = *frame->T_world_camera;
+    t = Clock::now();
     const PointCloud cloud = depth_to_cloud(*frame, ds.intrinsics);
     r.ms_load += ms_since(t);
     t = Clock::now();

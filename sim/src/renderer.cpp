@@ -91,6 +91,8 @@ RenderOutput Renderer::render(const PinholeCamera& K, const Eigen::Isometry3d& T
   out.depth_m.assign(static_cast<std::size_t>(K.width) * K.height, 0.0f);
   out.labels.assign(out.depth_m.size(), 0);
   out.cos_incidence.assign(out.depth_m.size(), 0.0f);
+  out.shade.assign(out.depth_m.size(), 0.0f);
+  const Eigen::Vector3f light = Eigen::Vector3f(0.35f, 0.6f, 1.0f).normalized();
   const Eigen::Matrix3f R = T_wc.linear().cast<float>();
   const Eigen::Vector3f o = T_wc.translation().cast<float>();
   RTCIntersectContext ctx;
@@ -139,6 +141,8 @@ RenderOutput Renderer::render(const PinholeCamera& K, const Eigen::Isometry3d& T
         const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
         const float nn = n.norm() * d.norm();
         out.cos_incidence[i] = nn > 0 ? std::abs(n.dot(d)) / nn : 0.0f;
+        const float ln = n.norm();
+        out.shade[i] = ln > 0 ? std::abs(n.dot(light)) / ln : 0.0f;
       }
     }
   if (dyn) rtcReleaseScene(dyn);

@@ -53,9 +53,9 @@ RgbdFrame apply_sensor_model(const RenderOutput& r, const PinholeCamera& K, cons
       const float z = r.depth_m[i];
       const std::uint16_t id = r.labels[i];
       if (id == kRobotLabel && z > 0) ++st.robot_pixels;
-      // Colour: flat shading by the incidence angle (no texture); black where nothing was hit.
+      // Colour: diffuse shading under a fixed light (no texture); black where nothing was hit.
       if (z > 0) {
-        const Eigen::Vector3f c = instance_colour(id) * (0.35f + 0.65f * r.cos_incidence[i]);
+        const Eigen::Vector3f c = instance_colour(id) * (0.35f + 0.65f * (r.shade.empty() ? r.cos_incidence[i] : r.shade[i]));
         for (int k = 0; k < 3; ++k) f.color.rgb[3 * i + k] = static_cast<std::uint8_t>(std::clamp(c[k] * 255.0f, 0.0f, 255.0f));
       }
       if (!(z > 0)) continue;

@@ -19,6 +19,10 @@ struct RenderOutput {
   // |cos| of the angle between the viewing ray and the surface normal (1 = facing the camera,
   // 0 = grazing), for shading and the sensor model's grazing-angle dropout.
   std::vector<float> cos_incidence;
+  // Diffuse shading |cos| between the surface normal and a fixed world light direction (from
+  // above, slightly sideways): independent of the viewpoint, like a matte surface under room
+  // light, so a surface point keeps its grey value across frames (photometric tracking).
+  std::vector<float> shade;
 };
 
 class Renderer {

@@ -1,0 +1,122 @@
+// Camera tracking (paper §7.1: the object SLAM module outputs the robot's global pose): every
+// frame's T_world_camera from
+//   1. a prediction — the odometry prior's relative motion applied to the last estimate when the
+//      caller has odometry (chassis odometry + exact arm encoders through the robot model), the
+//      constant-velocity model otherwise;
+//   2. frame-to-model point-to-plane ICP against a surfel model fused from the tracked frames,
+//      rendered at the prediction (so the model's size does not matter), coarse to fine with
+//      shrinking correspondence gates and Tukey weights;
+//   3. a failure test — too few valid depth points, too few inliers after convergence (no
+//      overlap / diverged), too large a jump from the prediction, degenerate geometry — that
+//      keeps the prediction instead and reports the frame as a fallback: the caller must not fold
+//      a fallback frame into its maps;
+//   4. object landmarks: a sliding window over the last poses, optimised with Ceres together with
+//      the relative-motion factors, where each mapped object's ellipsoid, projected with the
+//      dual-quadric projection of the planner's completeness factor, must match the object's 2-D
+//      box observed in the frame (see object_landmarks.h).
+// Own ICP rather than OpenCV's RgbdICPOdometry (frame-to-frame, tried: 0.65 m ATE on the cabinet
+// keyframes) or PCL registration (kd-tree per frame, heavy to compile): the model rendered at the
+// prediction gives frame-to-model association in O(pixels) with an explicit 3-D gate.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "opo/core/camera.h"
+#include "opo/perception/rgbd.h"
+
+namespace opo {
+
+struct TrackerConfig {
+  double min_range_m = 0.3;
+  double max_range_m = 5.0;
+  int pixel_stride = 4;            // source points: every 4th pixel and row (finest level)
+  double model_voxel_m = 0.02;     // surfel model resolution
+  int fusion_stride = 2;           // pixels fused into the model after a tracked frame
+  int normal_baseline_px = 6;      // normals from the neighbours this many pixels away
+  int reference_downsample = 2;    // model rendered at 1/2 resolution, with a margin
+  double reference_margin = 0.25;  // extra image size on each side (fraction) for the rendering
+  // Coarse to fine: correspondence gate (m) and source stride per level.
+  std::vector<double> gate_m = {0.30, 0.15, 0.07, 0.035};
+  std::vector<int> level_stride = {16, 8, 8, 4};
+  int iterations_per_level = 10;
+  double convergence = 2e-4;       // |update| (rad, m) ending a level
+  // Reference pixels (half resolution) searched around the projection, per level.
+  std::vector<int> level_search_radius = {5, 5, 5, 5};
+  double noise_floor_m = 0.002;     // depth noise model sigma = floor + coeff * z^2 (weights, cut-offs)
+  double noise_coeff_per_m = 1.4e-3;
+  // Photometric term (frame-to-model): visible model surfels' grey values against the frame's
+  // blurred image, brightness offset re-estimated; constrains what planes alone cannot (sliding
+  // along a wall or a cabinet's face). 0 disables it.
+  double photometric_weight = 1.0;
+  double photometric_sigma = 0.03;     // grey levels 0..1
+  double photometric_min_gradient = 0.002;  // per pixel
+  int photometric_points = 6000;
+  int photometric_from_level = 1;
+  int photometric_blur_px = 2;
+  double photometric_depth_tolerance_m = 0.01;  // + 0.01 z^2: frame depth around the projection vs the surfel
+  // Failure tests
+  int min_valid_points = 400;        // source points with depth in range at the finest stride
+  double min_inlier_fraction = 0.35;  // of the valid source points, inside the finest gate
+  double max_jump_m = 0.35;          // estimate vs prediction
+  double max_jump_deg = 25.0;
+  // Degenerate geometry (a floor or a single wall): smallest eigenvalue of the weighted
+  // point-to-plane information per unit weight, rotations about the camera centre (m^2) and
+  // translations (1) — the share of normals constraining the weakest direction.
+  double min_hessian_eigen = 5e-4;
+  // Model upkeep
+  int max_surfel_weight = 30;
+};
+
+enum class TrackStatus { kInitialised, kTracked, kFallback };
+const char* track_status_name(TrackStatus s);
+
+struct TrackResult {
+  TrackStatus status = TrackStatus::kFallback;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_predicted = Eigen::Isometry3d::Identity();
+  std::string failure;        // why the frame fell back (empty when tracked)
+  int valid_points = 0;
+  int inliers = 0;
+  double inlier_fraction = 0.0;
+  double rmse_m = 0.0;        // point-to-plane, inliers, finest level
+  int iterations = 0;
+  double min_eigenvalue = 0.0;  // see TrackerConfig::min_hessian_eigen
+  // J^T J / sigma^2 of the twist [w, v] applied on the left, rotating about the camera centre.
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
+  bool ok() const { return status != TrackStatus::kFallback; }
+};
+
+// Frame-to-model ICP tracker. Not thread-safe; one per camera.
+class Tracker {
+ public:
+  explicit Tracker(const TrackerConfig& config = TrackerConfig());
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // The first frame is placed at `initial_T_world_camera` (or at the odometry prior when given,
+  // or at the identity) and starts the model. `odometry_T_world_camera` is the odometry's pose of
+  // this frame in the odometry's own world frame; only its motion since the previous frame is used.
+  TrackResult track(const RgbdFrame& frame, const PinholeCamera& camera,
+                    const std::optional<Eigen::Isometry3d>& odometry_T_world_camera = std::nullopt,
+                    const std::optional<Eigen::Isometry3d>& initial_T_world_camera = std::nullopt);
+
+  // Replaces the last estimate (after the landmark window moved it) before the next frame.
+  void correct_last_pose(const Eigen::Isometry3d& T_world_camera);
+
+  std::size_t model_size() const;
+  int frames() const;
+  int fallbacks() const;
+  const TrackerConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace opo

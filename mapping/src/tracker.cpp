@@ -1,0 +1,530 @@
+#include "opo/mapping/tracker.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "opo/core/geometry.h"
+
+namespace opo {
+
+const char* track_status_name(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kInitialised: return "initialised";
+    case TrackStatus::kTracked: return "tracked";
+    case TrackStatus::kFallback: return "fallback";
+  }
+  return "?";
+}
+
+namespace {
+
+struct Surfel {
+  Eigen::Vector3f p = Eigen::Vector3f::Zero();
+  Eigen::Vector3f n = Eigen::Vector3f::Zero();
+  float w = 0.0f;
+  float intensity = -1.0f;  // grey 0..1, -1 when the frames had no colour
+};
+
+// Grey image (0..1), box-blurred, with central-difference gradients: the photometric term.
+struct GreyImage {
+  int W = 0, H = 0;
+  std::vector<float> g, gx, gy;
+  bool empty() const { return g.empty(); }
+  // Bilinear intensity and gradient at (u, v); false outside.
+  bool sample(double u, double v, float* i, float* dx, float* dy) const {
+    if (!(u >= 1 && v >= 1 && u < W - 2 && v < H - 2)) return false;
+    const int x = static_cast<int>(u), y = static_cast<int>(v);
+    const float a = static_cast<float>(u - x), b = static_cast<float>(v - y);
+    auto bl = [&](const std::vector<float>& im) {
+      const std::size_t k = static_cast<std::size_t>(y) * W + x;
+      return (1 - a) * (1 - b) * im[k] + a * (1 - b) * im[k + 1] + (1 - a) * b * im[k + W] + a * b * im[k + W + 1];
+    };
+    *i = bl(g);
+    *dx = bl(gx);
+    *dy = bl(gy);
+    return true;
+  }
+};
+
+GreyImage grey_image(const RgbdFrame& f, int blur) {
+  GreyImage im;
+  if (f.color.rgb.empty() || f.color.width != f.depth.width || f.color.height != f.depth.height) return im;
+  im.W = f.color.width;
+  im.H = f.color.height;
+  const std::size_t n = static_cast<std::size_t>(im.W) * im.H;
+  std::vector<float> raw(n), tmp(n);
+  for (std::size_t i = 0; i < n; ++i)
+    raw[i] = (0.299f * f.color.rgb[3 * i] + 0.587f * f.color.rgb[3 * i + 1] + 0.114f * f.color.rgb[3 * i + 2]) / 255.0f;
+  // Separable box blur of radius `blur`.
+  im.g.assign(n, 0.0f);
+  for (int y = 0; y < im.H; ++y)
+    for (int x = 0; x < im.W; ++x) {
+      float acc = 0;
+      int c = 0;
+      for (int d = -blur; d <= blur; ++d) {
+        const int xx = x + d;
+        if (xx < 0 || xx >= im.W) continue;
+        acc += raw[static_cast<std::size_t>(y) * im.W + xx];
+        ++c;
+      }
+      tmp[static_cast<std::size_t>(y) * im.W + x] = acc / c;
+    }
+  for (int y = 0; y < im.H; ++y)
+    for (int x = 0; x < im.W; ++x) {
+      float acc = 0;
+      int c = 0;
+      for (int d = -blur; d <= blur; ++d) {
+        const int yy = y + d;
+        if (yy < 0 || yy >= im.H) continue;
+        acc += tmp[static_cast<std::size_t>(yy) * im.W + x];
+        ++c;
+      }
+      im.g[static_cast<std::size_t>(y) * im.W + x] = acc / c;
+    }
+  im.gx.assign(n, 0.0f);
+  im.gy.assign(n, 0.0f);
+  for (int y = 1; y < im.H - 1; ++y)
+    for (int x = 1; x < im.W - 1; ++x) {
+      const std::size_t k = static_cast<std::size_t>(y) * im.W + x;
+      im.gx[k] = 0.5f * (im.g[k + 1] - im.g[k - 1]);
+      im.gy[k] = 0.5f * (im.g[k + im.W] - im.g[k - im.W]);
+    }
+  return im;
+}
+
+struct SourcePoint {
+  Eigen::Vector3f p;  // camera frame
+  Eigen::Vector3f n;  // camera frame, facing the camera
+  int level_mask;     // bit l: used at level l
+  float intensity;    // grey 0..1, -1 without colour
+};
+
+std::uint64_t voxel_key(const Eigen::Vector3f& p, float inv_voxel) {
+  const auto q = [&](float x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * inv_voxel)) + (1 << 20)) & 0x1FFFFF; };
+  return q(p.x()) | (q(p.y()) << 21) | (q(p.z()) << 42);
+}
+
+// Points with normals from the organised depth at `stride` (normals from the neighbours `stride`
+// pixels away; depth discontinuities give no point).
+std::vector<SourcePoint> sample_points(const RgbdFrame& f, const PinholeCamera& K, int stride, int baseline, double zmin,
+                                       double zmax, const std::vector<int>& level_stride) {
+  std::vector<SourcePoint> out;
+  const int W = f.depth.width, H = f.depth.height;
+  auto point = [&](int u, int v, Eigen::Vector3f* p) {
+    if (u < 0 || v < 0 || u >= W || v >= H) return false;
+    const float z = f.depth.at(u, v);
+    if (!(z >= zmin && z <= zmax)) return false;
+    *p = Eigen::Vector3f(static_cast<float>((u - K.cx) * z / K.fx), static_cast<float>((v - K.cy) * z / K.fy), z);
+    return true;
+  };
+  const int off = stride / 2;
+  for (int v = off; v < H; v += stride) {
+    for (int u = off; u < W; u += stride) {
+      Eigen::Vector3f p, l, r, t, b;
+      if (!point(u, v, &p)) continue;
+      // Baseline growing with depth: the axial noise grows with z^2, the pixel footprint with z.
+      const int B = std::min(4 * baseline, std::max(baseline, static_cast<int>(std::lround(baseline * p.z() / 1.5f))));
+      if (!point(u - B, v, &l) || !point(u + B, v, &r) || !point(u, v - B, &t) || !point(u, v + B, &b)) continue;
+      const float jump = 0.04f * p.z() * B;  // discontinuity test on both sides
+      if (std::abs(l.z() - p.z()) > jump || std::abs(r.z() - p.z()) > jump || std::abs(t.z() - p.z()) > jump ||
+          std::abs(b.z() - p.z()) > jump)
+        continue;
+      Eigen::Vector3f n = (r - l).cross(b - t);
+      const float len = n.norm();
+      if (!(len > 0)) continue;
+      n /= len;
+      if (n.dot(p) > 0) n = -n;
+      if (std::abs(n.dot(p.normalized())) < 0.15f) continue;  // grazing: unreliable
+      int mask = 0;
+      for (std::size_t lv = 0; lv < level_stride.size(); ++lv) {
+        const int s = std::max(level_stride[lv], stride);
+        if ((u - off) % s == 0 && (v - off) % s == 0) mask |= 1 << lv;
+      }
+      float inten = -1.0f;
+      if (!f.color.rgb.empty() && f.color.width == W && f.color.height == H) {
+        const std::size_t k = 3 * (static_cast<std::size_t>(v) * W + u);
+        inten = (0.299f * f.color.rgb[k] + 0.587f * f.color.rgb[k + 1] + 0.114f * f.color.rgb[k + 2]) / 255.0f;
+      }
+      out.push_back({p, n, mask, inten});
+    }
+  }
+  return out;
+}
+
+// Left update rotating about the point c (the camera centre: well conditioned, and the
+// Hessian's eigenvalues then mean the same in any world frame): x -> R(w) (x - c) + c + v.
+// Depth at the corners and centre of a (2r+1) box around (u, v) all within a tolerance of z.
+bool depth_agrees(const DepthImage& d, double u, double v, double z, int r, double tol_m) {
+  const int x = static_cast<int>(std::lround(u)), y = static_cast<int>(std::lround(v));
+  if (x - r < 0 || y - r < 0 || x + r >= d.width || y + r >= d.height) return false;
+  const float tol = static_cast<float>(tol_m + 0.01 * z * z);
+  const int dx[5] = {0, -r, r, -r, r}, dy[5] = {0, -r, -r, r, r};
+  for (int k = 0; k < 5; ++k) {
+    const float zz = d.at(x + dx[k], y + dy[k]);
+    if (!(std::abs(zz - static_cast<float>(z)) < tol)) return false;
+  }
+  return true;
+}
+
+Eigen::Isometry3d exp_update(const Eigen::Matrix<double, 6, 1>& d, const Eigen::Isometry3d& T, const Eigen::Vector3d& c) {
+  Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
+  D.linear() = so3_exp(d.head<3>());
+  D.translation() = c - D.linear() * c + d.tail<3>();
+  Eigen::Isometry3d out = D * T;
+  out.linear() = orthonormalize(out.linear());
+  return out;
+}
+
+double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return rotation_angle_between(a.linear(), b.linear()) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+struct Tracker::Impl {
+  TrackerConfig cfg;
+  std::unordered_map<std::uint64_t, Surfel> model;
+  int frames = 0, fallbacks = 0;
+  std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
+  double last_t = 0, prev_t = 0;
+
+  // Reference rendering of the model at a pose.
+  struct Reference {
+    int W = 0, H = 0;
+    double fx = 0, fy = 0, cx = 0, cy = 0;
+    std::vector<int> idx;            // surfel index per pixel, -1 none
+    std::vector<Eigen::Vector3f> p, n;  // world
+    std::vector<float> intensity;
+  };
+
+  void fuse(const std::vector<SourcePoint>& pts, const Eigen::Isometry3d& T) {
+    const float inv = static_cast<float>(1.0 / cfg.model_voxel_m);
+    const Eigen::Matrix3f R = T.linear().cast<float>();
+    const Eigen::Vector3f t = T.translation().cast<float>();
+    for (const auto& s : pts) {
+      const Eigen::Vector3f p = R * s.p + t, n = R * s.n;
+      Surfel& m = model[voxel_key(p, inv)];
+      const float w = m.w;
+      m.p = (m.p * w + p) / (w + 1);
+      Eigen::Vector3f nn = m.n * w + n;
+      if (nn.norm() > 1e-6f) m.n = nn.normalized();
+      m.w = std::min<float>(w + 1, static_cast<float>(cfg.max_surfel_weight));
+      if (s.intensity >= 0) m.intensity = m.intensity < 0 ? s.intensity : (m.intensity * w + s.intensity) / (w + 1);
+    }
+  }
+
+  Reference render(const PinholeCamera& K, const Eigen::Isometry3d& T) const {
+    Reference r;
+    const double ds = std::max(1, cfg.reference_downsample);
+    const double bw = K.width / ds, bh = K.height / ds;
+    r.W = static_cast<int>(std::ceil(bw * (1 + 2 * cfg.reference_margin)));
+    r.H = static_cast<int>(std::ceil(bh * (1 + 2 * cfg.reference_margin)));
+    r.fx = K.fx / ds;
+    r.fy = K.fy / ds;
+    r.cx = K.cx / ds + bw * cfg.reference_margin;
+    r.cy = K.cy / ds + bh * cfg.reference_margin;
+    r.idx.assign(static_cast<std::size_t>(r.W) * r.H, -1);
+    std::vector<float> zbuf(r.idx.size(), std::numeric_limits<float>::infinity());
+    const Eigen::Isometry3d Tinv = T.inverse();
+    const Eigen::Matrix3f R = Tinv.linear().cast<float>();
+    const Eigen::Vector3f t = Tinv.translation().cast<float>();
+    const float vox = static_cast<float>(cfg.model_voxel_m);
+    r.p.reserve(model.size() / 4);
+    for (const auto& [key, s] : model) {
+      const Eigen::Vector3f c = R * s.p + t;
+      if (c.z() < cfg.min_range_m * 0.5 || c.z() > cfg.max_range_m + 0.5) continue;
+      if ((R * s.n).dot(c) > 0) continue;  // back-facing
+      const double u = r.fx * c.x() / c.z() + r.cx, v = r.fy * c.y() / c.z() + r.cy;
+      if (u < -2 || v < -2 || u > r.W + 1 || v > r.H + 1) continue;
+      const int rad = std::min(3, static_cast<int>(0.5 * vox * r.fx / c.z()));
+      int id = -1;
+      for (int dv = -rad; dv <= rad; ++dv) {
+        const int y = static_cast<int>(std::floor(v)) + dv;
+        if (y < 0 || y >= r.H) continue;
+        for (int du = -rad; du <= rad; ++du) {
+          const int x = static_cast<int>(std::floor(u)) + du;
+          if (x < 0 || x >= r.W) continue;
+          const std::size_t k = static_cast<std::size_t>(y) * r.W + x;
+          if (c.z() < zbuf[k]) {
+            if (id < 0) {
+              id = static_cast<int>(r.p.size());
+              r.p.push_back(s.p);
+              r.n.push_back(s.n);
+              r.intensity.push_back(s.intensity);
+            }
+            zbuf[k] = c.z();
+            r.idx[k] = id;
+          }
+        }
+      }
+    }
+    return r;
+  }
+
+  struct IcpOutcome {
+    Eigen::Isometry3d T;
+    int inliers = 0, valid = 0, iterations = 0;
+    double rmse = 0, min_eig = 0;
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  };
+
+  IcpOutcome icp(const std::vector<SourcePoint>& src, const Reference& ref, const Eigen::Isometry3d& T_ref,
+                 const Eigen::Isometry3d& T0, const GreyImage& grey, const PinholeCamera& K,
+                 const DepthImage& frame_depth) const {
+    IcpOutcome o;
+    // Photometric points: every k-th visible model surfel with an intensity.
+    std::vector<int> photo;
+    if (!grey.empty() && cfg.photometric_weight > 0) {
+      const std::size_t step = std::max<std::size_t>(1, ref.p.size() / std::max(1, cfg.photometric_points));
+      for (std::size_t k = 0; k < ref.p.size(); k += step)
+        if (ref.intensity[k] >= 0) photo.push_back(static_cast<int>(k));
+    }
+    float offset = 0.0f;  // brightness change (auto exposure), re-estimated every iteration
+    const double s_geo = cfg.noise_floor_m + cfg.noise_coeff_per_m;
+    const double w_photo = cfg.photometric_weight * (s_geo * s_geo) / (cfg.photometric_sigma * cfg.photometric_sigma);
+    o.T = T0;
+    o.valid = static_cast<int>(src.size());
+    const Eigen::Isometry3d Tref_inv = T_ref.inverse();
+    const int levels = static_cast<int>(cfg.gate_m.size());
+    for (int lv = 0; lv < levels; ++lv) {
+      const double gate = cfg.gate_m[lv];
+      const int R = cfg.level_search_radius[std::min<std::size_t>(lv, cfg.level_search_radius.size() - 1)];
+      const bool last = lv == levels - 1;
+      for (int it = 0; it < cfg.iterations_per_level; ++it) {
+        Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+        Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+        const Eigen::Matrix3f Rw = o.T.linear().cast<float>();
+        const Eigen::Vector3f tw = o.T.translation().cast<float>();
+        const Eigen::Isometry3f Tc = (Tref_inv * o.T).cast<float>();  // source camera -> reference camera
+        const Eigen::Vector3d c0 = o.T.translation();
+        int n_in = 0;
+        double sse = 0, wsum = 0;
+        for (const auto& s : src) {
+          if (!(s.level_mask & (1 << lv))) continue;
+          const Eigen::Vector3f c = Tc * s.p;
+          if (c.z() <= 0.05f) continue;
+          const int u0 = static_cast<int>(std::lround(ref.fx * c.x() / c.z() + ref.cx));
+          const int v0 = static_cast<int>(std::lround(ref.fy * c.y() / c.z() + ref.cy));
+          const Eigen::Vector3f w = Rw * s.p + tw, nw = Rw * s.n;
+          int best = -1;
+          float best_d2 = static_cast<float>(gate * gate);
+          for (int dv = -R; dv <= R; ++dv) {
+            const int y = v0 + dv;
+            if (y < 0 || y >= ref.H) continue;
+            for (int du = -R; du <= R; ++du) {
+              const int x = u0 + du;
+              if (x < 0 || x >= ref.W) continue;
+              const int id = ref.idx[static_cast<std::size_t>(y) * ref.W + x];
+              if (id < 0) continue;
+              const float d2 = (ref.p[id] - w).squaredNorm();
+              if (d2 < best_d2 && ref.n[id].dot(nw) > 0.6f) {
+                best_d2 = d2;
+                best = id;
+              }
+            }
+          }
+          if (best < 0) continue;
+          const Eigen::Vector3d n = ref.n[best].cast<double>();
+          const Eigen::Vector3d wd = w.cast<double>();
+          const double r = n.dot(wd - ref.p[best].cast<double>());
+          // Axial noise of a Kinect-like sensor grows with z^2: weight 1/sigma^2 (relative to 1 m), and
+          // the Tukey cut-off is never tighter than 3 sigma.
+          const double z = s.p.z();
+          const double sigma = cfg.noise_floor_m + cfg.noise_coeff_per_m * z * z;
+          const double c_t = std::max(gate * 0.5, 3.0 * sigma);
+          if (std::abs(r) >= c_t) continue;
+          const double k = 1.0 - (r / c_t) * (r / c_t);
+          const double s1 = cfg.noise_floor_m + cfg.noise_coeff_per_m;
+          const double wt = k * k * (s1 * s1) / (sigma * sigma);  // Tukey x inverse variance
+          Eigen::Matrix<double, 6, 1> J;
+          J.head<3>() = (wd - c0).cross(n);
+          J.tail<3>() = n;
+          H.noalias() += wt * J * J.transpose();
+          g.noalias() += wt * r * J;
+          ++n_in;
+          sse += r * r;
+          wsum += wt;
+        }
+        if (lv >= cfg.photometric_from_level && !photo.empty()) {
+          const Eigen::Isometry3d Tinv = o.T.inverse();
+          const Eigen::Matrix3d Rt = Tinv.linear();
+          const double huber = 2.0 * cfg.photometric_sigma;
+          double off_sum = 0;
+          int off_n = 0;
+          for (int k : photo) {
+            const Eigen::Vector3d q = ref.p[k].cast<double>();
+            const Eigen::Vector3d pc = Tinv * q;
+            if (pc.z() < cfg.min_range_m) continue;
+            const double u = K.fx * pc.x() / pc.z() + K.cx, v = K.fy * pc.y() / pc.z() + K.cy;
+            float I, gx, gy;
+            if (!grey.sample(u, v, &I, &gx, &gy)) continue;
+            // Same surface, away from occlusion boundaries: the frame's depth around the
+            // projection (the blur's support) must agree with the surfel's depth; at a silhouette
+            // the blurred grey mixes in a background that moves with parallax.
+            if (!depth_agrees(frame_depth, u, v, pc.z(), cfg.photometric_blur_px + 1, cfg.photometric_depth_tolerance_m)) continue;
+            if (gx * gx + gy * gy < cfg.photometric_min_gradient * cfg.photometric_min_gradient) continue;
+            const double r = I - ref.intensity[k] - offset;
+            off_sum += I - ref.intensity[k];
+            ++off_n;
+            const double ar = std::abs(r);
+            if (ar > 4 * huber) continue;  // occlusion, specularity: not the same surface point
+            const double hw = ar <= huber ? 1.0 : huber / ar;
+            const double iz = 1.0 / pc.z();
+            Eigen::RowVector3d Jp(gx * K.fx * iz, gy * K.fy * iz, -(gx * K.fx * pc.x() + gy * K.fy * pc.y()) * iz * iz);
+            Eigen::Matrix<double, 1, 6> J;
+            J.head<3>() = Jp * Rt * skew(q - c0);
+            J.tail<3>() = -Jp * Rt;
+            const double wt = w_photo * hw;
+            H.noalias() += wt * J.transpose() * J;
+            g.noalias() += wt * r * J.transpose();
+          }
+          if (off_n > 20) offset = static_cast<float>(off_sum / off_n);
+        }
+        o.iterations++;
+        if (n_in < 6) {
+          o.inliers = n_in;
+          return o;
+        }
+        Eigen::Matrix<double, 6, 6> A = H;
+        A.diagonal().array() += 1e-6 * std::max(1.0, H.diagonal().maxCoeff());
+        const Eigen::Matrix<double, 6, 1> d = -A.ldlt().solve(g);
+        if (!d.allFinite()) return o;
+        o.T = exp_update(d, o.T, c0);
+        if (last) {
+          o.inliers = n_in;
+          o.rmse = std::sqrt(sse / n_in);
+          o.H = H;
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H / std::max(wsum, 1e-12));
+          o.min_eig = es.eigenvalues()(0);
+        }
+        if (d.norm() < cfg.convergence) break;
+      }
+    }
+    return o;
+  }
+};
+
+Tracker::Tracker(const TrackerConfig& config) : impl_(std::make_unique<Impl>()) { impl_->cfg = config; }
+Tracker::~Tracker() = default;
+std::size_t Tracker::model_size() const { return impl_->model.size(); }
+int Tracker::frames() const { return impl_->frames; }
+int Tracker::fallbacks() const { return impl_->fallbacks; }
+const TrackerConfig& Tracker::config() const { return impl_->cfg; }
+void Tracker::correct_last_pose(const Eigen::Isometry3d& T) { impl_->last_T = T; }
+
+TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const std::optional<Eigen::Isometry3d>& odom,
+                           const std::optional<Eigen::Isometry3d>& initial) {
+  Impl& m = *impl_;
+  const TrackerConfig& c = m.cfg;
+  TrackResult res;
+  ++m.frames;
+  int finest = c.pixel_stride;
+  const std::vector<SourcePoint> src = sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m, c.max_range_m, c.level_stride);
+  const int finest_mask = 1 << (static_cast<int>(c.gate_m.size()) - 1);
+  for (const auto& s : src) res.valid_points += (s.level_mask & finest_mask) ? 1 : 0;
+
+  auto commit = [&](const Eigen::Isometry3d& T) {
+    m.prev_T = m.last_T;
+    m.prev_t = m.last_t;
+    m.last_T = T;
+    m.last_t = frame.timestamp_s;
+    if (odom) m.last_odom = *odom;
+  };
+
+  if (!m.last_T) {  // first frame
+    const Eigen::Isometry3d T0 = initial ? *initial : odom ? *odom : Eigen::Isometry3d::Identity();
+    res.T_world_camera = res.T_predicted = T0;
+    if (res.valid_points < c.min_valid_points) {
+      res.status = TrackStatus::kFallback;
+      res.failure = "too few valid depth points to start the model (" + std::to_string(res.valid_points) + ")";
+      ++m.fallbacks;
+      commit(T0);
+      return res;
+    }
+    res.status = TrackStatus::kInitialised;
+    m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), T0);
+    commit(T0);
+    return res;
+  }
+
+  // Prediction.
+  Eigen::Isometry3d pred = *m.last_T;
+  if (odom && m.last_odom) {
+    pred = *m.last_T * (m.last_odom->inverse() * *odom);
+  } else if (m.prev_T) {
+    const Eigen::Isometry3d d = m.prev_T->inverse() * *m.last_T;
+    const double dt_prev = m.last_t - m.prev_t, dt = frame.timestamp_s - m.last_t;
+    const double s = dt_prev > 1e-6 && dt > 0 ? std::clamp(dt / dt_prev, 0.0, 3.0) : 1.0;
+    Eigen::Isometry3d ds = Eigen::Isometry3d::Identity();
+    ds.linear() = so3_exp(s * so3_log(d.linear()));
+    ds.translation() = s * d.translation();
+    pred = *m.last_T * ds;
+  }
+  res.T_predicted = pred;
+  res.T_world_camera = pred;
+
+  if (res.valid_points < c.min_valid_points) {
+    res.status = TrackStatus::kFallback;
+    res.failure = "too few valid depth points (" + std::to_string(res.valid_points) + " < " + std::to_string(c.min_valid_points) + ")";
+    ++m.fallbacks;
+    commit(pred);
+    return res;
+  }
+
+  const Impl::Reference ref = m.render(K, pred);
+  const GreyImage grey = c.photometric_weight > 0 ? grey_image(frame, c.photometric_blur_px) : GreyImage();
+  std::vector<Eigen::Isometry3d> starts = {pred};
+  if (!(odom && m.last_odom) && m.prev_T) starts.push_back(*m.last_T);  // constant velocity may be wrong: also try "no motion"
+  std::string failure;
+  for (const Eigen::Isometry3d& start : starts) {
+    const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth);
+    res.iterations += o.iterations;
+    const double frac = static_cast<double>(o.inliers) / std::max(1, res.valid_points);
+    const double jump_m = (o.T.translation() - pred.translation()).norm();
+    const double jump_deg = rotation_deg(o.T, pred);
+    std::string f;
+    if (frac < c.min_inlier_fraction) {
+      f = "only " + std::to_string(static_cast<int>(100 * frac)) + "% of the points match the model (diverged or no overlap)";
+    } else if (jump_m > c.max_jump_m || jump_deg > c.max_jump_deg) {
+      f = "jump from the prediction too large (" + std::to_string(jump_m) + " m, " + std::to_string(jump_deg) + " deg)";
+    } else if (o.min_eig < c.min_hessian_eigen) {
+      f = "degenerate geometry (smallest eigenvalue " + std::to_string(o.min_eig) + ")";
+    }
+    if (f.empty()) {
+      res.status = TrackStatus::kTracked;
+      res.T_world_camera = o.T;
+      res.inliers = o.inliers;
+      res.inlier_fraction = frac;
+      res.rmse_m = o.rmse;
+      res.min_eigenvalue = o.min_eig;
+      const double sigma = 0.01;
+      res.information = o.H / (sigma * sigma);
+      res.failure.clear();
+      break;
+    }
+    if (failure.empty()) {
+      failure = f;
+      res.inliers = o.inliers;
+      res.inlier_fraction = frac;
+    }
+  }
+  if (res.status != TrackStatus::kTracked) {
+    res.status = TrackStatus::kFallback;
+    res.failure = failure;
+    res.T_world_camera = pred;
+    ++m.fallbacks;
+    commit(pred);
+    return res;
+  }
+  m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
+  commit(res.T_world_camera);
+  return res;
+}
+
+}  // namespace opo

@@ -1,0 +1,229 @@
+// Frame-to-model tracking: known motions in a rendered room (exact and with the Kinect noise
+// model), the real TUM fr3/cabinet keyframes against motion capture, and failure handling
+// (all-zero depth, a frame from another sequence) that must leave the model untouched.
+#include "opo/mapping/tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "opo/core/geometry.h"
+#include "opo/datasets/tum.h"
+#include "opo/eval/trajectory_metrics.h"
+#include "opo/mapping/offline_mapper.h"
+#include "opo/sim/renderer.h"
+#include "opo/sim/scene.h"
+#include "opo/sim/sensor.h"
+
+namespace opo {
+namespace {
+
+constexpr double kExactTransTol = 0.005;  // m, noise-free render, 12 cm motion
+constexpr double kExactRotTol = 0.3;      // deg
+constexpr double kNoisyTransTol = 0.015;  // m, Kinect noise model
+constexpr double kNoisyRotTol = 0.6;      // deg
+constexpr double kCabinetAteTol = 0.05;   // m, the issue's bound on the real keyframes
+constexpr double kMapIntactTol = 0.02;    // m, object box centre / pose: corrupted vs clean run
+
+PinholeCamera kinect() {
+  PinholeCamera K;
+  K.fx = K.fy = 525.0;
+  K.cx = 319.5;
+  K.cy = 239.5;
+  return K;
+}
+
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d R;
+  R << x, y, z;
+  return make_pose(eye, R);
+}
+
+struct Room {
+  Scene scene;
+  Renderer renderer;
+  Room() {
+    auto s = load_scene(std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml");
+    if (!s) throw std::runtime_error(s.status().message());
+    scene = *s;
+    renderer.add_mesh(scene.room_mesh(), 0);
+    for (std::size_t k = 0; k < scene.objects.size(); ++k)
+      renderer.add_mesh(scene.objects[k].mesh_world, static_cast<std::uint16_t>(k + 1));
+    renderer.commit();
+  }
+  RgbdFrame frame(const Eigen::Isometry3d& T, double t, bool noisy, int seed = 0) const {
+    SensorModelConfig c;
+    if (!noisy) {
+      c.noise_coeff_per_m = 0.0;
+      c.dropout_cos = 0.0;
+    }
+    RgbdFrame f = apply_sensor_model(renderer.render(kinect(), T), kinect(), CameraTwist{}, c, seed, t);
+    f.timestamp_s = t;
+    return f;
+  }
+};
+
+Room& room() {
+  static Room r;
+  return r;
+}
+
+double rot_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return rotation_angle_between(a.linear(), b.linear()) * 180.0 / M_PI;
+}
+
+// A camera 1 m above the floor moving along the room towards the desk and chair, turning left
+// past them towards the room's corner.
+std::vector<Eigen::Isometry3d> sweep(int n, double step_m, double step_rad) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d eye(1.0 + step_m * i, 0.3, 1.0);
+    const double a = 0.5 + step_rad * i;
+    poses.push_back(look_at(eye, eye + Eigen::Vector3d(std::cos(a), std::sin(a), -0.35)));
+  }
+  return poses;
+}
+
+void run_sweep(bool noisy, double trans_tol, double rot_tol) {
+  const auto poses = sweep(8, 0.12, 0.08);  // 12 cm and 4.6 deg per frame, no odometry
+  if (std::getenv("OPO_DUMP_SWEEP")) {
+    std::vector<RgbdFrame> fs;
+    for (std::size_t i = 0; i < poses.size(); ++i) fs.push_back(room().frame(poses[i], 0.5 * i, noisy, static_cast<int>(i)));
+    (void)write_tum_dataset(std::getenv("OPO_DUMP_SWEEP"), fs, kinect());
+  }
+  Tracker tracker;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const TrackResult r = tracker.track(room().frame(poses[i], 0.5 * i, noisy, static_cast<int>(i)), kinect(),
+                                        std::nullopt, poses[0]);
+    ASSERT_TRUE(r.ok()) << "frame " << i << ": " << r.failure;
+    EXPECT_LT((r.T_world_camera.translation() - poses[i].translation()).norm(), trans_tol * std::max<double>(1, i)) << i;
+    EXPECT_LT(rot_deg(r.T_world_camera, poses[i]), rot_tol * std::max<double>(1, i)) << i;
+    if (i > 0) EXPECT_GT(r.inlier_fraction, 0.5);
+  }
+  EXPECT_EQ(tracker.fallbacks(), 0);
+}
+
+TEST(Tracker, RecoversKnownMotionsInARenderedRoom) { run_sweep(false, kExactTransTol, kExactRotTol); }
+
+TEST(Tracker, RecoversKnownMotionsWithTheKinectNoiseModel) { run_sweep(true, kNoisyTransTol, kNoisyRotTol); }
+
+TEST(Tracker, UsesTheOdometryPriorsMotion) {
+  // The odometry says where the camera went (in its own, offset world frame): a 40 cm jump with
+  // 15 deg of turn, too far for constant velocity, is tracked from the prior.
+  const auto poses = sweep(2, 0.4, 0.26);
+  const Eigen::Isometry3d odom_world = make_pose({5, -3, 0}, so3_exp({0, 0, 1.0}));
+  Tracker tracker;
+  ASSERT_TRUE(tracker.track(room().frame(poses[0], 0, true), kinect(), odom_world * poses[0], poses[0]).ok());
+  const Eigen::Isometry3d drifted = odom_world * poses[1] * make_pose({0.03, 0, 0.02}, so3_exp({0, 0.02, 0}));
+  const TrackResult r = tracker.track(room().frame(poses[1], 0.5, true, 1), kinect(), drifted);
+  ASSERT_TRUE(r.ok()) << r.failure;
+  EXPECT_LT((r.T_world_camera.translation() - poses[1].translation()).norm(), kNoisyTransTol);
+  EXPECT_LT(rot_deg(r.T_world_camera, poses[1]), kNoisyRotTol);
+}
+
+TEST(Tracker, CorruptedFramesFallBackAndLeaveTheModelIntact) {
+  const auto poses = sweep(4, 0.1, 0.05);
+  Tracker tracker;
+  ASSERT_TRUE(tracker.track(room().frame(poses[0], 0.0, true), kinect(), std::nullopt, poses[0]).ok());
+  ASSERT_TRUE(tracker.track(room().frame(poses[1], 0.5, true, 1), kinect()).ok());
+  const std::size_t model = tracker.model_size();
+
+  // All-zero depth.
+  RgbdFrame zero = room().frame(poses[2], 1.0, true, 2);
+  std::fill(zero.depth.depth_m.begin(), zero.depth.depth_m.end(), 0.0f);
+  TrackResult r = tracker.track(zero, kinect());
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.failure.find("valid depth"), std::string::npos) << r.failure;
+  EXPECT_EQ(tracker.model_size(), model);
+
+  // A frame from another sequence: the real cabinet keyframe (a different room and camera).
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok()) << ds.status().message();
+  auto other = load_tum_frame(*ds, 20);
+  ASSERT_TRUE(other.is_ok());
+  RgbdFrame alien = *other;
+  alien.timestamp_s = 1.5;
+  r = tracker.track(alien, kinect());
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(tracker.model_size(), model);
+  EXPECT_EQ(tracker.fallbacks(), 2);
+
+  // Tracking resumes on the next good frame (the prediction stays near the last good pose).
+  r = tracker.track(room().frame(poses[2], 2.0, true, 3), kinect());
+  EXPECT_TRUE(r.ok()) << r.failure;
+  EXPECT_LT((r.T_world_camera.translation() - poses[2].translation()).norm(), kNoisyTransTol);
+}
+
+TEST(Tracker, OfflineMappingCountsFallbacksAndKeepsThemOutOfTheMap) {
+  // The first 14 real keyframes, once clean and once with keyframe 5's depth zeroed and keyframe 9
+  // replaced by a rendered bedroom frame: both corrupted frames fall back, are counted, and the
+  // object map and the tracked trajectory stay what the clean run gives.
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok());
+  std::vector<RgbdFrame> clean, corrupted;
+  for (std::size_t i = 0; i < 14; ++i) {
+    auto f = load_tum_frame(*ds, i);
+    ASSERT_TRUE(f.is_ok());
+    clean.push_back(*f);
+    corrupted.push_back(*f);
+  }
+  std::fill(corrupted[5].depth.depth_m.begin(), corrupted[5].depth.depth_m.end(), 0.0f);
+  RgbdFrame alien = room().frame(sweep(1, 0, 0)[0], 0, true);
+  alien.timestamp_s = corrupted[9].timestamp_s;
+  alien.T_world_camera = corrupted[9].T_world_camera;
+  alien.instance_mask.clear();
+  corrupted[9] = alien;
+  const std::string root = ::testing::TempDir() + "/opo_tracker_corrupt";
+  ASSERT_TRUE(write_tum_dataset(root + "/clean", clean, ds->intrinsics).is_ok());
+  ASSERT_TRUE(write_tum_dataset(root + "/corrupted", corrupted, ds->intrinsics).is_ok());
+  auto a = open_tum_dataset(root + "/clean");
+  auto b = open_tum_dataset(root + "/corrupted");
+  ASSERT_TRUE(a.is_ok() && b.is_ok());
+  auto ra = map_dataset(*a, OfflineMappingConfig(), false);
+  auto rb = map_dataset(*b, OfflineMappingConfig(), false);
+  ASSERT_TRUE(ra.is_ok() && rb.is_ok());
+  EXPECT_EQ(ra->tracking_fallbacks, 0);
+  EXPECT_EQ(rb->tracking_fallbacks, 2);
+  EXPECT_FALSE(rb->tracking[5].ok());
+  EXPECT_FALSE(rb->tracking[9].ok());
+  EXPECT_EQ(rb->trajectory.size(), 14u);  // every frame has a pose; the two fallbacks are not mapped
+  ASSERT_EQ(ra->objects->objects().size(), rb->objects->objects().size());
+  for (std::size_t k = 0; k < ra->objects->objects().size(); ++k) {
+    EXPECT_LT((ra->objects->objects()[k].box.center - rb->objects->objects()[k].box.center).norm(), kMapIntactTol);
+  }
+  // The frames after the corruption are still tracked (the map starts at the first motion-capture
+  // pose, so the estimates compare with ground truth directly).
+  for (std::size_t i = 10; i < 14; ++i) {
+    EXPECT_TRUE(rb->tracking[i].ok()) << i;
+    EXPECT_LT((rb->trajectory[i].translation() - clean[i].T_world_camera->translation()).norm(), kCabinetAteTol) << i;
+  }
+}
+
+TEST(Tracker, TracksTheRealCabinetKeyframesWithinTheIssuesBound) {
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok());
+  Tracker tracker;
+  std::vector<double> t, gt_t;
+  std::vector<Eigen::Isometry3d> est, gt;
+  for (std::size_t i = 0; i < ds->frames.size(); ++i) {
+    auto f = load_tum_frame(*ds, i);
+    ASSERT_TRUE(f.is_ok());
+    const TrackResult r = tracker.track(*f, ds->intrinsics, std::nullopt, initial_tracking_pose(*ds));
+    EXPECT_TRUE(r.ok()) << "keyframe " << i << ": " << r.failure;
+    t.push_back(f->timestamp_s);
+    est.push_back(r.T_world_camera);
+    gt_t.push_back(f->timestamp_s);
+    gt.push_back(*ds->frames[i].T_world_camera);
+  }
+  auto ate = absolute_trajectory_error(gt_t, gt, t, est);
+  ASSERT_TRUE(ate.is_ok());
+  EXPECT_EQ(ate->pairs, static_cast<int>(ds->frames.size()));
+  EXPECT_LT(ate->rmse_m, kCabinetAteTol);
+}
+
+}  // namespace
+}  // namespace opo
