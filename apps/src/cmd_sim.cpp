@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 
 struct SimOptions {
   std::string scene, method = "both", out, planner_config;
-  bool save_frames = false, describe = false;
+  bool save_frames = false, describe = false, true_poses = false;
   double frame_rate_hz = 10.0;
   std::uint64_t seed = 1;
 };
@@ -83,6 +83,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     base.planner = *pc;
   }
   base.executor.frame_rate_hz = o.frame_rate_hz;
+  base.use_true_poses = o.true_poses;
   base.sensor.seed = o.seed;
   base.executor.seed = o.seed + 6;
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
@@ -164,6 +165,7 @@ Command make_sim_command() {
     sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default 10)")->check(CLI::Range(0.5, 60.0));
     sub->add_option("--seed", o->seed, "random seed of the sensor noise and odometry drift (default 1)");
     sub->add_flag("--save-frames", o->save_frames, "also write every frame in the TUM layout (OUT/<method>/frames/)");
+    sub->add_flag("--true-poses", o->true_poses, "map with the true camera poses instead of the tracker's estimates");
     sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");
     return sub;
   };

@@ -19,15 +19,15 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 struct PaperRow {
   double iou_ours, iou_orbit, trans_ours, trans_orbit, rot_ours, rot_orbit, path_ours, path_orbit, plan_ours,
-      exec_ours, time_orbit;
+      exec_ours, time_orbit, ate_ours, ate_orbit;
 };
 
 // DESIGN.md §4 "Paper results" (Gazebo; compare ratios).
 const std::map<std::string, PaperRow>& paper_rows() {
   static const std::map<std::string, PaperRow> rows = {
-      {"suv", {0.795, 0.758, 0.141, 0.314, 7.3, 17.2, 40.8, 43.0, 5.3, 109, 170}},
-      {"bedroom", {0.769, 0.649, 0.189, 0.327, 9.9, 36.4, 18.5, 20.7, 9.2, 330, 487}},
-      {"living_room", {0.694, 0.502, 0.152, 0.362, 8.9, 30.1, 27.4, 31.5, 14.8, 431, 672}},
+      {"suv", {0.795, 0.758, 0.141, 0.314, 7.3, 17.2, 40.8, 43.0, 5.3, 109, 170, 0.105, 0.111}},
+      {"bedroom", {0.769, 0.649, 0.189, 0.327, 9.9, 36.4, 18.5, 20.7, 9.2, 330, 487, 0.075, 0.086}},
+      {"living_room", {0.694, 0.502, 0.152, 0.362, 8.9, 30.1, 27.4, 31.5, 14.8, 431, 672, 0.075, 0.093}},
   };
   return rows;
 }
@@ -74,6 +74,16 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   const SimTrajectories tr = sim_trajectories(run);
   if (auto ate = absolute_trajectory_error(tr.t_s, tr.truth, tr.t_s, tr.odometry)) m.odometry_ate_rmse_m = ate->rmse_m;
   m.odometry_rpe_1s_trans_m = relative_pose_error(tr.t_s, tr.truth, tr.t_s, tr.odometry, 1.0).trans_rmse_m;
+  if (auto ate = absolute_trajectory_error(tr.t_s, tr.truth, tr.t_s, tr.used)) {
+    m.ate_rmse_m = ate->rmse_m;
+    m.ate_mean_m = ate->mean_m;
+    m.ate_median_m = ate->median_m;
+    m.ate_max_m = ate->max_m;
+  }
+  const RpeResult rpe = relative_pose_error(tr.t_s, tr.truth, tr.t_s, tr.used, 1.0);
+  m.rpe_1s_trans_m = rpe.trans_rmse_m;
+  m.rpe_1s_rot_deg = rpe.rot_rmse_deg;
+  m.tracking_fallbacks = run.tracking_fallbacks;
   if (m.observation_frames > 0) {
     m.self_observation_frame_rate = double(self) / m.observation_frames;
     m.complete_view_frame_rate = double(complete) / m.observation_frames;
@@ -114,6 +124,13 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["observation_frames"] = m.observation_frames;
   j["collision_frames"] = m.collision_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
+  j["ate_rmse_m"] = m.ate_rmse_m;
+  j["ate_mean_m"] = m.ate_mean_m;
+  j["ate_median_m"] = m.ate_median_m;
+  j["ate_max_m"] = m.ate_max_m;
+  j["rpe_1s_trans_m"] = m.rpe_1s_trans_m;
+  j["rpe_1s_rot_deg"] = m.rpe_1s_rot_deg;
+  j["tracking_fallback_frames"] = m.tracking_fallbacks;
   j["odometry_ate_rmse_m"] = m.odometry_ate_rmse_m;
   j["odometry_rpe_1s_trans_m"] = m.odometry_rpe_1s_trans_m;
   j["targets"] = json::Json::array();
@@ -131,7 +148,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   }
   j["wall_time_s"] = run.wall_time_s;
   const double n = std::max<std::size_t>(1, run.frames.size());
-  j["ms_per_frame"] = {{"render", run.ms_render / n}, {"sensor", run.ms_sensor / n}, {"octomap", run.ms_octomap / n},
+  j["ms_per_frame"] = {{"render", run.ms_render / n}, {"sensor", run.ms_sensor / n}, {"tracking", run.ms_tracking / n}, {"octomap", run.ms_octomap / n},
                        {"objects", run.ms_objects / n}};
   return j;
 }
@@ -180,14 +197,15 @@ std::vector<unsigned char> render_sim_png(const Scene& scene, const std::vector<
 std::string sim_summary_table(const std::vector<SimMetrics>& ms) {
   std::ostringstream os;
   os << "method  size IoU  3D IoU  trans err m  rot err deg  missed  path m  plan s  exec s  self-obs  complete  "
-        "collisions\n";
+        "collisions  ATE m\n";
   for (const auto& m : ms) {
     os << std::left << std::setw(8) << m.method << std::right << std::setw(8) << fmt(m.score.mean_size_iou)
        << std::setw(8) << fmt(m.score.mean_iou_3d) << std::setw(13) << fmt(m.score.mean_trans_err_m)
        << std::setw(13) << fmt(m.score.mean_rot_err_rad * kRadToDeg, 1) << std::setw(8) << m.score.missed
        << std::setw(8) << fmt(m.chassis_path_length_m, 2) << std::setw(8) << fmt(m.planning_time_s, 1)
        << std::setw(8) << fmt(m.execution_time_s, 1) << std::setw(10) << fmt(m.self_observation_frame_rate)
-       << std::setw(10) << fmt(m.complete_view_frame_rate) << std::setw(12) << m.collision_frames << "\n";
+       << std::setw(10) << fmt(m.complete_view_frame_rate) << std::setw(12) << m.collision_frames << std::setw(7)
+       << fmt(m.ate_rmse_m, 3) << "\n";
   }
   return os.str();
 }
@@ -246,6 +264,22 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
        << fmt(orbit->complete_view_frame_rate) << " | | | | |\n";
     os << "| frames with the chassis inside furniture (no physics here) | " << ours->collision_frames << " | "
        << orbit->collision_frames << " | | | | |\n\n";
+  }
+  if (ours && orbit) {
+    os << "## Table 3. Localisation (camera trajectory used for mapping vs truth)\n\n"
+       << "| measure | ours | orbiting | ours / orbiting | paper ours | paper orbiting | paper ratio |\n"
+       << "|---|---|---|---|---|---|---|\n";
+    os << "| ATE RMSE (m), rigid alignment | " << fmt(ours->ate_rmse_m, 4) << " | " << fmt(orbit->ate_rmse_m, 4) << " | "
+       << ratio(ours->ate_rmse_m, orbit->ate_rmse_m) << " | " << (p ? fmt(p->ate_ours) : "-") << " | "
+       << (p ? fmt(p->ate_orbit) : "-") << " | " << (p ? ratio(p->ate_ours, p->ate_orbit) : "-") << " |\n";
+    os << "| ATE max (m) | " << fmt(ours->ate_max_m, 4) << " | " << fmt(orbit->ate_max_m, 4) << " | | | | |\n";
+    os << "| RPE over 1 s (m / deg) | " << fmt(ours->rpe_1s_trans_m, 4) << " / " << fmt(ours->rpe_1s_rot_deg, 2) << " | "
+       << fmt(orbit->rpe_1s_trans_m, 4) << " / " << fmt(orbit->rpe_1s_rot_deg, 2) << " | | | | |\n";
+    os << "| odometry only: ATE RMSE (m) | " << fmt(ours->odometry_ate_rmse_m, 4) << " | "
+       << fmt(orbit->odometry_ate_rmse_m, 4) << " | " << ratio(ours->odometry_ate_rmse_m, orbit->odometry_ate_rmse_m)
+       << " | | | |\n";
+    os << "| tracking fallback frames (not mapped) | " << ours->tracking_fallbacks << " | " << orbit->tracking_fallbacks
+       << " | | | | |\n\n";
   }
   os << "Both runs share the initial look-around (" << (ms.empty() ? 0.0 : ms.front().look_around_time_s)
      << " s, not counted above).\n\n## Per object\n\n| method | object | size IoU | 3D IoU | trans err m | rot err deg |\n"

@@ -13,6 +13,15 @@
 
 namespace opo {
 
+TrackerConfig tracker_config_with_odometry() {
+  TrackerConfig c;
+  c.gate_m = {0.10, 0.05, 0.03};
+  c.level_stride = {16, 8, 4};
+  c.level_search_radius = {2, 2, 1};
+  c.iterations_per_level = 6;
+  return c;
+}
+
 const char* track_status_name(TrackStatus s) {
   switch (s) {
     case TrackStatus::kInitialised: return "initialised";
@@ -189,7 +198,16 @@ double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 
 struct Tracker::Impl {
   TrackerConfig cfg;
-  std::unordered_map<std::uint64_t, Surfel> model;
+  // Surfels in a voxel hash, grouped in blocks of 16^3 voxels so that rendering visits only the
+  // blocks inside the predicted view (the model of a whole room has millions of surfels).
+  std::unordered_map<std::uint64_t, std::uint32_t> model;  // voxel key -> surfel index
+  std::vector<Surfel> surfels;
+  struct Block {
+    Eigen::Vector3f centre;
+    std::vector<std::uint32_t> ids;
+  };
+  std::unordered_map<std::uint64_t, Block> blocks;
+  static constexpr int kBlockVoxels = 16;
   int frames = 0, fallbacks = 0;
   std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
   double last_t = 0, prev_t = 0;
@@ -207,9 +225,52 @@ struct Tracker::Impl {
     const float inv = static_cast<float>(1.0 / cfg.model_voxel_m);
     const Eigen::Matrix3f R = T.linear().cast<float>();
     const Eigen::Vector3f t = T.translation().cast<float>();
+    const float vox = static_cast<float>(cfg.model_voxel_m);
     for (const auto& s : pts) {
       const Eigen::Vector3f p = R * s.p + t, n = R * s.n;
-      Surfel& m = model[voxel_key(p, inv)];
+      // Merge along the viewing ray into an existing surfel of the same surface within the depth
+      // noise (otherwise noisy depth builds a slab of surfels several voxels thick, whose front the
+      // rendering would pick: a bias towards the camera that the fusion then feeds back).
+      const float z = s.p.z();
+      const float sigma = static_cast<float>(cfg.noise_floor_m + cfg.noise_coeff_per_m * z * z);
+      const Eigen::Vector3f ray = (p - t).normalized();
+      const int steps = std::min(4, static_cast<int>(2.0f * sigma / vox));
+      std::uint32_t merge = std::numeric_limits<std::uint32_t>::max();
+      for (int k = 1; k <= steps && merge == std::numeric_limits<std::uint32_t>::max(); ++k) {
+        for (const float sgn : {-1.0f, 1.0f}) {
+          const auto f = model.find(voxel_key(p + sgn * k * vox * ray, inv));
+          if (f == model.end()) continue;
+          const Surfel& c = surfels[f->second];
+          if (c.n.dot(n) > 0.7f && std::abs(c.n.dot(p - c.p)) < 2.0f * sigma) {
+            merge = f->second;
+            break;
+          }
+        }
+      }
+      if (model.find(voxel_key(p, inv)) == model.end() && merge != std::numeric_limits<std::uint32_t>::max()) {
+        Surfel& m = surfels[merge];
+        const float w = m.w;
+        m.p = (m.p * w + p) / (w + 1);
+        const Eigen::Vector3f nn = m.n * w + n;
+        if (nn.norm() > 1e-6f) m.n = nn.normalized();
+        m.w = std::min<float>(w + 1, static_cast<float>(cfg.max_surfel_weight));
+        if (s.intensity >= 0) m.intensity = m.intensity < 0 ? s.intensity : (m.intensity * w + s.intensity) / (w + 1);
+        continue;
+      }
+      const auto [it, inserted] = model.try_emplace(voxel_key(p, inv), static_cast<std::uint32_t>(surfels.size()));
+      if (inserted) {
+        surfels.emplace_back();
+        const float binv = inv / kBlockVoxels;
+        const std::uint64_t bk = voxel_key(p, binv);
+        auto [bit, bnew] = blocks.try_emplace(bk);
+        if (bnew) {
+          const float bs = 1.0f / binv;
+          bit->second.centre = Eigen::Vector3f((std::floor(p.x() * binv) + 0.5f) * bs, (std::floor(p.y() * binv) + 0.5f) * bs,
+                                               (std::floor(p.z() * binv) + 0.5f) * bs);
+        }
+        bit->second.ids.push_back(it->second);
+      }
+      Surfel& m = surfels[it->second];
       const float w = m.w;
       m.p = (m.p * w + p) / (w + 1);
       Eigen::Vector3f nn = m.n * w + n;
@@ -230,19 +291,38 @@ struct Tracker::Impl {
     r.cx = K.cx / ds + bw * cfg.reference_margin;
     r.cy = K.cy / ds + bh * cfg.reference_margin;
     r.idx.assign(static_cast<std::size_t>(r.W) * r.H, -1);
-    std::vector<float> zbuf(r.idx.size(), std::numeric_limits<float>::infinity());
+    std::vector<float> zbuf(r.idx.size(), std::numeric_limits<float>::infinity()), wbuf(r.idx.size(), 0.0f);
     const Eigen::Isometry3d Tinv = T.inverse();
     const Eigen::Matrix3f R = Tinv.linear().cast<float>();
     const Eigen::Vector3f t = Tinv.translation().cast<float>();
     const float vox = static_cast<float>(cfg.model_voxel_m);
-    r.p.reserve(model.size() / 4);
-    for (const auto& [key, s] : model) {
+    // Conservative culling of whole blocks against the extended view's side planes and range.
+    const float rb = static_cast<float>(0.5 * std::sqrt(3.0) * cfg.model_voxel_m * kBlockVoxels) + 0.05f;
+    const float xmin = static_cast<float>(-r.cx / r.fx), xmax = static_cast<float>((r.W - r.cx) / r.fx);
+    const float ymin = static_cast<float>(-r.cy / r.fy), ymax = static_cast<float>((r.H - r.cy) / r.fy);
+    auto plane_ok = [rb](float a, float b, const Eigen::Vector3f& c, bool x) {  // a*coord + b*z >= -rb*|n|
+      const float coord = x ? c.x() : c.y();
+      return a * coord + b * c.z() >= -rb * std::sqrt(a * a + b * b);
+    };
+    std::vector<const Block*> visible;
+    for (const auto& [bk, b] : blocks) {
+      const Eigen::Vector3f c = R * b.centre + t;
+      if (c.z() < -rb || c.z() > cfg.max_range_m + 0.5 + rb) continue;
+      if (!plane_ok(1, -xmin, c, true) || !plane_ok(-1, xmax, c, true) || !plane_ok(1, -ymin, c, false) ||
+          !plane_ok(-1, ymax, c, false))
+        continue;
+      visible.push_back(&b);
+    }
+    for (const Block* b : visible)
+    for (std::uint32_t sid : b->ids) {
+      const Surfel& s = surfels[sid];
       const Eigen::Vector3f c = R * s.p + t;
       if (c.z() < cfg.min_range_m * 0.5 || c.z() > cfg.max_range_m + 0.5) continue;
       if ((R * s.n).dot(c) > 0) continue;  // back-facing
       const double u = r.fx * c.x() / c.z() + r.cx, v = r.fy * c.y() / c.z() + r.cy;
       if (u < -2 || v < -2 || u > r.W + 1 || v > r.H + 1) continue;
       const int rad = std::min(3, static_cast<int>(0.5 * vox * r.fx / c.z()));
+      const float tol = static_cast<float>(2.0 * (cfg.noise_floor_m + cfg.noise_coeff_per_m * c.z() * c.z()));
       int id = -1;
       for (int dv = -rad; dv <= rad; ++dv) {
         const int y = static_cast<int>(std::floor(v)) + dv;
@@ -251,7 +331,11 @@ struct Tracker::Impl {
           const int x = static_cast<int>(std::floor(u)) + du;
           if (x < 0 || x >= r.W) continue;
           const std::size_t k = static_cast<std::size_t>(y) * r.W + x;
-          if (c.z() < zbuf[k]) {
+          // Nearest surface wins; within the depth noise the better-averaged surfel does.
+          const bool nearer = c.z() < zbuf[k] - tol;
+          const bool better = !nearer && c.z() < zbuf[k] + tol && s.w > wbuf[k];
+          if (nearer || better) {
+            wbuf[k] = s.w;
             if (id < 0) {
               id = static_cast<int>(r.p.size());
               r.p.push_back(s.p);
@@ -276,7 +360,7 @@ struct Tracker::Impl {
 
   IcpOutcome icp(const std::vector<SourcePoint>& src, const Reference& ref, const Eigen::Isometry3d& T_ref,
                  const Eigen::Isometry3d& T0, const GreyImage& grey, const PinholeCamera& K,
-                 const DepthImage& frame_depth) const {
+                 const DepthImage& frame_depth, const Eigen::Isometry3d* prior) const {
     IcpOutcome o;
     // Photometric points: every k-th visible model surfel with an intensity.
     std::vector<int> photo;
@@ -386,14 +470,35 @@ struct Tracker::Impl {
           }
           if (off_n > 20) offset = static_cast<float>(off_sum / off_n);
         }
+        // With an odometry prior: degeneracy-aware update (Zhang, Kaess & Singh 2016). Directions
+        // the geometry barely constrains (a wall and the floor: sliding along their corner line)
+        // take the prediction's value instead of whatever the noise would make of them.
+        Eigen::Matrix<double, 6, 6> P_deg = Eigen::Matrix<double, 6, 6>::Zero();
+        Eigen::Matrix<double, 6, 6> H_solve = H;
+        Eigen::Matrix<double, 6, 1> g_solve = g;
+        Eigen::Matrix<double, 6, 1> dp = Eigen::Matrix<double, 6, 1>::Zero();
+        if (prior && wsum > 0) {
+          dp.head<3>() = so3_log(prior->linear() * o.T.linear().transpose());
+          dp.tail<3>() = prior->translation() - o.T.translation();
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H / wsum);
+          for (int e = 0; e < 6; ++e)
+            if (es.eigenvalues()(e) < cfg.degenerate_eigen_with_prior)
+              P_deg += es.eigenvectors().col(e) * es.eigenvectors().col(e).transpose();
+          if (P_deg.squaredNorm() > 0) {
+            const Eigen::Matrix<double, 6, 6> P_ok = Eigen::Matrix<double, 6, 6>::Identity() - P_deg;
+            const double big = 1e3 * std::max(1.0, H.diagonal().maxCoeff());
+            H_solve = P_ok * H * P_ok + big * P_deg;
+            g_solve = P_ok * g - big * (P_deg * dp);
+          }
+        }
         o.iterations++;
         if (n_in < 6) {
           o.inliers = n_in;
           return o;
         }
-        Eigen::Matrix<double, 6, 6> A = H;
+        Eigen::Matrix<double, 6, 6> A = H_solve;
         A.diagonal().array() += 1e-6 * std::max(1.0, H.diagonal().maxCoeff());
-        const Eigen::Matrix<double, 6, 1> d = -A.ldlt().solve(g);
+        const Eigen::Matrix<double, 6, 1> d = -A.ldlt().solve(g_solve);
         if (!d.allFinite()) return o;
         o.T = exp_update(d, o.T, c0);
         if (last) {
@@ -483,7 +588,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   if (!(odom && m.last_odom) && m.prev_T) starts.push_back(*m.last_T);  // constant velocity may be wrong: also try "no motion"
   std::string failure;
   for (const Eigen::Isometry3d& start : starts) {
-    const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth);
+    const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth, odom && m.last_odom ? &pred : nullptr);
     res.iterations += o.iterations;
     const double frac = static_cast<double>(o.inliers) / std::max(1, res.valid_points);
     const double jump_m = (o.T.translation() - pred.translation()).norm();
@@ -493,7 +598,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
       f = "only " + std::to_string(static_cast<int>(100 * frac)) + "% of the points match the model (diverged or no overlap)";
     } else if (jump_m > c.max_jump_m || jump_deg > c.max_jump_deg) {
       f = "jump from the prediction too large (" + std::to_string(jump_m) + " m, " + std::to_string(jump_deg) + " deg)";
-    } else if (o.min_eig < c.min_hessian_eigen) {
+    } else if (o.min_eig < c.min_hessian_eigen && !(odom && m.last_odom)) {
       f = "degenerate geometry (smallest eigenvalue " + std::to_string(o.min_eig) + ")";
     }
     if (f.empty()) {

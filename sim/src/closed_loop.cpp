@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
+#include "opo/core/geometry.h"
 #include "opo/core/log.h"
 #include "opo/planning/distance_field.h"
 #include "opo/planning/timing.h"
@@ -62,6 +64,8 @@ class LoopRunner {
     oc.detections_only = false;
     object_cfg_ = oc;
     run_.objects = std::make_shared<ObjectMap>(oc);
+    run_.true_poses = cfg.use_true_poses;
+    tracker_ = std::make_unique<Tracker>(cfg.tracking);
     current_.head<3>() = scene.start;
     current_.tail<kNumJoints>() = scene.start_joints;
   }
@@ -94,7 +98,7 @@ class LoopRunner {
       double best_d = 1e18;
       for (const auto& c : clusters) {
         if (explored(c.box) || !confirmed(c)) continue;
-        const double d = (c.box.center.head<2>() - current_.head<2>()).norm();
+        const double d = (c.box.center.head<2>() - estimated_chassis().head<2>()).norm();
         if (d < best_d) {
           best_d = d;
           best = &c;
@@ -128,10 +132,14 @@ class LoopRunner {
       explored_.push_back(best->box);
       PlanRequest req;
       req.target = ObservationTarget::from_box(best->box);
-      req.start_pose = current_.head<3>();
+      const Eigen::Vector3d start_est = estimated_chassis();
+      req.start_pose = start_est;
       req.start_joints = JointVector(current_.tail<kNumJoints>());
       req.map = distance_field();
       auto plan = plan_observation(kin_, req, cfg_.planner, cfg_.method);
+      // Open-loop execution from the true pose: the planned chassis path moved by the
+      // estimate's error (identity with true poses).
+      const Trajectory exec_traj = plan ? moved_to_truth(plan->trajectory, start_est) : Trajectory();
       if (!plan) {
         rec.status = plan.status().message();
         say("  planning failed: " + rec.status + "; the cluster is skipped");
@@ -141,12 +149,12 @@ class LoopRunner {
       rec.planned = true;
       rec.status = "ok";
       rec.planning_time_s = plan->planning_time_s;
-      const TimedTrajectory timing = time_parameterize(*kin_, plan->trajectory);
+      const TimedTrajectory timing = time_parameterize(*kin_, exec_traj);
       rec.execution_time_s = timing.execution_time_s;
       const double before = path_;
       const std::vector<GravityBox> truth = truth_boxes(rec.truth_ids);
       const std::size_t f0 = run_.frames.size();
-      if (Status s = execute(plan->trajectory, timing, SimPhase::kObservation, round, &truth); !s) return s;
+      if (Status s = execute(exec_traj, timing, SimPhase::kObservation, round, &truth); !s) return s;
       rec.frames = static_cast<int>(run_.frames.size() - f0);
       rec.chassis_path_length_m = path_ - before;
       run_.planning_time_s += rec.planning_time_s;
@@ -167,6 +175,33 @@ class LoopRunner {
   }
 
  private:
+  // The chassis pose the robot believes: from the last mapped camera pose and the exact arm
+  // joints (camera-to-base through the kinematic chain).
+  Eigen::Vector3d estimated_chassis() const {
+    if (cfg_.use_true_poses || !last_used_) return current_.head<3>();
+    const Eigen::Isometry3d T_wb_true = se2_to_se3(current_.x(), current_.y(), current_.z());
+    const Eigen::Isometry3d T_bc = T_wb_true.inverse() * kin_->camera_pose(current_);
+    const Eigen::Isometry3d T_wb = *last_used_ * T_bc.inverse();
+    const double yaw_true = current_.z();
+    const double yaw = std::atan2(T_wb.linear()(1, 0), T_wb.linear()(0, 0));
+    return Eigen::Vector3d(T_wb.translation().x(), T_wb.translation().y(), yaw_true + wrap_angle(yaw - yaw_true));
+  }
+
+  Trajectory moved_to_truth(Trajectory traj, const Eigen::Vector3d& start_est) const {
+    const Eigen::Vector3d truth = current_.head<3>();
+    const double dyaw = truth.z() - start_est.z();
+    if ((truth - start_est).norm() < 1e-12) return traj;
+    const Eigen::Rotation2Dd R(dyaw);
+    for (StateVector& s : traj.states) {
+      const Eigen::Vector2d p = R * (s.head<2>() - start_est.head<2>()) + truth.head<2>();
+      const Eigen::Vector2d v = R * s.segment<2>(3);
+      s.head<2>() = p;
+      s[2] += dyaw;
+      s.segment<2>(3) = v;
+    }
+    return traj;
+  }
+
   void say(const std::string& s) const {
     if (progress_) progress_("[" + run_.method + "] " + s);
   }
@@ -227,18 +262,33 @@ class LoopRunner {
       SensorStats st;
       RgbdFrame f = apply_sensor_model(r, K, ef.twist, cfg_.sensor, frame_index_++, ef.t_s, &st);
       run_.ms_sensor += toc();
-      const Eigen::Isometry3d T_used = ef.T_world_camera_true;  // tracking arrives with issue 6
-      f.T_world_camera = ef.T_world_camera_true;
-      // Mapping: OctoMap and objects (instance ids -> the scene's class labels).
-      const PointCloud cloud = depth_to_cloud(f, K, cfg_.sensor.min_range_m, cfg_.sensor.max_range_m);
-      run_.occupancy->insert(cloud, T_used);
-      run_.ms_octomap += toc();
-      for (FrameObject& fo : extract_frame_objects(f, K, T_used, object_cfg_)) {
-        const int id = std::stoi(fo.label.substr(fo.label.find('_') + 1));
-        fo.label = scene_.objects[static_cast<std::size_t>(id - 1)].label;
-        run_.objects->integrate(fo, &f, &K, &T_used);
+      Eigen::Isometry3d T_used = ef.T_world_camera_true;
+      bool fallback = false;
+      if (!cfg_.use_true_poses) {
+        // The robot knows its start pose: the tracker's world is the scene's.
+        const TrackResult tr = tracker_->track(f, K, ef.T_world_camera_odom, ef.T_world_camera_true);
+        T_used = tr.T_world_camera;
+        fallback = !tr.ok();
+        if (fallback) {
+          ++run_.tracking_fallbacks;
+          if (run_.tracking_fallbacks <= 5) say("  tracking fell back at t = " + std::to_string(ef.t_s) + " s: " + tr.failure);
+        }
       }
-      run_.ms_objects += toc();
+      run_.ms_tracking += toc();
+      last_used_ = T_used;
+      f.T_world_camera = T_used;
+      if (!fallback) {
+        // Mapping: OctoMap and objects (instance ids -> the scene's class labels).
+        const PointCloud cloud = depth_to_cloud(f, K, cfg_.sensor.min_range_m, cfg_.sensor.max_range_m);
+        run_.occupancy->insert(cloud, T_used);
+        run_.ms_octomap += toc();
+        for (FrameObject& fo : extract_frame_objects(f, K, T_used, object_cfg_)) {
+          const int id = std::stoi(fo.label.substr(fo.label.find('_') + 1));
+          fo.label = scene_.objects[static_cast<std::size_t>(id - 1)].label;
+          run_.objects->integrate(fo, &f, &K, &T_used);
+        }
+        run_.ms_objects += toc();
+      }
       SimFrameRecord rec;
       rec.t_s = ef.t_s;
       rec.phase = phase;
@@ -247,6 +297,7 @@ class LoopRunner {
       rec.T_world_camera_true = ef.T_world_camera_true;
       rec.T_world_camera_used = T_used;
       rec.T_world_camera_odom = ef.T_world_camera_odom;
+      rec.tracking_fallback = fallback;
       rec.robot_pixels = st.robot_pixels;
       rec.max_image_motion_px = st.max_image_motion_px;
       for (const auto& o : scene_.objects) {
@@ -280,6 +331,8 @@ class LoopRunner {
   Renderer renderer_;
   ObjectMapConfig object_cfg_;
   SimRun run_;
+  std::unique_ptr<Tracker> tracker_;
+  std::optional<Eigen::Isometry3d> last_used_;  // last camera pose given to mapping
   RobotConfig current_ = RobotConfig::Zero();
   std::vector<GravityBox> explored_;
   double clock_ = 0.0, next_frame_t_ = 0.0, path_ = 0.0;

@@ -23,8 +23,10 @@ constexpr double kExactTransTol = 0.005;  // m, noise-free render, 12 cm motion
 constexpr double kExactRotTol = 0.3;      // deg
 constexpr double kNoisyTransTol = 0.015;  // m, Kinect noise model
 constexpr double kNoisyRotTol = 0.6;      // deg
+constexpr double kPriorTransTol = 0.025;  // m, after a 40 cm jump with a drifted odometry prior
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
-constexpr double kMapIntactTol = 0.02;    // m, object box centre / pose: corrupted vs clean run
+constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
+constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
 
 PinholeCamera kinect() {
   PinholeCamera K;
@@ -121,7 +123,13 @@ TEST(Tracker, UsesTheOdometryPriorsMotion) {
   const Eigen::Isometry3d drifted = odom_world * poses[1] * make_pose({0.03, 0, 0.02}, so3_exp({0, 0.02, 0}));
   const TrackResult r = tracker.track(room().frame(poses[1], 0.5, true, 1), kinect(), drifted);
   ASSERT_TRUE(r.ok()) << r.failure;
-  EXPECT_LT((r.T_world_camera.translation() - poses[1].translation()).norm(), kNoisyTransTol);
+  // Better than the drifted odometry (3.6 cm off) in every direction the geometry constrains;
+  // directions it leaves open keep the prediction.
+  const double odom_err = (r.T_predicted.translation() - poses[1].translation()).norm();
+  const double err = (r.T_world_camera.translation() - poses[1].translation()).norm();
+  EXPECT_GT(odom_err, 0.03);
+  EXPECT_LT(err, kPriorTransTol);
+  EXPECT_LT(err, 0.6 * odom_err);
   EXPECT_LT(rot_deg(r.T_world_camera, poses[1]), kNoisyRotTol);
 }
 
@@ -195,11 +203,11 @@ TEST(Tracker, OfflineMappingCountsFallbacksAndKeepsThemOutOfTheMap) {
   for (std::size_t k = 0; k < ra->objects->objects().size(); ++k) {
     EXPECT_LT((ra->objects->objects()[k].box.center - rb->objects->objects()[k].box.center).norm(), kMapIntactTol);
   }
-  // The frames after the corruption are still tracked (the map starts at the first motion-capture
-  // pose, so the estimates compare with ground truth directly).
+  // The frames after the corruption are tracked as in the clean run (whose model has two frames
+  // more, hence a tolerance).
   for (std::size_t i = 10; i < 14; ++i) {
     EXPECT_TRUE(rb->tracking[i].ok()) << i;
-    EXPECT_LT((rb->trajectory[i].translation() - clean[i].T_world_camera->translation()).norm(), kCabinetAteTol) << i;
+    EXPECT_LT((ra->trajectory[i].translation() - rb->trajectory[i].translation()).norm(), kSameTrackTol) << i;
   }
 }
 

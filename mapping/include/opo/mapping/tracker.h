@@ -68,9 +68,17 @@ struct TrackerConfig {
   // point-to-plane information per unit weight, rotations about the camera centre (m^2) and
   // translations (1) — the share of normals constraining the weakest direction.
   double min_hessian_eigen = 5e-4;
+  // With odometry: directions of the pose whose information per unit weight is below this take
+  // the prediction's value (degeneracy-aware ICP), and degenerate geometry is then no failure.
+  double degenerate_eigen_with_prior = 0.005;
   // Model upkeep
   int max_surfel_weight = 30;
 };
+
+// For a camera with a good odometry prior at video rate (the simulator's robot at 10 Hz: the
+// prediction is within centimetres): three levels, small gates and search windows — about
+// 4x less work per frame than the defaults, which are tuned for 0.7 s keyframes without odometry.
+TrackerConfig tracker_config_with_odometry();
 
 enum class TrackStatus { kInitialised, kTracked, kFallback };
 const char* track_status_name(TrackStatus s);

@@ -35,6 +35,15 @@ struct SimConfig {
     return m;
   }();
   PlannerConfig planner;
+  // Mapping poses: the tracker's (odometry prior + frame-to-model ICP, first frame at the known
+  // start pose) by default; true poses when set. With estimated poses the planner starts from the
+  // estimated chassis pose, and the robot executes the plan open loop from where it really is.
+  bool use_true_poses = false;
+  TrackerConfig tracking = [] {
+    TrackerConfig t = tracker_config_with_odometry();
+    t.max_range_m = 5.0;
+    return t;
+  }();
   double look_around_turn_rad = 6.283185307179586;  // chassis turn in place at the start
   int look_around_states = 73;
   double look_around_min_duration_s = 30.0;  // slow turn: every object gets complete views
@@ -58,6 +67,7 @@ struct SimFrameRecord {
   Eigen::Isometry3d T_world_camera_true = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_camera_used = Eigen::Isometry3d::Identity();  // pose given to mapping
   Eigen::Isometry3d T_world_camera_odom = Eigen::Isometry3d::Identity();  // chassis odometry + exact arm
+  bool tracking_fallback = false;      // the tracker could not place the frame: not mapped
   int robot_pixels = 0;                // rendered pixels of the robot's own body
   bool target_complete = false;        // the target's true boxes entirely inside the image
   bool collision = false;              // the chassis footprint overlaps a true object box
@@ -76,6 +86,7 @@ struct SimTargetRecord {
 struct SimRun {
   std::string scene, method;
   bool true_poses = true;              // mapping used the true camera poses
+  int tracking_fallbacks = 0;          // frames the tracker fell back on (not mapped)
   std::vector<SimFrameRecord> frames;
   std::vector<SimTargetRecord> targets;
   std::shared_ptr<OccupancyMap> occupancy;
@@ -84,7 +95,7 @@ struct SimRun {
   double chassis_path_length_m = 0.0;  // true path over the observation rounds
   double wall_time_s = 0.0;
   // Per-stage wall time summed over frames (ms): rendering, sensor model, OctoMap, objects.
-  double ms_render = 0, ms_sensor = 0, ms_octomap = 0, ms_objects = 0;
+  double ms_render = 0, ms_sensor = 0, ms_tracking = 0, ms_octomap = 0, ms_objects = 0;
 };
 
 // The run's camera trajectories, one pose per frame: true, used for mapping, odometry.
