@@ -65,9 +65,9 @@ const Sequence& sim_turn() {
     out.K.fx = out.K.fy = 525.0;
     out.K.cx = 319.5;
     out.K.cy = 239.5;
-    // 6 s of a 0.2 rad/s turn in place at 10 Hz, camera 1 m up and pitched 17 deg down, odometry with a small drift.
+    // 15 s of a 0.2 rad/s turn in place at 10 Hz, camera 1 m up and pitched 17 deg down, odometry with a small drift.
     const Eigen::Isometry3d odom_offset = opo::make_pose({0.02, -0.01, 0}, opo::so3_exp({0, 0, 0.01}));
-    for (int i = 0; i < 60; ++i) {
+    for (int i = 0; i < 150; ++i) {
       const double yaw = 0.02 * i;
       Eigen::Matrix3d R;
       R << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // level camera looking along +x

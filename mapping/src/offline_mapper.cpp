@@ -1,6 +1,7 @@
 #include "opo/mapping/offline_mapper.h"
 
 #include <chrono>
+#include <map>
 #include <sstream>
 
 #include "opo/core/io.h"
@@ -96,6 +97,7 @@ Result<OfflineMappingResult> map_dataset(
   r.objects = std::make_unique<ObjectMap>(ocfg);
   r.tracked = !use_gt;
   Tracker tracker(cfg.tracking);
+  LandmarkWindow window(cfg.landmarks);
   const Eigen::Isometry3d T_init = initial_tracking_pose(ds);
   const auto t0 = Clock::now();
   for (std::size_t i = 0; i < ds.frames.size(); ++i) {
@@ -117,6 +119,7 @@ Result<OfflineMappingResult> map_dataset(
       r.tracking.push_back(tr);
       if (!tr.ok()) {
         ++r.tracking_fallbacks;
+        window.reset();
         r.trajectory.push_back(tr.T_world_camera);
         r.timestamps_s.push_back(frame->timestamp_s);
         if (progress) {
@@ -126,6 +129,20 @@ Result<OfflineMappingResult> map_dataset(
         continue;
       }
       T = tr.T_world_camera;
+      if (cfg.object_landmarks) {
+        std::map<int, Ellipsoid> good;
+        for (const MapObject& o : r.objects->objects())
+          if (o.n_observations >= cfg.landmark_min_observations) good[o.id] = o.ellipsoid;
+        std::vector<ObservedBox> boxes;
+        for (const Detection2d& d : frame->detections)
+          if (d.score >= ocfg.min_detection_score)
+            boxes.push_back({ImageBox{d.x_min_px, d.y_min_px, d.x_min_px + d.width_px, d.y_min_px + d.height_px}, -1});
+        int used = 0;
+        T = window.add_and_optimise(T, boxes, good, ds.intrinsics, &used);
+        r.landmark_boxes += used;
+        tracker.correct_last_pose(T);
+        r.tracking.back().T_world_camera = T;
+      }
       frame.value().T_world_camera = T;
     }
     t = Clock::now();

@@ -19,6 +19,8 @@ TrackerConfig tracker_config_with_odometry() {
   c.level_stride = {16, 8, 4};
   c.level_search_radius = {2, 2, 1};
   c.iterations_per_level = 6;
+  c.max_surfel_weight = 10;
+  c.prior_effective_points = 50;
   return c;
 }
 
@@ -248,13 +250,7 @@ struct Tracker::Impl {
         }
       }
       if (model.find(voxel_key(p, inv)) == model.end() && merge != std::numeric_limits<std::uint32_t>::max()) {
-        Surfel& m = surfels[merge];
-        const float w = m.w;
-        m.p = (m.p * w + p) / (w + 1);
-        const Eigen::Vector3f nn = m.n * w + n;
-        if (nn.norm() > 1e-6f) m.n = nn.normalized();
-        m.w = std::min<float>(w + 1, static_cast<float>(cfg.max_surfel_weight));
-        if (s.intensity >= 0) m.intensity = m.intensity < 0 ? s.intensity : (m.intensity * w + s.intensity) / (w + 1);
+        update(surfels[merge], p, n, s.intensity);
         continue;
       }
       const auto [it, inserted] = model.try_emplace(voxel_key(p, inv), static_cast<std::uint32_t>(surfels.size()));
@@ -270,14 +266,20 @@ struct Tracker::Impl {
         }
         bit->second.ids.push_back(it->second);
       }
-      Surfel& m = surfels[it->second];
-      const float w = m.w;
-      m.p = (m.p * w + p) / (w + 1);
-      Eigen::Vector3f nn = m.n * w + n;
-      if (nn.norm() > 1e-6f) m.n = nn.normalized();
-      m.w = std::min<float>(w + 1, static_cast<float>(cfg.max_surfel_weight));
-      if (s.intensity >= 0) m.intensity = m.intensity < 0 ? s.intensity : (m.intensity * w + s.intensity) / (w + 1);
+      update(surfels[it->second], p, n, s.intensity);
     }
+  }
+
+  // Running averages; a surfel seen max_surfel_weight times is frozen, so the model does not
+  // follow the poses it is used to estimate (slow drift through fusion feedback).
+  void update(Surfel& m, const Eigen::Vector3f& p, const Eigen::Vector3f& n, float intensity) const {
+    const float w = m.w;
+    if (w >= static_cast<float>(cfg.max_surfel_weight)) return;
+    m.p = (m.p * w + p) / (w + 1);
+    const Eigen::Vector3f nn = m.n * w + n;
+    if (nn.norm() > 1e-6f) m.n = nn.normalized();
+    m.w = w + 1;
+    if (intensity >= 0) m.intensity = m.intensity < 0 ? intensity : (m.intensity * w + intensity) / (w + 1);
   }
 
   Reference render(const PinholeCamera& K, const Eigen::Isometry3d& T) const {
@@ -484,11 +486,23 @@ struct Tracker::Impl {
           for (int e = 0; e < 6; ++e)
             if (es.eigenvalues()(e) < cfg.degenerate_eigen_with_prior)
               P_deg += es.eigenvectors().col(e) * es.eigenvectors().col(e).transpose();
+          // The points' errors are not independent (the model and the noise model are imperfect):
+          // their information counts as at most prior_effective_points points' against the prior.
+          if (cfg.prior_effective_points > 0 && n_in > cfg.prior_effective_points) {
+            const double k = static_cast<double>(cfg.prior_effective_points) / n_in;
+            H_solve *= k;
+            g_solve *= k;
+          }
+          Eigen::Matrix<double, 6, 1> lam;
+          const double kr = s_geo / cfg.prior_sigma_rad, kt = s_geo / cfg.prior_sigma_m;
+          lam << kr * kr, kr * kr, kr * kr, kt * kt, kt * kt, kt * kt;
+          H_solve.diagonal() += lam;
+          g_solve -= lam.cwiseProduct(dp);
           if (P_deg.squaredNorm() > 0) {
             const Eigen::Matrix<double, 6, 6> P_ok = Eigen::Matrix<double, 6, 6>::Identity() - P_deg;
             const double big = 1e3 * std::max(1.0, H.diagonal().maxCoeff());
-            H_solve = P_ok * H * P_ok + big * P_deg;
-            g_solve = P_ok * g - big * (P_deg * dp);
+            H_solve = P_ok * H_solve * P_ok + big * P_deg;
+            g_solve = P_ok * g_solve - big * (P_deg * dp);
           }
         }
         o.iterations++;

@@ -9,6 +9,7 @@
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
+#include "opo/mapping/object_landmarks.h"
 #include "opo/mapping/tracker.h"
 
 namespace opo {
@@ -17,6 +18,10 @@ struct OfflineMappingConfig {
   OccupancyMapConfig occupancy;
   ObjectMapConfig objects;
   TrackerConfig tracking;
+  // Object landmarks in the tracking (mapped objects seen >= landmark_min_observations times).
+  bool object_landmarks = true;
+  int landmark_min_observations = 5;
+  LandmarkWindowConfig landmarks;
 };
 
 // mapping.yaml: {octomap: {resolution_m, max_range_m, pixel_stride}, objects: {voxel_m,
@@ -36,6 +41,7 @@ struct OfflineMappingResult {
   bool tracked = false;                 // poses from the tracker (else ground truth)
   std::vector<TrackResult> tracking;    // per frame, when tracked
   int tracking_fallbacks = 0;           // frames the tracker could not place: not mapped
+  int landmark_boxes = 0;               // object box factors used by the landmark window
   double ms_load = 0, ms_tracking = 0, ms_octomap = 0, ms_objects = 0, total_s = 0;  // sums over frames
 };
 

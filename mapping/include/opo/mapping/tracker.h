@@ -71,8 +71,12 @@ struct TrackerConfig {
   // With odometry: directions of the pose whose information per unit weight is below this take
   // the prediction's value (degeneracy-aware ICP), and degenerate geometry is then no failure.
   double degenerate_eigen_with_prior = 0.005;
+  // ... and the prediction is a prior with these sigmas per frame in every direction.
+  double prior_sigma_m = 0.005;
+  double prior_sigma_rad = 0.005;
+  int prior_effective_points = 0;  // > 0: cap on the points' information against the prior
   // Model upkeep
-  int max_surfel_weight = 30;
+  int max_surfel_weight = 30;  // observations after which a surfel is frozen
 };
 
 // For a camera with a good odometry prior at video rate (the simulator's robot at 10 Hz: the
