@@ -33,6 +33,7 @@ opo_add_test(test_mapping_offline_mapper mapping/test_offline_mapper.cpp opo::ma
 opo_add_test(test_mapping_object_sdf mapping/test_object_sdf.cpp opo::mapping)
 opo_add_test(test_mapping_object_map mapping/test_object_map.cpp opo::mapping)
 opo_add_test(test_mapping_tracker mapping/test_tracker.cpp opo::mapping opo::sim opo::eval)
+opo_add_test(test_mapping_object_landmarks mapping/test_object_landmarks.cpp opo::mapping)
 opo_add_test(test_sim_renderer sim/test_renderer.cpp opo::sim)
 opo_add_test(test_sim_scene sim/test_scene.cpp opo::sim)
 opo_add_test(test_eval_box_metrics eval/test_box_metrics.cpp opo::eval)

@@ -16,7 +16,22 @@ Result<OfflineMappingConfig> load_mapping_config(const std::string& path) {
     const yaml::Reader r = yaml::Reader::parse(*text, path);
     OfflineMappingConfig c;
     if (r.node().IsNull()) return c;
-    r.expect_map({"octomap", "objects", "segmentation"});
+    r.expect_map({"octomap", "objects", "segmentation", "tracking"});
+    if (r.has("tracking")) {
+      const yaml::Reader t = r.child("tracking");
+      t.expect_map({"object_landmarks", "landmark_min_observations", "landmark_box_sigma_px", "landmark_window",
+                    "photometric_weight", "max_range_m"});
+      c.object_landmarks = t.get_bool("object_landmarks", c.object_landmarks);
+      c.landmark_min_observations = t.get_int("landmark_min_observations", c.landmark_min_observations);
+      c.landmarks.box_sigma_px = t.get_double("landmark_box_sigma_px", c.landmarks.box_sigma_px);
+      c.landmarks.window = t.get_int("landmark_window", c.landmarks.window);
+      c.tracking.photometric_weight = t.get_double("photometric_weight", c.tracking.photometric_weight);
+      c.tracking.max_range_m = t.get_double("max_range_m", c.tracking.max_range_m);
+      if (!(c.landmarks.box_sigma_px > 0)) t.fail("landmark_box_sigma_px must be > 0");
+      if (c.landmarks.window < 1) t.fail("landmark_window must be >= 1");
+      if (!(c.tracking.photometric_weight >= 0)) t.fail("photometric_weight must be >= 0");
+      if (!(c.tracking.max_range_m > c.tracking.min_range_m)) t.fail("max_range_m must exceed the 0.3 m minimum range");
+    }
     if (r.has("octomap")) {
       const yaml::Reader o = r.child("octomap");
       o.expect_map({"resolution_m", "max_range_m", "pixel_stride"});
@@ -67,7 +82,13 @@ std::string mapping_config_to_yaml(const OfflineMappingConfig& c) {
      << "\n  min_detection_score: " << format_double(b.min_detection_score)
      << "\n  cluster_gap_m: " << format_double(b.cluster_gap_m) << "\n  crop_pixel_stride: " << b.crop_pixel_stride
      << "\n  sdf_voxel_m: " << format_double(b.sdf_voxel_m) << "\n  sdf_truncation_m: " << format_double(b.sdf_truncation_m)
-     << "\n  sdf_margin_m: " << format_double(b.sdf_margin_m) << "\nsegmentation:\n"
+     << "\n  sdf_margin_m: " << format_double(b.sdf_margin_m)
+     << "\ntracking:\n  object_landmarks: " << (c.object_landmarks ? "true" : "false")
+     << "\n  landmark_min_observations: " << c.landmark_min_observations
+     << "\n  landmark_box_sigma_px: " << format_double(c.landmarks.box_sigma_px)
+     << "\n  landmark_window: " << c.landmarks.window
+     << "\n  photometric_weight: " << format_double(c.tracking.photometric_weight)
+     << "\n  max_range_m: " << format_double(c.tracking.max_range_m) << "\nsegmentation:\n"
      << segmentation_config_to_yaml(b.segmentation, "  ");
   return os.str();
 }

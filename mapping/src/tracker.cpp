@@ -421,7 +421,9 @@ struct Tracker::Impl {
           const double r = n.dot(wd - ref.p[best].cast<double>());
           // Axial noise of a Kinect-like sensor grows with z^2: weight 1/sigma^2 (relative to 1 m), and
           // the Tukey cut-off is never tighter than 3 sigma.
-          const double z = s.p.z();
+          // Depth of the matched model point, not of the noisy measurement: weights from the
+          // measured depth favour points measured too close (a bias of about 4 sigma^2 / z).
+          const double z = std::max(0.1, static_cast<double>((ref.p[best] - tw).dot(Rw.col(2))));
           const double sigma = cfg.noise_floor_m + cfg.noise_coeff_per_m * z * z;
           const double c_t = std::max(gate * 0.5, 3.0 * sigma);
           if (std::abs(r) >= c_t) continue;

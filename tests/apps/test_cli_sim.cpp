@@ -18,8 +18,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kMinSizeIou = 0.6;      // a nightstand observed from every side with true poses
+constexpr double kMinSizeIou = 0.6;      // a nightstand observed from every side (estimated poses)
 constexpr double kMaxTransErrM = 0.08;
+constexpr double kMaxAteM = 0.1;          // tracked camera vs truth over the run (m)
+constexpr double kMinCompleteViewRate = 0.3;  // plan from the estimated pose, executed from the true one
 
 fs::path small_scene() {
   const fs::path p = fs::path(::testing::TempDir()) / "opo_sim_small.yaml";
@@ -46,12 +48,14 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   ASSERT_TRUE(m.is_ok()) << m.status().message();
   EXPECT_EQ((*m)["scene"], "small");
   EXPECT_EQ((*m)["method"], "opo");
-  EXPECT_EQ((*m)["poses"], "true");
+  EXPECT_EQ((*m)["poses"], "estimated");  // the tracker's poses by default
+  EXPECT_LT((*m)["ate_rmse_m"].get<double>(), kMaxAteM);
+  EXPECT_EQ((*m)["tracking_fallback_frames"].get<int>(), 0);
   ASSERT_EQ((*m)["objects"].size(), 1u);
   EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
   EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);
   EXPECT_EQ((*m)["self_observation_frame_rate"].get<double>(), 0.0);
-  EXPECT_GT((*m)["complete_view_frame_rate"].get<double>(), 0.5);
+  EXPECT_GT((*m)["complete_view_frame_rate"].get<double>(), kMinCompleteViewRate);
   EXPECT_GT((*m)["chassis_path_length_m"].get<double>(), 3.0);
   EXPECT_NE(o.str().find("size IoU"), std::string::npos);
 }

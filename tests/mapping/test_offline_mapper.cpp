@@ -72,12 +72,26 @@ TEST(OfflineMapper, OpoMapOutputsLoadBack) {
   for (const auto& f : fs::directory_iterator(out)) EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
 }
 
+TEST(OfflineMapper, TracksWithoutGroundTruthPosesAndReportsTheAte) {
+  // The README's command: the cabinet keyframes mapped with tracked poses; tracking.json has the
+  // per-frame status, the fallback count and the ATE against groundtruth.txt.
+  std::ostringstream o, e;
+  const fs::path out = fs::path(::testing::TempDir()) / "map_tracked";
+  fs::remove_all(out);
+  ASSERT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--out", out.string()}, o, e), 0) << e.str();
+  EXPECT_NE(o.str().find("tracked 58 frames"), std::string::npos) << o.str();
+  auto j = json::load_file((out / "tracking.json").string());
+  ASSERT_TRUE(j.is_ok()) << j.status().message();
+  EXPECT_EQ((*j)["per_frame"].size(), 58u);
+  EXPECT_EQ((*j)["fallback_frames"].get<int>(), 0);
+  EXPECT_LT((*j)["ate_rmse_m"].get<double>(), 0.05);  // the bound
+  EXPECT_TRUE(fs::exists(out / "trajectory.tum"));
+}
+
 TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {
   std::ostringstream o, e;
   const fs::path out = fs::path(::testing::TempDir()) / "map_bad";
   fs::remove_all(out);
-  EXPECT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--out", out.string()}, o, e), 2);
-  EXPECT_NE(e.str().find("--use-groundtruth-poses"), std::string::npos);
   const fs::path empty = fs::path(::testing::TempDir()) / "empty_ds";
   fs::remove_all(empty);
   fs::create_directories(empty);

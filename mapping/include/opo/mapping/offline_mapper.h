@@ -18,8 +18,9 @@ struct OfflineMappingConfig {
   OccupancyMapConfig occupancy;
   ObjectMapConfig objects;
   TrackerConfig tracking;
-  // Object landmarks in the tracking (mapped objects seen >= landmark_min_observations times).
-  bool object_landmarks = true;
+  // Object landmarks in the tracking (mapped objects seen >= landmark_min_observations times);
+  // mapping.yaml tracking.object_landmarks: true turns them on.
+  bool object_landmarks = false;  // measured: hurts on the cabinet keyframes (loose YOLO boxes), see README
   int landmark_min_observations = 5;
   LandmarkWindowConfig landmarks;
 };
@@ -27,8 +28,9 @@ struct OfflineMappingConfig {
 // mapping.yaml: {octomap: {resolution_m, max_range_m, pixel_stride}, objects: {voxel_m,
 // association_distance_m, min_cluster_points, min_object_height_m, min_observations,
 // min_detection_score, cluster_gap_m, crop_pixel_stride, sdf_voxel_m, sdf_truncation_m,
-// sdf_margin_m}, segmentation: {... as opo segment's config}}; every key optional, unknown keys
-// are errors.
+// sdf_margin_m}, tracking: {object_landmarks, landmark_min_observations, landmark_box_sigma_px,
+// landmark_window, photometric_weight, max_range_m}, segmentation: {... as opo segment's
+// config}}; every key optional, unknown keys are errors.
 Result<OfflineMappingConfig> load_mapping_config(const std::string& path);
 std::string mapping_config_to_yaml(const OfflineMappingConfig& c);
 
