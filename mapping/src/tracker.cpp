@@ -20,7 +20,7 @@ TrackerConfig tracker_config_with_odometry() {
   c.level_search_radius = {2, 2, 1};
   c.iterations_per_level = 6;
   c.max_surfel_weight = 10;
-  c.prior_effective_points = 50;
+  c.prior_effective_points = 1;  // measured in the simulator: larger caps let noise-driven ICP drift win
   return c;
 }
 
