@@ -353,6 +353,30 @@ struct Tracker::Impl {
     return r;
   }
 
+  // Share of the frame's points (finest level) that lie clearly in front of the rendered model
+  // surface at the estimated pose - where the map has seen free space. A frame of another
+  // scene whose floor happens to fit still contradicts the map there.
+  double free_space_violation(const std::vector<SourcePoint>& src, const Reference& ref, const Eigen::Isometry3d& T_ref,
+                              const Eigen::Isometry3d& T, int mask) const {
+    const Eigen::Isometry3f Tc = (T_ref.inverse() * T).cast<float>();
+    int with_model = 0, in_front = 0;
+    for (const auto& s : src) {
+      if (!(s.level_mask & mask)) continue;
+      const Eigen::Vector3f c = Tc * s.p;
+      if (c.z() <= 0.05f) continue;
+      const int u = static_cast<int>(std::lround(ref.fx * c.x() / c.z() + ref.cx));
+      const int v = static_cast<int>(std::lround(ref.fy * c.y() / c.z() + ref.cy));
+      if (u < 0 || v < 0 || u >= ref.W || v >= ref.H) continue;
+      const int id = ref.idx[static_cast<std::size_t>(v) * ref.W + u];
+      if (id < 0) continue;
+      const float z_model = (T_ref.inverse().cast<float>() * ref.p[id]).z();
+      const float sigma = static_cast<float>(cfg.noise_floor_m + cfg.noise_coeff_per_m * z_model * z_model);
+      ++with_model;
+      if (c.z() < z_model - std::max(0.1f, 3.0f * sigma)) ++in_front;
+    }
+    return with_model > 0 ? static_cast<double>(in_front) / with_model : 0.0;
+  }
+
   struct IcpOutcome {
     Eigen::Isometry3d T;
     int inliers = 0, valid = 0, iterations = 0;
@@ -610,8 +634,12 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     const double jump_m = (o.T.translation() - pred.translation()).norm();
     const double jump_deg = rotation_deg(o.T, pred);
     std::string f;
+    const double violation = odom && m.last_odom ? 0.0 : m.free_space_violation(src, ref, pred, o.T, finest_mask);
     if (frac < c.min_inlier_fraction) {
       f = "only " + std::to_string(static_cast<int>(100 * frac)) + "% of the points match the model (diverged or no overlap)";
+    } else if (violation > c.max_free_space_violation) {
+      f = std::to_string(static_cast<int>(100 * violation)) +
+          "% of the points lie in front of the model's surfaces (the frame contradicts the map)";
     } else if (jump_m > c.max_jump_m || jump_deg > c.max_jump_deg) {
       f = "jump from the prediction too large (" + std::to_string(jump_m) + " m, " + std::to_string(jump_deg) + " deg)";
     } else if (o.min_eig < c.min_hessian_eigen && !(odom && m.last_odom)) {

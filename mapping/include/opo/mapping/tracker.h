@@ -62,6 +62,9 @@ struct TrackerConfig {
   // Failure tests
   int min_valid_points = 400;        // source points with depth in range at the finest stride
   double min_inlier_fraction = 0.35;  // of the valid source points, inside the finest gate
+  // Without odometry: the share of points lying clearly in front of the model's surfaces (in
+  // space the map saw free) above which the frame contradicts the map.
+  double max_free_space_violation = 0.2;
   double max_jump_m = 0.35;          // estimate vs prediction
   double max_jump_deg = 25.0;
   // Degenerate geometry (a floor or a single wall): smallest eigenvalue of the weighted
@@ -80,8 +83,11 @@ struct TrackerConfig {
 };
 
 // For a camera with a good odometry prior at video rate (the simulator's robot at 10 Hz: the
-// prediction is within centimetres): three levels, small gates and search windows — about
-// 4x less work per frame than the defaults, which are tuned for 0.7 s keyframes without odometry.
+// prediction is within millimetres per frame): three levels, small gates and search windows
+// (about 3x less work than the defaults, which are tuned for 0.7 s keyframes without odometry),
+// surfels frozen after 10 observations, and the points' information capped at one point's
+// against the prior — measured in the simulator, larger caps let the ICP's noise-driven drift
+// win over the odometry (see README "Tracking").
 TrackerConfig tracker_config_with_odometry();
 
 enum class TrackStatus { kInitialised, kTracked, kFallback };
