@@ -63,6 +63,8 @@ struct GreyImage {
   }
 };
 
+float grey_of(const std::uint8_t* rgb) { return (0.299f * rgb[0] + 0.587f * rgb[1] + 0.114f * rgb[2]) / 255.0f; }
+
 GreyImage grey_image(const RgbdFrame& f, int blur) {
   GreyImage im;
   if (f.color.rgb.empty() || f.color.width != f.depth.width || f.color.height != f.depth.height) return im;
@@ -71,7 +73,7 @@ GreyImage grey_image(const RgbdFrame& f, int blur) {
   const std::size_t n = static_cast<std::size_t>(im.W) * im.H;
   std::vector<float> raw(n), tmp(n);
   for (std::size_t i = 0; i < n; ++i)
-    raw[i] = (0.299f * f.color.rgb[3 * i] + 0.587f * f.color.rgb[3 * i + 1] + 0.114f * f.color.rgb[3 * i + 2]) / 255.0f;
+    raw[i] = grey_of(f.color.rgb.data() + 3 * i);
   // Separable box blur of radius `blur`.
   im.g.assign(n, 0.0f);
   for (int y = 0; y < im.H; ++y)
@@ -160,7 +162,7 @@ std::vector<SourcePoint> sample_points(const RgbdFrame& f, const PinholeCamera& 
       float inten = -1.0f;
       if (!f.color.rgb.empty() && f.color.width == W && f.color.height == H) {
         const std::size_t k = 3 * (static_cast<std::size_t>(v) * W + u);
-        inten = (0.299f * f.color.rgb[k] + 0.587f * f.color.rgb[k + 1] + 0.114f * f.color.rgb[k + 2]) / 255.0f;
+        inten = grey_of(f.color.rgb.data() + k);
       }
       out.push_back({p, n, mask, inten});
     }
@@ -359,6 +361,7 @@ struct Tracker::Impl {
   double free_space_violation(const std::vector<SourcePoint>& src, const Reference& ref, const Eigen::Isometry3d& T_ref,
                               const Eigen::Isometry3d& T, int mask) const {
     const Eigen::Isometry3f Tc = (T_ref.inverse() * T).cast<float>();
+    const Eigen::Isometry3f Tref_inv = T_ref.inverse().cast<float>();
     int with_model = 0, in_front = 0;
     for (const auto& s : src) {
       if (!(s.level_mask & mask)) continue;
@@ -369,7 +372,7 @@ struct Tracker::Impl {
       if (u < 0 || v < 0 || u >= ref.W || v >= ref.H) continue;
       const int id = ref.idx[static_cast<std::size_t>(v) * ref.W + u];
       if (id < 0) continue;
-      const float z_model = (T_ref.inverse().cast<float>() * ref.p[id]).z();
+      const float z_model = (Tref_inv * ref.p[id]).z();
       const float sigma = static_cast<float>(cfg.noise_floor_m + cfg.noise_coeff_per_m * z_model * z_model);
       ++with_model;
       if (c.z() < z_model - std::max(0.1f, 3.0f * sigma)) ++in_front;
@@ -380,7 +383,7 @@ struct Tracker::Impl {
   struct IcpOutcome {
     Eigen::Isometry3d T;
     int inliers = 0, valid = 0, iterations = 0;
-    double rmse = 0, min_eig = 0;
+    double rmse = 0, min_eig = 0, wsum = 0;
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
   };
 
@@ -545,11 +548,14 @@ struct Tracker::Impl {
           o.inliers = n_in;
           o.rmse = std::sqrt(sse / n_in);
           o.H = H;
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H / std::max(wsum, 1e-12));
-          o.min_eig = es.eigenvalues()(0);
+          o.wsum = wsum;
         }
         if (d.norm() < cfg.convergence) break;
       }
+    }
+    if (o.inliers > 0) {  // information of the last linearisation at the finest level
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(o.H / std::max(o.wsum, 1e-12));
+      o.min_eig = es.eigenvalues()(0);
     }
     return o;
   }
