@@ -3,6 +3,7 @@ include(GoogleTest)
 function(opo_add_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/: shared test helpers
   target_compile_definitions(${name} PRIVATE
     OPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

@@ -5,26 +5,15 @@
 #include <random>
 
 #include "opo/core/geometry.h"
+#include "support/test_camera.h"
 
 namespace opo {
 namespace {
+using test::look_at;
 
 // Sampling the surface on a 400 x 200 grid approaches the exact box to well under a pixel.
 constexpr double kBruteForceTolPx = 0.5;
 constexpr double kExactTolPx = 1e-3;
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = y;
-  R.col(2) = z;
-  return make_pose(eye, R);
-}
 
 ImageBox brute_force_box(const Ellipsoid& e, const PinholeCamera& cam,
                          const Eigen::Isometry3d& T_world_camera) {

@@ -6,28 +6,14 @@
 #include <gtest/gtest.h>
 
 #include "opo/core/geometry.h"
+#include "support/test_camera.h"
 
 namespace opo {
 namespace {
+using test::kinect;
+using test::look_at;
 
 constexpr double kCorrectedShare = 0.6;  // lateral error left after 8 frames (10 px box sigma, 3 cm anchor)
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  return make_pose(eye, R);
-}
-
-PinholeCamera kinect() {
-  PinholeCamera K;
-  K.fx = K.fy = 525.0;
-  K.cx = 319.5;
-  K.cy = 239.5;
-  return K;
-}
 
 std::map<int, Ellipsoid> three_objects() {
   std::map<int, Ellipsoid> m;

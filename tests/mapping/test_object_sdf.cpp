@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include "opo/core/geometry.h"
+#include "support/test_camera.h"
 
 namespace opo {
 namespace {
+using test::look_at;
 
 constexpr double kExtentTolM = 0.05;  // 2.5 voxels
 
@@ -45,14 +47,6 @@ void render(const GravityBox& box, const PinholeCamera& K, const Eigen::Isometry
         (*mask)[v * K.width + u] = on_box;
       }
     }
-}
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Eigen::Matrix3d R;
-  R << x, z.cross(x), z;
-  return make_pose(eye, R);
 }
 
 TEST(ObjectSdf, FitsABoxSeenFromAroundIt) {

@@ -11,33 +11,16 @@
 #include "opo/mapping/object_map.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/robot_body.h"
+#include "support/test_camera.h"
 
 namespace opo {
 namespace {
+using test::kinect;
+using test::look_at;
 
 constexpr double kDepthTol = 1e-3;      // noise-free depth vs the analytic plane distance (m)
 constexpr double kPixelAreaTol = 0.02;  // mask area vs the projected face area (fraction)
 constexpr double kBoxTol = 0.05;        // fitted box vs truth (m): 2.5 SDF voxels (robust percentiles trim edges)
-
-PinholeCamera kinect() {
-  PinholeCamera K;
-  K.fx = K.fy = 525.0;
-  K.cx = 319.5;
-  K.cy = 239.5;
-  K.width = 640;
-  K.height = 480;
-  return K;
-}
-
-// A camera at `eye` looking at `target` (x right, y down, z forward), world z up.
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  return make_pose(eye, R);
-}
 
 SensorModelConfig noise_free() {
   SensorModelConfig c;
