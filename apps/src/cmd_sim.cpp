@@ -52,6 +52,8 @@ Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, con
                                                                               (run.true_poses ? "true" : "estimated") + ")")),
                    write_file_atomic((dir / "ground_truth.tum").string(),
                                      format_tum_trajectory(tr.t_s, tr.truth, "true camera poses (T_world_camera)")),
+                   write_file_atomic((dir / "odometry.tum").string(),
+                                     format_tum_trajectory(tr.t_s, tr.odometry, "odometry camera poses (chassis odometry + arm encoders)")),
                    write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end())),
                    run.occupancy->write((dir / "octomap.bt").string())}) {
     if (!s) return s;
@@ -145,7 +147,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     out << "wrote";
   }
   for (const auto& r : runs) out << " " << o.out << "/" << r.method << "/";
-  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, map.png, octomap.bt"
+  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, map.png, octomap.bt"
       << (o.save_frames ? ", frames/" : "") << ")\n";
   return 0;
 }

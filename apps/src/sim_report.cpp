@@ -84,6 +84,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.rpe_1s_trans_m = rpe.trans_rmse_m;
   m.rpe_1s_rot_deg = rpe.rot_rmse_deg;
   m.tracking_fallbacks = run.tracking_fallbacks;
+  m.tracking_odometry_only = run.tracking_odometry_only;
   if (m.observation_frames > 0) {
     m.self_observation_frame_rate = double(self) / m.observation_frames;
     m.complete_view_frame_rate = double(complete) / m.observation_frames;
@@ -131,6 +132,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["rpe_1s_trans_m"] = m.rpe_1s_trans_m;
   j["rpe_1s_rot_deg"] = m.rpe_1s_rot_deg;
   j["tracking_fallback_frames"] = m.tracking_fallbacks;
+  j["tracking_odometry_only_frames"] = m.tracking_odometry_only;
   j["odometry_ate_rmse_m"] = m.odometry_ate_rmse_m;
   j["odometry_rpe_1s_trans_m"] = m.odometry_rpe_1s_trans_m;
   j["targets"] = json::Json::array();
@@ -279,7 +281,9 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
        << fmt(orbit->odometry_ate_rmse_m, 4) << " | " << ratio(ours->odometry_ate_rmse_m, orbit->odometry_ate_rmse_m)
        << " | | | |\n";
     os << "| tracking fallback frames (not mapped) | " << ours->tracking_fallbacks << " | " << orbit->tracking_fallbacks
-       << " | | | | |\n\n";
+       << " | | | | |\n";
+    os << "| odometry-only frames (new ground, mapped) | " << ours->tracking_odometry_only << " | "
+       << orbit->tracking_odometry_only << " | | | | |\n\n";
   }
   os << "Both runs share the initial look-around (" << (ms.empty() ? 0.0 : ms.front().look_around_time_s)
      << " s, not counted above).\n\n## Per object\n\n| method | object | size IoU | 3D IoU | trans err m | rot err deg |\n"

@@ -21,6 +21,7 @@ TrackerConfig tracker_config_with_odometry() {
   c.iterations_per_level = 6;
   c.max_surfel_weight = 10;
   c.prior_effective_points = 1;  // measured in the simulator: larger caps let noise-driven ICP drift win
+  c.planar_correction = true;
   return c;
 }
 
@@ -28,6 +29,7 @@ const char* track_status_name(TrackStatus s) {
   switch (s) {
     case TrackStatus::kInitialised: return "initialised";
     case TrackStatus::kTracked: return "tracked";
+    case TrackStatus::kOdometryOnly: return "odometry_only";
     case TrackStatus::kFallback: return "fallback";
   }
   return "?";
@@ -212,7 +214,7 @@ struct Tracker::Impl {
   };
   std::unordered_map<std::uint64_t, Block> blocks;
   static constexpr int kBlockVoxels = 16;
-  int frames = 0, fallbacks = 0;
+  int frames = 0, fallbacks = 0, odometry_only = 0;
   std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
   double last_t = 0, prev_t = 0;
 
@@ -508,10 +510,21 @@ struct Tracker::Impl {
         Eigen::Matrix<double, 6, 6> H_solve = H;
         Eigen::Matrix<double, 6, 1> g_solve = g;
         Eigen::Matrix<double, 6, 1> dp = Eigen::Matrix<double, 6, 1>::Zero();
+        // Planar correction: only the yaw (index 2) and x, y (3, 4) of the update are free; the
+        // other rows and columns are cut out of the system and their update is zero.
+        const bool planar = prior && cfg.planar_correction;
+        if (planar) {
+          for (int a : {0, 1, 5}) {
+            H_solve.row(a).setZero();
+            H_solve.col(a).setZero();
+            g_solve(a) = 0;
+          }
+        }
         if (prior && wsum > 0) {
           dp.head<3>() = so3_log(prior->linear() * o.T.linear().transpose());
           dp.tail<3>() = prior->translation() - o.T.translation();
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H / wsum);
+          if (planar) dp(0) = dp(1) = dp(5) = 0;
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H_solve / wsum);
           for (int e = 0; e < 6; ++e)
             if (es.eigenvalues()(e) < cfg.degenerate_eigen_with_prior)
               P_deg += es.eigenvectors().col(e) * es.eigenvectors().col(e).transpose();
@@ -541,7 +554,8 @@ struct Tracker::Impl {
         }
         Eigen::Matrix<double, 6, 6> A = H_solve;
         A.diagonal().array() += 1e-6 * std::max(1.0, H.diagonal().maxCoeff());
-        const Eigen::Matrix<double, 6, 1> d = -A.ldlt().solve(g_solve);
+        Eigen::Matrix<double, 6, 1> d = -A.ldlt().solve(g_solve);
+        if (planar) d(0) = d(1) = d(5) = 0;
         if (!d.allFinite()) return o;
         o.T = exp_update(d, o.T, c0);
         if (last) {
@@ -566,6 +580,7 @@ Tracker::~Tracker() = default;
 std::size_t Tracker::model_size() const { return impl_->model.size(); }
 int Tracker::frames() const { return impl_->frames; }
 int Tracker::fallbacks() const { return impl_->fallbacks; }
+int Tracker::odometry_only() const { return impl_->odometry_only; }
 const TrackerConfig& Tracker::config() const { return impl_->cfg; }
 void Tracker::correct_last_pose(const Eigen::Isometry3d& T) { impl_->last_T = T; }
 
@@ -633,6 +648,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   std::vector<Eigen::Isometry3d> starts = {pred};
   if (!(odom && m.last_odom) && m.prev_T) starts.push_back(*m.last_T);  // constant velocity may be wrong: also try "no motion"
   std::string failure;
+  bool low_overlap_only = false;  // the first attempt failed only the inlier test
   for (const Eigen::Isometry3d& start : starts) {
     const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth, odom && m.last_odom ? &pred : nullptr);
     res.iterations += o.iterations;
@@ -664,10 +680,20 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
       break;
     }
     if (failure.empty()) {
+      low_overlap_only = frac < c.min_inlier_fraction;
       failure = f;
       res.inliers = o.inliers;
       res.inlier_fraction = frac;
     }
+  }
+  if (res.status != TrackStatus::kTracked && low_overlap_only && odom && m.last_odom &&
+      m.free_space_violation(src, ref, pred, pred, finest_mask) <= c.max_free_space_violation) {
+    res.status = TrackStatus::kOdometryOnly;
+    res.T_world_camera = pred;
+    ++m.odometry_only;
+    m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), pred);
+    commit(pred);
+    return res;
   }
   if (res.status != TrackStatus::kTracked) {
     res.status = TrackStatus::kFallback;

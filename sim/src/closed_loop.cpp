@@ -262,6 +262,7 @@ class LoopRunner {
       SensorStats st;
       RgbdFrame f = apply_sensor_model(r, K, ef.twist, cfg_.sensor, frame_index_++, ef.t_s, &st);
       run_.ms_sensor += toc();
+      if (cfg_.self_filter && st.robot_pixels > 0) remove_robot_pixels(r, cfg_.self_filter_padding_px, &f);
       Eigen::Isometry3d T_used = ef.T_world_camera_true;
       bool fallback = false;
       if (!cfg_.use_true_poses) {
@@ -269,6 +270,7 @@ class LoopRunner {
         const TrackResult tr = tracker_->track(f, K, ef.T_world_camera_odom, ef.T_world_camera_true);
         T_used = tr.T_world_camera;
         fallback = !tr.ok();
+        if (tr.status == TrackStatus::kOdometryOnly) ++run_.tracking_odometry_only;
         if (fallback) {
           ++run_.tracking_fallbacks;
           if (run_.tracking_fallbacks <= 5) say("  tracking fell back at t = " + std::to_string(ef.t_s) + " s: " + tr.failure);

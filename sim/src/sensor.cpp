@@ -106,4 +106,27 @@ RgbdFrame apply_sensor_model(const RenderOutput& r, const PinholeCamera& K, cons
   return f;
 }
 
+int remove_robot_pixels(const RenderOutput& r, int pad, RgbdFrame* f) {
+  const int W = r.width, H = r.height;
+  if (f->depth.width != W || f->depth.height != H) return 0;
+  // Separable dilation of the robot's label: rows first, then columns.
+  std::vector<std::uint8_t> row(static_cast<std::size_t>(W) * H, 0), grown(row.size(), 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      if (r.labels[static_cast<std::size_t>(v) * W + u] == kRobotLabel)
+        for (int x = std::max(0, u - pad); x <= std::min(W - 1, u + pad); ++x) row[static_cast<std::size_t>(v) * W + x] = 1;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      if (row[static_cast<std::size_t>(v) * W + u])
+        for (int y = std::max(0, v - pad); y <= std::min(H - 1, v + pad); ++y) grown[static_cast<std::size_t>(y) * W + u] = 1;
+  int cleared = 0;
+  for (std::size_t i = 0; i < grown.size(); ++i) {
+    if (!grown[i]) continue;
+    if (f->depth.depth_m[i] > 0) ++cleared;
+    f->depth.depth_m[i] = 0.0f;
+    if (i < f->instance_mask.size()) f->instance_mask[i] = 0;
+  }
+  return cleared;
+}
+
 }  // namespace opo

@@ -42,7 +42,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
                           o, e),
             0)
       << e.str();
-  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "map.png", "octomap.bt"})
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "map.png", "octomap.bt"})
     EXPECT_TRUE(fs::is_regular_file(out / "opo" / f)) << f;
   auto m = json::load_file((out / "opo" / "metrics.json").string());
   ASSERT_TRUE(m.is_ok()) << m.status().message();
@@ -73,7 +73,7 @@ TEST(CliSim, FailureHalfWayLeavesNoResultFiles) {
                           o, e),
             1);
   EXPECT_NE(e.str().find("frames"), std::string::npos) << e.str();
-  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "map.png"})
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "map.png"})
     EXPECT_FALSE(fs::exists(out / "opo" / f)) << f;
   for (const auto& entry : fs::recursive_directory_iterator(out))
     EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();

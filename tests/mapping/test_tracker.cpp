@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "opo/core/geometry.h"
@@ -15,35 +16,22 @@
 #include "opo/sim/renderer.h"
 #include "opo/sim/scene.h"
 #include "opo/sim/sensor.h"
+#include "support/test_camera.h"
 
 namespace opo {
 namespace {
+using test::kinect;
+using test::look_at;
 
 constexpr double kExactTransTol = 0.005;  // m, noise-free render, 12 cm motion
 constexpr double kExactRotTol = 0.3;      // deg
 constexpr double kNoisyTransTol = 0.015;  // m, Kinect noise model
 constexpr double kNoisyRotTol = 0.6;      // deg
 constexpr double kPriorTransTol = 0.025;  // m, after a 40 cm jump with a drifted odometry prior
+constexpr double kPlanarExactTol = 1e-6;  // m / unit-vector difference: planar correction
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
-
-PinholeCamera kinect() {
-  PinholeCamera K;
-  K.fx = K.fy = 525.0;
-  K.cx = 319.5;
-  K.cy = 239.5;
-  return K;
-}
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  return make_pose(eye, R);
-}
 
 struct Room {
   Scene scene;
@@ -131,6 +119,69 @@ TEST(Tracker, UsesTheOdometryPriorsMotion) {
   EXPECT_LT(err, kPriorTransTol);
   EXPECT_LT(err, 0.6 * odom_err);
   EXPECT_LT(rot_deg(r.T_world_camera, poses[1]), kNoisyRotTol);
+}
+
+TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
+  // The simulator's robot: odometry drifting in x, y and yaw only (a wheeled base on a flat
+  // floor, exact arm encoders). The correction must stay planar, to rounding, and not lose to
+  // the odometry. Drift faster than the simulator's: 1.5 mm, 1 mm and 0.03 deg per frame (about
+  // the world origin, 2 m away) over 40 frames at 10 Hz while the camera creeps along the room.
+  // (The preset trusts the odometry's increments - information capped at one point's - so it
+  // corrects such a drift only slowly; see README "Tracking".)
+  const auto poses = sweep(40, 0.005, 0.003);
+  Tracker tracker(tracker_config_with_odometry());
+  double odom_err = 0, err = 0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const double k = static_cast<double>(i);
+    const Eigen::Isometry3d drift = make_pose({0.0015 * k, 0.001 * k, 0}, so3_exp({0, 0, 0.0005 * k}));
+    const TrackResult r = tracker.track(room().frame(poses[i], 0.1 * i, true, static_cast<int>(i)), kinect(),
+                                        drift * poses[i], poses[0]);
+    ASSERT_TRUE(r.ok()) << i << ": " << r.failure;
+    const Eigen::Isometry3d& T = r.T_world_camera;
+    EXPECT_NEAR(T.translation().z(), poses[i].translation().z(), kPlanarExactTol) << i;
+    // The camera's tilt (its axes against the vertical) is the truth's.
+    EXPECT_LT((T.linear().transpose() * Eigen::Vector3d::UnitZ() - poses[i].linear().transpose() * Eigen::Vector3d::UnitZ()).norm(),
+              kPlanarExactTol) << i;
+    if (i + 1 == poses.size()) {
+      err = (T.translation() - poses[i].translation()).norm();
+      odom_err = ((drift * poses[i]).translation() - poses[i].translation()).norm();
+    }
+  }
+  EXPECT_GT(odom_err, 0.04);
+  EXPECT_LT(err, odom_err);
+  std::printf("planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
+}
+
+TEST(Tracker, NewGroundWithOdometryIsMappedAtTheOdometryPose) {
+  // The camera turns to a side the model has never seen: too little overlap for the ICP, but the
+  // frame does not contradict the model, so with odometry it is fused at the odometry's pose
+  // and the next frame there tracks against it. A frame of another sequence still falls back.
+  const Eigen::Vector3d eye(2.0, 0.3, 1.0);
+  const Eigen::Isometry3d a = look_at(eye, eye + Eigen::Vector3d(1, 0, -0.35));
+  const Eigen::Isometry3d b = look_at(eye, eye + Eigen::Vector3d(-1, 0.1, -0.35));
+  const Eigen::Isometry3d b2 = look_at(eye + Eigen::Vector3d(-0.03, 0, 0), eye + Eigen::Vector3d(-1, 0.12, -0.35));
+  Tracker tracker(tracker_config_with_odometry());
+  ASSERT_TRUE(tracker.track(room().frame(a, 0.0, true), kinect(), a, a).ok());
+  const std::size_t model = tracker.model_size();
+  TrackResult r = tracker.track(room().frame(b, 0.1, true, 1), kinect(), b);
+  EXPECT_EQ(r.status, TrackStatus::kOdometryOnly) << track_status_name(r.status) << ": " << r.failure;
+  EXPECT_TRUE(r.ok());
+  EXPECT_GT(tracker.model_size(), model);
+  EXPECT_EQ(tracker.odometry_only(), 1);
+  EXPECT_EQ(tracker.fallbacks(), 0);
+  r = tracker.track(room().frame(b2, 0.2, true, 2), kinect(), b2);
+  EXPECT_EQ(r.status, TrackStatus::kTracked) << r.failure;
+
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok()) << ds.status().message();
+  auto other = load_tum_frame(*ds, 20);
+  ASSERT_TRUE(other.is_ok());
+  RgbdFrame alien = *other;
+  alien.timestamp_s = 0.3;
+  const std::size_t before = tracker.model_size();
+  r = tracker.track(alien, kinect(), b2);
+  EXPECT_EQ(r.status, TrackStatus::kFallback) << track_status_name(r.status);
+  EXPECT_EQ(tracker.model_size(), before);
 }
 
 TEST(Tracker, CorruptedFramesFallBackAndLeaveTheModelIntact) {

@@ -133,6 +133,35 @@ TEST(Sensor, TruncatedInstancesAreReportedAndTheRobotIsNeverMasked) {
   for (auto m : g.instance_mask) ASSERT_EQ(m, 0);
 }
 
+TEST(Sensor, SelfFilterRemovesTheRobotsPixelsAndAPaddingAroundThem) {
+  // A rendered frame whose left half is labelled as the robot's body: the self-filter clears the
+  // depth and mask there and `pad` columns beyond, and nothing else.
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  RenderOutput r = s.renderer.render(K, look_at(s.truth.center + Eigen::Vector3d(-2.0, 0.0, 0.6), s.truth.center));
+  constexpr int kHalf = 320, kPad = 2;
+  for (int v = 0; v < r.height; ++v)
+    for (int u = 0; u < kHalf; ++u) r.labels[static_cast<std::size_t>(v) * r.width + u] = kRobotLabel;
+  RgbdFrame f = apply_sensor_model(r, K, CameraTwist{}, noise_free(), 0, 0.0);
+  const RgbdFrame before = f;
+  const int cleared = remove_robot_pixels(r, kPad, &f);
+  int expected = 0;
+  for (int v = 0; v < r.height; ++v)
+    for (int u = 0; u < r.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * r.width + u;
+      if (u < kHalf + kPad) {
+        expected += before.depth.depth_m[i] > 0;
+        ASSERT_EQ(f.depth.depth_m[i], 0.0f) << u << "," << v;
+        ASSERT_EQ(f.instance_mask[i], 0);
+      } else {
+        ASSERT_EQ(f.depth.depth_m[i], before.depth.depth_m[i]) << u << "," << v;
+        ASSERT_EQ(f.instance_mask[i], before.instance_mask[i]);
+      }
+    }
+  EXPECT_GT(expected, 10000);
+  EXPECT_EQ(cleared, expected);
+}
+
 TEST(Sensor, MappedBoxMatchesTheTruth) {
   BoxScene s;
   const PinholeCamera K = kinect();

@@ -78,6 +78,11 @@ struct TrackerConfig {
   double prior_sigma_m = 0.005;
   double prior_sigma_rad = 0.005;
   int prior_effective_points = 0;  // > 0: cap on the points' information against the prior
+  // With odometry from a wheeled base on a flat floor and exact arm encoders (the simulator's
+  // robot): the odometry's error is a planar motion of the chassis, so the ICP corrects only the
+  // yaw about the world's vertical axis and x, y; height, roll and pitch keep the prediction's.
+  // Requires the world's z axis vertical and the first pose exact in those three.
+  bool planar_correction = false;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
 };
@@ -90,7 +95,11 @@ struct TrackerConfig {
 // win over the odometry (see README "Tracking").
 TrackerConfig tracker_config_with_odometry();
 
-enum class TrackStatus { kInitialised, kTracked, kFallback };
+// kOdometryOnly: with an odometry prior, a frame that overlaps the model too little for the ICP
+// (new ground: the arm swung to an unseen side) but does not contradict it (few points in the
+// model's free space) keeps the odometry's pose and is fused and mapped — otherwise new ground
+// would never enter the model and every later frame there would fail too. Counted separately.
+enum class TrackStatus { kInitialised, kTracked, kOdometryOnly, kFallback };
 const char* track_status_name(TrackStatus s);
 
 struct TrackResult {
@@ -130,6 +139,7 @@ class Tracker {
   std::size_t model_size() const;
   int frames() const;
   int fallbacks() const;
+  int odometry_only() const;
   const TrackerConfig& config() const;
 
  private:

@@ -44,6 +44,12 @@ struct SimConfig {
     t.max_range_m = 5.0;
     return t;
   }();
+  // Self-filter (as robot_self_filter does on a real robot): depth pixels of the robot's own body,
+  // which the encoders and the robot model place exactly relative to the camera, are removed
+  // (grown by this many pixels for the model's edges) before tracking and mapping. Without it
+  // the arm in view drags the tracker along with the camera and enters the OctoMap as an obstacle.
+  bool self_filter = true;
+  int self_filter_padding_px = 2;
   double look_around_turn_rad = 6.283185307179586;  // chassis turn in place at the start
   int look_around_states = 73;
   double look_around_min_duration_s = 30.0;  // slow turn: every object gets complete views
@@ -87,6 +93,7 @@ struct SimRun {
   std::string scene, method;
   bool true_poses = true;              // mapping used the true camera poses
   int tracking_fallbacks = 0;          // frames the tracker fell back on (not mapped)
+  int tracking_odometry_only = 0;      // frames of new ground placed by the odometry alone (mapped)
   std::vector<SimFrameRecord> frames;
   std::vector<SimTargetRecord> targets;
   std::shared_ptr<OccupancyMap> occupancy;

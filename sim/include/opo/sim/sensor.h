@@ -57,4 +57,9 @@ RgbdFrame apply_sensor_model(const RenderOutput& render, const PinholeCamera& K,
                              const SensorModelConfig& config, std::uint64_t frame_index, double timestamp_s,
                              SensorStats* stats = nullptr);
 
+// The robot's self-filter: clears the depth (and mask) of the pixels showing the robot's own body
+// in `render` (label kRobotLabel), grown by `padding_px` pixels in each direction. Returns the
+// number of depth pixels cleared.
+int remove_robot_pixels(const RenderOutput& render, int padding_px, RgbdFrame* frame);
+
 }  // namespace opo
