@@ -29,6 +29,8 @@ constexpr double kNoisyTransTol = 0.015;  // m, Kinect noise model
 constexpr double kNoisyRotTol = 0.6;      // deg
 constexpr double kPriorTransTol = 0.025;  // m, after a 40 cm jump with a drifted odometry prior
 constexpr double kPlanarExactTol = 1e-6;  // m / unit-vector difference: planar correction
+constexpr double kTurnDriftTransTol = 0.002;  // m after a 12 s turn in place, exact odometry
+constexpr double kTurnDriftRotTol = 0.1;       // deg
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
@@ -150,6 +152,32 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   EXPECT_GT(odom_err, 0.04);
   EXPECT_LT(err, odom_err);
   std::printf("planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
+}
+
+TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
+  // The simulator's look-around: the chassis turns in place (camera 0.3 m off its centre, 1.1 m
+  // up) at 0.21 rad/s through the bedroom, the sensor model's motion blur on, exact odometry.
+  // With the static noise model the model crept and pulled the estimate 3.8 mm off in 12 s
+  // (3.3 cm with a larger information cap); the preset's blur-aware noise keeps it put.
+  const double w = 2 * M_PI / 30.0;
+  Tracker tracker(tracker_config_with_odometry());
+  const Eigen::Vector2d c0 = room().scene.start.head<2>();  // the bedroom's start pose
+  Eigen::Isometry3d T, est;
+  for (int i = 0; i < 120; ++i) {
+    const double yaw = w * 0.1 * i;
+    const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
+    T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
+    CameraTwist tw;
+    tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
+    tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+                                     static_cast<std::uint64_t>(i), 0.1 * i);
+    const TrackResult r = tracker.track(f, kinect(), T, T);
+    ASSERT_TRUE(r.ok()) << i << ": " << r.failure;
+    est = r.T_world_camera;
+  }
+  EXPECT_LT((est.translation() - T.translation()).norm(), kTurnDriftTransTol);
+  EXPECT_LT(rot_deg(est, T), kTurnDriftRotTol);
 }
 
 TEST(Tracker, NewGroundWithOdometryIsMappedAtTheOdometryPose) {
