@@ -24,7 +24,8 @@ TrackerConfig tracker_config_with_odometry() {
   c.planar_correction = true;
   // Motion blur makes moving frames noisier than the static 1.4e-3 z^2: with the static model the
   // fusion's 2-sigma merge window let blurred outliers stack in front of surfaces and the model
-  // crept (2.4 cm in a 15 s turn in place with exact odometry, 3.3 cm in the bedroom; 1.6 mm and
+  // crept (with an information cap of 20: 2.4 cm in a 15 s turn in place with exact odometry in the
+  // living room, 3.3 cm in the bedroom; 1.6 mm and
   // 2.4 mm with this value, measured).
   c.noise_coeff_per_m = 2.5e-3;
   return c;

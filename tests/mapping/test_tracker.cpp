@@ -29,7 +29,7 @@ constexpr double kNoisyTransTol = 0.015;  // m, Kinect noise model
 constexpr double kNoisyRotTol = 0.6;      // deg
 constexpr double kPriorTransTol = 0.025;  // m, after a 40 cm jump with a drifted odometry prior
 constexpr double kPlanarExactTol = 1e-6;  // m / unit-vector difference: planar correction
-constexpr double kTurnDriftTransTol = 0.002;  // m after a 12 s turn in place, exact odometry
+constexpr double kTurnDriftTransTol = 0.001;  // m after a 12 s turn in place, exact odometry
 constexpr double kTurnDriftRotTol = 0.1;       // deg
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
@@ -157,7 +157,7 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
 TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   // The simulator's look-around: the chassis turns in place (camera 0.3 m off its centre, 1.1 m
   // up) at 0.21 rad/s through the bedroom, the sensor model's motion blur on, exact odometry.
-  // With the static noise model the model crept and pulled the estimate 3.8 mm off in 12 s
+  // With the static noise model the model crept and pulled the estimate 2.4 mm off in 12 s
   // (3.3 cm with a larger information cap); the preset's blur-aware noise keeps it put.
   const double w = 2 * M_PI / 30.0;
   Tracker tracker(tracker_config_with_odometry());
