@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "opo/core/geometry.h"
 #include "opo/datasets/tum.h"
@@ -62,6 +63,17 @@ struct Room {
 Room& room() {
   static Room r;
   return r;
+}
+
+// A frame from another sequence: real cabinet keyframe 20 (a different room and camera), stamped t.
+RgbdFrame alien_frame(double t) {
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  if (!ds) throw std::runtime_error(ds.status().message());
+  auto f = load_tum_frame(*ds, 20);
+  if (!f) throw std::runtime_error(f.status().message());
+  RgbdFrame frame = *f;
+  frame.timestamp_s = t;
+  return frame;
 }
 
 double rot_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
@@ -200,14 +212,8 @@ TEST(Tracker, NewGroundWithOdometryIsMappedAtTheOdometryPose) {
   r = tracker.track(room().frame(b2, 0.2, true, 2), kinect(), b2);
   EXPECT_EQ(r.status, TrackStatus::kTracked) << r.failure;
 
-  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
-  ASSERT_TRUE(ds.is_ok()) << ds.status().message();
-  auto other = load_tum_frame(*ds, 20);
-  ASSERT_TRUE(other.is_ok());
-  RgbdFrame alien = *other;
-  alien.timestamp_s = 0.3;
   const std::size_t before = tracker.model_size();
-  r = tracker.track(alien, kinect(), b2);
+  r = tracker.track(alien_frame(0.3), kinect(), b2);
   EXPECT_EQ(r.status, TrackStatus::kFallback) << track_status_name(r.status);
   EXPECT_EQ(tracker.model_size(), before);
 }
@@ -227,14 +233,8 @@ TEST(Tracker, CorruptedFramesFallBackAndLeaveTheModelIntact) {
   EXPECT_NE(r.failure.find("valid depth"), std::string::npos) << r.failure;
   EXPECT_EQ(tracker.model_size(), model);
 
-  // A frame from another sequence: the real cabinet keyframe (a different room and camera).
-  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
-  ASSERT_TRUE(ds.is_ok()) << ds.status().message();
-  auto other = load_tum_frame(*ds, 20);
-  ASSERT_TRUE(other.is_ok());
-  RgbdFrame alien = *other;
-  alien.timestamp_s = 1.5;
-  r = tracker.track(alien, kinect());
+  // A frame from another sequence.
+  r = tracker.track(alien_frame(1.5), kinect());
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(tracker.model_size(), model);
   EXPECT_EQ(tracker.fallbacks(), 2);
