@@ -8,7 +8,6 @@
 
 #include <cstdlib>
 
-#include "opo/core/io.h"
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
@@ -111,12 +110,3 @@ BENCHMARK(BM_Insert_Discretized)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_Insert_StockInsertPointCloud)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  opo::configure_process_allocator();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -5,7 +5,6 @@
 
 #include <memory>
 
-#include "opo/core/io.h"
 #include "opo/planning/planner.h"
 
 namespace {
@@ -53,12 +52,3 @@ BENCHMARK(BM_PlanSuv_Analytic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PlanSuv_Numeric)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  opo::configure_process_allocator();  // as in the opo binary
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -15,7 +15,6 @@
 #include <cstdlib>
 
 #include "opo/core/geometry.h"
-#include "opo/core/io.h"
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
@@ -132,12 +131,3 @@ BENCHMARK(BM_TrackAndMap_CabinetKeyframes)->Unit(benchmark::kMillisecond)->MinTi
 BENCHMARK(BM_TrackAndMap_SimOdometry)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  opo::configure_process_allocator();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
