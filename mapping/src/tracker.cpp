@@ -25,8 +25,7 @@ TrackerConfig tracker_config_with_odometry() {
   // Motion blur makes moving frames noisier than the static 1.4e-3 z^2: with the static model the
   // fusion's 2-sigma merge window let blurred outliers stack in front of surfaces and the model
   // crept (with an information cap of 20: 2.4 cm in a 15 s turn in place with exact odometry in the
-  // living room, 3.3 cm in the bedroom; 1.6 mm and
-  // 2.4 mm with this value, measured).
+  // living room, 3.3 cm in the bedroom; 1.6 mm and 2.4 mm with this value, measured).
   c.noise_coeff_per_m = 2.5e-3;
   return c;
 }
@@ -692,22 +691,20 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
       res.inlier_fraction = frac;
     }
   }
-  if (res.status != TrackStatus::kTracked && low_overlap_only && odom && m.last_odom &&
-      m.free_space_violation(src, ref, pred, pred, finest_mask) <= c.max_free_space_violation) {
-    res.status = TrackStatus::kOdometryOnly;
-    res.T_world_camera = pred;
-    ++m.odometry_only;
-    m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), pred);
-    commit(pred);
-    return res;
-  }
   if (res.status != TrackStatus::kTracked) {
-    res.status = TrackStatus::kFallback;
-    res.failure = failure;
-    res.T_world_camera = pred;
-    ++m.fallbacks;
-    commit(pred);
-    return res;
+    if (low_overlap_only && odom && m.last_odom &&
+        m.free_space_violation(src, ref, pred, pred, finest_mask) <= c.max_free_space_violation) {
+      res.status = TrackStatus::kOdometryOnly;  // new ground: fused and mapped at the odometry's pose
+      res.T_world_camera = pred;
+      ++m.odometry_only;
+    } else {
+      res.status = TrackStatus::kFallback;
+      res.failure = failure;
+      res.T_world_camera = pred;
+      ++m.fallbacks;
+      commit(pred);
+      return res;
+    }
   }
   m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
   commit(res.T_world_camera);
