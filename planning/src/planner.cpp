@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <sstream>
 
@@ -40,7 +41,7 @@ double paper_circle_radius(const RobotModel& robot, const GravityBox& box) {
 
 JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base,
                            const Eigen::Vector3d& target, const JointVector& seed,
-                           const Eigen::Vector2d* camera_yz_in_base, double* residual_norm) {
+                           const Eigen::Vector3d* camera_in_base, double* residual_norm) {
   const RobotModel& robot = kin.robot();
   JointVector q = seed;
   const Eigen::Isometry3d T_world_base = se2_to_se3(base.x(), base.y(), base.z());
@@ -50,21 +51,21 @@ JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base,
     c << base, qq;
     const Eigen::Isometry3d T = kin.camera_pose(c);
     const Eigen::Vector3d p = T.inverse() * target;
-    Eigen::Matrix<double, 5, 1> r;
+    Eigen::Matrix<double, 6, 1> r;
     r << p.x() / std::max(p.z(), 0.05), p.y() / std::max(p.z(), 0.05),
-        T.linear().col(0).z(), 0.0, 0.0;  // aim; x axis horizontal
+        T.linear().col(0).z(), 0.0, 0.0, 0.0;  // aim; x axis horizontal
     if (p.z() < 0.05) r.head<2>() *= 10.0;
-    if (camera_yz_in_base) {
+    if (camera_in_base) {
       const Eigen::Vector3d cb = T_world_base.inverse() * T.translation();
-      r[3] = kPositionWeight * (cb.y() - camera_yz_in_base->x());
-      r[4] = kPositionWeight * (cb.z() - camera_yz_in_base->y());
+      for (int k = 0; k < 3; ++k)
+        if (std::isfinite((*camera_in_base)[k])) r[3 + k] = kPositionWeight * (cb[k] - (*camera_in_base)[k]);
     }
     return r;
   };
   constexpr double kReg = 1e-3;  // stay near the seed posture
   for (int it = 0; it < 60; ++it) {
-    const Eigen::Matrix<double, 5, 1> r = residual(q);
-    Eigen::Matrix<double, 5, kNumJoints> J;
+    const Eigen::Matrix<double, 6, 1> r = residual(q);
+    Eigen::Matrix<double, 6, kNumJoints> J;
     for (int k = 0; k < kNumJoints; ++k) {
       JointVector qp = q, qm = q;
       qp[k] += 1e-6;
@@ -271,12 +272,12 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
   // Each candidate's IK is warm-started from its previous solution (radii change little).
   JointVector warm;
   bool have_warm = false;
-  auto feasible = [&](double R, const Eigen::Vector2d& yz, JointVector* q_out) {
+  auto feasible = [&](double R, const Eigen::Vector3d& xyz, JointVector* q_out) {
     const Eigen::Vector3d base0 = circle_pose(t.box, R, -kPi / 2);
     double res = 1.0;
     const JointVector& seed =
-        have_warm ? warm : (yz.x() < -0.2 ? outward_seed : default_posture());
-    const JointVector q = look_at_joints(kin, base0, t.box.center, seed, &yz, &res);
+        have_warm ? warm : (xyz.y() < -0.2 ? outward_seed : default_posture());
+    const JointVector q = look_at_joints(kin, base0, t.box.center, seed, &xyz, &res);
     warm = q;
     have_warm = true;
     if (res > 0.02) return false;
@@ -292,21 +293,26 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
   // A high camera only pays off for tall objects.
   const std::vector<double> heights =
       t.box.center.z() + 0.5 * t.box.extent.z() > 1.5 ? std::vector<double>{1.0, 1.3} : std::vector<double>{1.0};
-  for (double lateral : {0.15, -0.15, -0.35, -0.5, -0.65}) {
+  // Camera ahead of the chassis (forward) keeps the chassis out of the view when the camera
+  // leans out behind it; NaN leaves the forward offset to the IK.
+  const double kFree = std::numeric_limits<double>::quiet_NaN();
+  for (double lateral : {0.15, -0.15, -0.35, -0.5, -0.65})
+  for (double forward : {kFree, 0.45, 0.6}) {
+    if (lateral > 0 && !std::isnan(forward)) continue;
     for (double height : heights) {
-      const Eigen::Vector2d yz(lateral, height);
+      const Eigen::Vector3d xyz(forward, lateral, height);
       have_warm = false;
       // Feasible radii form an interval (too close: corners leave the image; too far: the
       // object no longer fills the FOV box): scan up in 8% steps, then bisect the first step.
       JointVector q, q_hi;
       const double limit = best ? std::min(best->radius_m, R_max) : R_max;
       double lo = R_min, hi = -1.0;
-      if (feasible(lo, yz, &q)) {
+      if (feasible(lo, xyz, &q)) {
         hi = lo;
         q_hi = q;
       } else {
         for (double R = R_min * 1.08; R <= limit; R *= 1.08) {
-          if (feasible(R, yz, &q)) {
+          if (feasible(R, xyz, &q)) {
             hi = R;
             q_hi = q;
             break;
@@ -314,13 +320,13 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
           lo = R;
         }
         if (hi < 0) {
-          log::debug(log::cat("initial circle: camera (lateral ", lateral, ", height ", height,
+          log::debug(log::cat("initial circle: camera (forward ", forward, ", lateral ", lateral, ", height ", height,
                               ") infeasible up to R = ", limit, " m"));
           continue;
         }
         for (int it = 0; it < 4; ++it) {
           const double mid = 0.5 * (lo + hi);
-          if (feasible(mid, yz, &q)) {
+          if (feasible(mid, xyz, &q)) {
             hi = mid;
             q_hi = q;
           } else {
@@ -328,7 +334,7 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
           }
         }
       }
-      log::debug(log::cat("initial circle: camera (lateral ", lateral, ", height ", height,
+      log::debug(log::cat("initial circle: camera (forward ", forward, ", lateral ", lateral, ", height ", height,
                           ") -> R = ", hi, " m"));
       if (!best || hi < best->radius_m) best = Circle{hi, q_hi, {}};
     }
@@ -589,6 +595,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       Circle bent;
       if (searched) {
         bent = *searched;
+        // Shape first (per azimuth the smallest radius with a complete, collision-free view;
+        // blocked azimuths keep the circle), then bend what is still blocked.
+        shape_loop(*kin, req.target, cfg, R_min, req.map.get(), &bent);
       } else {
         bent.radius_m = circle_radius(robot, req.target, cfg, PlanMethod::kOpo);
         bent.joints = look_at_joints(*kin, circle_pose(box, bent.radius_m, -kPi / 2), box.center, default_posture(),

@@ -62,11 +62,12 @@ double paper_circle_radius(const RobotModel& robot, const GravityBox& box);
 
 // Arm joints that point the camera at `target_world` from the chassis pose (x, y, yaw), camera
 // x axis kept horizontal, starting from `seed` (damped least squares, joint limits respected).
-// Optionally also wishes the camera at (lateral y, height z) in the chassis frame. Reports the
-// remaining aim error (0 = exactly aimed) in residual_norm when given.
+// Optionally also wishes the camera at (forward x, lateral y, height z) in the chassis frame (a
+// NaN coordinate is free). Reports the remaining aim error (0 = exactly aimed) in residual_norm
+// when given.
 JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base_pose,
                            const Eigen::Vector3d& target_world, const JointVector& seed,
-                           const Eigen::Vector2d* camera_yz_in_base = nullptr,
+                           const Eigen::Vector3d* camera_in_base = nullptr,
                            double* residual_norm = nullptr);
 
 // Plans an observation trajectory. Infeasible requests return kInfeasible; bad input
