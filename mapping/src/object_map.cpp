@@ -31,12 +31,10 @@ GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q
   std::vector<double> xs(pts.size()), ys(pts.size()), zs(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) zs[i] = pts[i].z();
   const double z0 = percentile(zs, q), z1 = percentile(zs, 1.0 - q);
-  // Coarse 5-degree search, then 1-degree refinement around the best.
-  std::vector<int> candidates;
-  for (int deg = 0; deg < 90; deg += 5) candidates.push_back(deg);
-  int best_deg = 0;
-  auto evaluate = [&](int deg) {
-    const double yaw = deg * kPi / 180.0, c = std::cos(yaw), s = std::sin(yaw);
+  // Coarse 5-degree search, 1-degree refinement around the best, then a golden-section search
+  // over the degree on either side (the best area seen is kept, so the refinement never loses).
+  auto evaluate = [&](double yaw) {
+    const double c = std::cos(yaw), s = std::sin(yaw);
     for (std::size_t i = 0; i < pts.size(); ++i) {
       xs[i] = c * pts[i].x() + s * pts[i].y();
       ys[i] = -s * pts[i].x() + c * pts[i].y();
@@ -46,17 +44,47 @@ GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q
     const double area = (x1 - x0) * (y1 - y0);
     if (area < best_area) {
       best_area = area;
-      best_deg = deg;
       const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
       best.yaw_rad = yaw;
       best.center = {c * cx - s * cy, s * cx + c * cy, 0.5 * (z0 + z1)};
       best.extent = {std::max(x1 - x0, 0.01), std::max(y1 - y0, 0.01), std::max(z1 - z0, 0.01)};
     }
+    return area;
   };
-  for (int deg : candidates) evaluate(deg);
-  const int coarse = best_deg;
+  constexpr double kDeg = kPi / 180.0;
+  for (int deg = 0; deg < 90; deg += 5) evaluate(deg * kDeg);
+  const double coarse = best.yaw_rad;
   for (int d = -4; d <= 4; ++d)
-    if (d != 0) evaluate(((coarse + d) % 90 + 90) % 90);
+    if (d != 0) evaluate(coarse + d * kDeg);
+  const double fine = best.yaw_rad;
+  constexpr double kGolden = 0.6180339887498949;
+  double a = fine - kDeg, b = fine + kDeg;
+  double x1 = b - kGolden * (b - a), x2 = a + kGolden * (b - a);
+  double f1 = evaluate(x1), f2 = evaluate(x2);
+  while (b - a > 0.02 * kDeg) {
+    if (f1 < f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - kGolden * (b - a);
+      f1 = evaluate(x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + kGolden * (b - a);
+      f2 = evaluate(x2);
+    }
+  }
+  // Canonical yaw in [0, 90) degrees (the box is the same modulo a quarter turn with the
+  // extents swapped).
+  if (best.yaw_rad < 0) {
+    best.yaw_rad += kPi / 2;
+    std::swap(best.extent.x(), best.extent.y());
+  } else if (best.yaw_rad >= kPi / 2) {
+    best.yaw_rad -= kPi / 2;
+    std::swap(best.extent.x(), best.extent.y());
+  }
   return best;
 }
 
