@@ -54,6 +54,7 @@ Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, con
                                      format_tum_trajectory(tr.t_s, tr.truth, "true camera poses (T_world_camera)")),
                    write_file_atomic((dir / "odometry.tum").string(),
                                      format_tum_trajectory(tr.t_s, tr.odometry, "odometry camera poses (chassis odometry + arm encoders)")),
+                   write_file_atomic((dir / "frames.csv").string(), sim_frames_csv(run)),
                    write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end())),
                    run.occupancy->write((dir / "octomap.bt").string())}) {
     if (!s) return s;
@@ -147,7 +148,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     out << "wrote";
   }
   for (const auto& r : runs) out << " " << o.out << "/" << r.method << "/";
-  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, map.png, octomap.bt"
+  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, map.png, octomap.bt"
       << (o.save_frames ? ", frames/" : "") << ")\n";
   return 0;
 }

@@ -40,6 +40,27 @@ std::string fmt(double v, int prec = 3) {
 
 }  // namespace
 
+std::string sim_frames_csv(const SimRun& run) {
+  std::ostringstream os;
+  os << "t_s,phase,round,tracking,tracker_valid_points,sensor_valid,out_of_range,grazing,blurred_invalid,"
+        "blurred_noisy,robot_pixels,max_image_motion_px,target_complete,pose_err_m,odometry_err_m,failure\n";
+  os << std::fixed;
+  for (const SimFrameRecord& f : run.frames) {
+    std::string why = f.tracking_failure;
+    for (char& c : why)
+      if (c == ',' || c == '\n') c = ';';
+    const double e_used = (f.T_world_camera_used.translation() - f.T_world_camera_true.translation()).norm();
+    const double e_odom = (f.T_world_camera_odom.translation() - f.T_world_camera_true.translation()).norm();
+    os << std::setprecision(2) << f.t_s << "," << (f.phase == SimPhase::kLookAround ? "look_around" : "observation")
+       << "," << f.target_index + 1 << "," << f.tracking_status << "," << f.tracking_valid_points << ","
+       << f.sensor.valid << "," << f.sensor.out_of_range << "," << f.sensor.grazing << "," << f.sensor.blurred_invalid
+       << "," << f.sensor.blurred_noisy << "," << f.robot_pixels << "," << std::setprecision(1)
+       << f.max_image_motion_px << "," << (f.target_complete ? 1 : 0) << "," << std::setprecision(4) << e_used << ","
+       << e_odom << "," << why << "\n";
+  }
+  return os.str();
+}
+
 std::vector<LabelledBox> truth_boxes(const Scene& scene) {
   std::vector<LabelledBox> out;
   for (const auto& o : scene.objects) out.push_back({o.id, o.label, o.truth});

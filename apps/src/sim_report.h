@@ -31,6 +31,12 @@ std::vector<LabelledBox> estimated_boxes(const ObjectMap& objects);
 SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run);
 json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run);
 
+// One line per frame (header first): time, phase, round, the tracker's verdict and valid points,
+// the sensor model's pixel counts, robot pixels, image motion, target completeness, and the
+// mapping pose's and the odometry's translation errors against the truth. The failure reason is
+// the last column (free text without commas).
+std::string sim_frames_csv(const SimRun& run);
+
 // Top view: room, true boxes (green), each run's estimated boxes and chassis path.
 std::vector<unsigned char> render_sim_png(const Scene& scene, const std::vector<const SimRun*>& runs,
                                           const std::string& title);

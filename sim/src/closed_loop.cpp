@@ -265,9 +265,10 @@ class LoopRunner {
       if (cfg_.self_filter && st.robot_pixels > 0) remove_robot_pixels(r, cfg_.self_filter_padding_px, &f);
       Eigen::Isometry3d T_used = ef.T_world_camera_true;
       bool fallback = false;
+      TrackResult tr;
       if (!cfg_.use_true_poses) {
         // The robot knows its start pose: the tracker's world is the scene's.
-        const TrackResult tr = tracker_->track(f, K, ef.T_world_camera_odom, ef.T_world_camera_true);
+        tr = tracker_->track(f, K, ef.T_world_camera_odom, ef.T_world_camera_true);
         T_used = tr.T_world_camera;
         fallback = !tr.ok();
         if (tr.status == TrackStatus::kOdometryOnly) ++run_.tracking_odometry_only;
@@ -300,6 +301,12 @@ class LoopRunner {
       rec.T_world_camera_used = T_used;
       rec.T_world_camera_odom = ef.T_world_camera_odom;
       rec.tracking_fallback = fallback;
+      if (!cfg_.use_true_poses) {
+        rec.tracking_status = track_status_name(tr.status);
+        rec.tracking_failure = tr.failure;
+        rec.tracking_valid_points = tr.valid_points;
+      }
+      rec.sensor = st;
       rec.robot_pixels = st.robot_pixels;
       rec.max_image_motion_px = st.max_image_motion_px;
       for (const auto& o : scene_.objects) {

@@ -42,7 +42,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
                           o, e),
             0)
       << e.str();
-  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "map.png", "octomap.bt"})
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "frames.csv", "map.png", "octomap.bt"})
     EXPECT_TRUE(fs::is_regular_file(out / "opo" / f)) << f;
   auto m = json::load_file((out / "opo" / "metrics.json").string());
   ASSERT_TRUE(m.is_ok()) << m.status().message();
@@ -58,6 +58,22 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_GT((*m)["complete_view_frame_rate"].get<double>(), kMinCompleteViewRate);
   EXPECT_GT((*m)["chassis_path_length_m"].get<double>(), 3.0);
   EXPECT_NE(o.str().find("size IoU"), std::string::npos);
+  // frames.csv: the header, then one line per frame with the tracker's verdict (no fallback here).
+  std::ifstream csv(out / "opo" / "frames.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line.rfind("t_s,phase,round,tracking,", 0), 0u) << line;
+  int lines = 0, tracked = 0, observation = 0;
+  while (std::getline(csv, line)) {
+    ++lines;
+    tracked += line.find(",tracked,") != std::string::npos || line.find(",initialised,") != std::string::npos ||
+               line.find(",odometry_only,") != std::string::npos;
+    observation += line.find(",observation,") != std::string::npos;
+    EXPECT_EQ(line.find(",fallback,"), std::string::npos) << line;
+  }
+  EXPECT_EQ(lines, (*m)["frames"].get<int>());
+  EXPECT_EQ(tracked, lines);
+  EXPECT_EQ(observation, (*m)["observation_frames"].get<int>());
 }
 
 TEST(CliSim, FailureHalfWayLeavesNoResultFiles) {
@@ -73,7 +89,7 @@ TEST(CliSim, FailureHalfWayLeavesNoResultFiles) {
                           o, e),
             1);
   EXPECT_NE(e.str().find("frames"), std::string::npos) << e.str();
-  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "map.png"})
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "frames.csv", "map.png"})
     EXPECT_FALSE(fs::exists(out / "opo" / f)) << f;
   for (const auto& entry : fs::recursive_directory_iterator(out))
     EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();

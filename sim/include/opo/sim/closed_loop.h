@@ -74,6 +74,11 @@ struct SimFrameRecord {
   Eigen::Isometry3d T_world_camera_used = Eigen::Isometry3d::Identity();  // pose given to mapping
   Eigen::Isometry3d T_world_camera_odom = Eigen::Isometry3d::Identity();  // chassis odometry + exact arm
   bool tracking_fallback = false;      // the tracker could not place the frame: not mapped
+  // Estimated poses only: the tracker's verdict, why it fell back, its valid points.
+  std::string tracking_status = "true_pose";  // true_pose | initialised | tracked | odometry_only | fallback
+  std::string tracking_failure;
+  int tracking_valid_points = 0;
+  SensorStats sensor;                  // the sensor model's pixel counts for this frame
   int robot_pixels = 0;                // rendered pixels of the robot's own body
   bool target_complete = false;        // the target's true boxes entirely inside the image
   bool collision = false;              // the chassis footprint overlaps a true object box
