@@ -54,8 +54,8 @@ std::string sim_frames_csv(const SimRun& run) {
     os << std::setprecision(2) << f.t_s << "," << (f.phase == SimPhase::kLookAround ? "look_around" : "observation")
        << "," << f.target_index + 1 << "," << f.tracking_status << "," << f.tracking_valid_points << ","
        << f.sensor.valid << "," << f.sensor.out_of_range << "," << f.sensor.grazing << "," << f.sensor.blurred_invalid
-       << "," << f.sensor.blurred_noisy << "," << f.robot_pixels << "," << std::setprecision(1)
-       << f.max_image_motion_px << "," << (f.target_complete ? 1 : 0) << "," << std::setprecision(4) << e_used << ","
+       << "," << f.sensor.blurred_noisy << "," << f.sensor.robot_pixels << "," << std::setprecision(1)
+       << f.sensor.max_image_motion_px << "," << (f.target_complete ? 1 : 0) << "," << std::setprecision(4) << e_used << ","
        << e_odom << "," << why << "\n";
   }
   return os.str();
@@ -89,7 +89,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
     m.collision_frames += f.collision;
     if (f.phase != SimPhase::kObservation) continue;
     ++m.observation_frames;
-    self += f.robot_pixels > 0;
+    self += f.sensor.robot_pixels > 0;
     complete += f.target_complete;
   }
   const SimTrajectories tr = sim_trajectories(run);

@@ -5,8 +5,8 @@
 #include <ceres/ceres.h>
 
 #include <chrono>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "opo/core/geometry.h"

@@ -307,8 +307,6 @@ class LoopRunner {
         rec.tracking_valid_points = tr.valid_points;
       }
       rec.sensor = st;
-      rec.robot_pixels = st.robot_pixels;
-      rec.max_image_motion_px = st.max_image_motion_px;
       for (const auto& o : scene_.objects) {
         const Eigen::Vector3d c(ef.config_true.x(), ef.config_true.y(), std::min(0.1, o.truth.center.z()));
         if (o.truth.signed_distance(c) < scene_.robot.chassis.footprint_radius_m) rec.collision = true;

@@ -152,11 +152,11 @@ TEST(SimMetrics, FramesShowingTheRobotAreCountedAsSelfObservation) {
     SimFrameRecord rec;
     rec.phase = SimPhase::kObservation;
     rec.config_true = c;
-    rec.robot_pixels = st.robot_pixels;
+    rec.sensor = st;
     run.frames.push_back(rec);
   }
-  EXPECT_EQ(run.frames[0].robot_pixels, 0);
-  EXPECT_GT(run.frames[1].robot_pixels, 500);
+  EXPECT_EQ(run.frames[0].sensor.robot_pixels, 0);
+  EXPECT_GT(run.frames[1].sensor.robot_pixels, 500);
   const apps::SimMetrics m = apps::compute_sim_metrics(*scene, run);
   EXPECT_EQ(m.observation_frames, 4);
   EXPECT_DOUBLE_EQ(m.self_observation_frame_rate, 0.25);

@@ -78,11 +78,9 @@ struct SimFrameRecord {
   std::string tracking_status = "true_pose";  // true_pose | initialised | tracked | odometry_only | fallback
   std::string tracking_failure;
   int tracking_valid_points = 0;
-  SensorStats sensor;                  // the sensor model's pixel counts for this frame
-  int robot_pixels = 0;                // rendered pixels of the robot's own body
+  SensorStats sensor;                  // the sensor model's pixel counts (robot pixels, image motion, ...)
   bool target_complete = false;        // the target's true boxes entirely inside the image
   bool collision = false;              // the chassis footprint overlaps a true object box
-  double max_image_motion_px = 0.0;
 };
 
 struct SimTargetRecord {
