@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "opo/core/geometry.h"
 #include "opo/core/plane.h"
 
 namespace opo {
@@ -262,6 +263,45 @@ void ChassisSpeedPriorFactor::evaluate(const double* const* s, double* r, double
     Eigen::Map<RowJ>(J[0], 2, kStateDim).setZero();
     J[0][kStateVel] = is;
     J[0][kStateDim + kStateVel + 1] = is;
+  }
+}
+
+// ---------------------------------------------------------------- loop bound
+void LoopBoundFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const double is = 1.0 / ctx_->config.sigma_loop_bound_m;
+  const Eigen::Vector2d d(s[0][kStatePose] - ctx_->target_box.center.x(),
+                          s[0][kStatePose + 1] - ctx_->target_box.center.y());
+  const double n = d.norm();
+  // Bound at the azimuth, and its derivative in the azimuth.
+  const int m = static_cast<int>(bound_m_.size());
+  double rb = bound_m_[0], drb = 0.0;
+  if (m > 1) {
+    double u = std::atan2(d.y(), d.x()) / (2 * kPi) * m;
+    if (u < 0) u += m;
+    const int i = std::min(static_cast<int>(u), m - 1);
+    const double a = u - i, r0 = bound_m_[i], r1 = bound_m_[(i + 1) % m];
+    rb = (1 - a) * r0 + a * r1;
+    drb = (r1 - r0) * m / (2 * kPi);
+  }
+  const double e = n - rb;
+  // A hinge with a quadratic onset over the first kOnset metres (no kink at the bound).
+  constexpr double kOnset = 0.01;
+  double g = 0.0, dg = 0.0;
+  if (e >= kOnset) {
+    g = e - 0.5 * kOnset;
+    dg = 1.0;
+  } else if (e > 0) {
+    g = 0.5 * e * e / kOnset;
+    dg = e / kOnset;
+  }
+  r[0] = g * is;
+  if (J && J[0]) {
+    Eigen::Map<RowJ>(J[0], 1, kStateDim).setZero();
+    if (dg > 0 && n > 1e-12) {
+      // d n / d p = d / n; d phi / d p = (-d_y, d_x) / n^2.
+      J[0][kStatePose] = dg * (d.x() / n + drb * d.y() / (n * n)) * is;
+      J[0][kStatePose + 1] = dg * (d.y() / n - drb * d.x() / (n * n)) * is;
+    }
   }
 }
 

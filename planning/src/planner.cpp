@@ -342,11 +342,31 @@ std::optional<Circle> search_initial_circle(const Kinematics& kin, const Observa
   return best;
 }
 
-// Shapes the loop: per azimuth, the smallest radius (down to R_min) from which the view is
+// Per azimuth, the smallest chassis radius at which the footprint keeps `clearance` from the
+// object's box (in the plane): a rounded rectangle around the box, not the circle through its
+// corners, so loops may hug the faces of long objects.
+std::vector<double> box_clearance_radii(const GravityBox& box, double clearance) {
+  std::vector<double> r(kLoopSamples);
+  const double far = 0.5 * box.extent.head<2>().norm() + clearance;
+  for (int k = 0; k < kLoopSamples; ++k) {
+    const double phi = 2 * kPi * k / kLoopSamples;
+    const Eigen::Vector3d u(std::cos(phi), std::sin(phi), 0.0);
+    double lo = 0.0, hi = far;  // the box is convex: the distance grows along the ray
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (box.signed_distance(box.center + mid * u) >= clearance ? hi : lo) = mid;
+    }
+    r[k] = hi;
+  }
+  return r;
+}
+
+// Shapes the loop: per azimuth, the smallest radius (down to r_min) from which the view is
 // still complete and free of the robot, with the circle's posture; then a conservative
-// smoothing (window maximum, then mean). Elongated objects get an elongated loop.
+// smoothing (window maximum, then mean), never closer than r_min. Elongated objects get an
+// elongated loop.
 void shape_loop(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
-                double R_min, const DistanceField* map, Circle* circle) {
+                const std::vector<double>& r_min, const DistanceField* map, Circle* circle) {
   auto ok = [&](double phi, double r) {
     RobotConfig c;
     c << circle_pose(t.box, r, phi), circle->joints;
@@ -357,8 +377,7 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
   std::vector<double> r(kLoopSamples);
   for (int k = 0; k < kLoopSamples; ++k) {
     const double phi = 2 * kPi * k / kLoopSamples;
-    double lo = R_min, hi = circle->radius_m;
-
+    double lo = std::min(r_min[k], circle->radius_m), hi = circle->radius_m;
     if (ok(phi, lo)) {
       r[k] = lo;
       continue;
@@ -378,18 +397,49 @@ void shape_loop(const Kinematics& kin, const ObservationTarget& t, const Planner
   for (int k = 0; k < kLoopSamples; ++k) {
     double sum = 0;
     for (int d = -kMeanWindow; d <= kMeanWindow; ++d) sum += m[(k + d + kLoopSamples) % kLoopSamples];
-    out[k] = std::min(R_far, 1.01 * sum / (2 * kMeanWindow + 1));
+    out[k] = std::max(r_min[k], std::min(R_far, 1.01 * sum / (2 * kMeanWindow + 1)));
   }
   circle->shape = out;
 }
 
+double loop_length(const std::vector<double>& shape) {
+  double len = 0;
+  for (int k = 0; k < kLoopSamples; ++k) {
+    const double a0 = 2 * kPi * k / kLoopSamples, a1 = 2 * kPi * (k + 1) / kLoopSamples;
+    const double r0 = shape[k], r1 = shape[(k + 1) % kLoopSamples];
+    len += std::hypot(r1 * std::cos(a1) - r0 * std::cos(a0), r1 * std::sin(a1) - r0 * std::sin(a0));
+  }
+  return len;
+}
+
+// Path budget: when the loop is longer than `budget`, shrink it toward the object (radius s * r,
+// never below r_min) until it fits; views there may be incomplete, which the optimiser trades
+// against the loop bound. Returns the scale applied (1 = unchanged).
+double fit_loop_budget(const std::vector<double>& r_min, double budget, Circle* circle) {
+  if (circle->shape.empty()) circle->shape.assign(kLoopSamples, circle->radius_m);
+  const std::vector<double> full = circle->shape;
+  auto scaled = [&](double sc) {
+    std::vector<double> r(kLoopSamples);
+    for (int k = 0; k < kLoopSamples; ++k) r[k] = std::max(r_min[k], sc * full[k]);
+    return r;
+  };
+  if (loop_length(full) <= budget) return 1.0;
+  double lo = 0.0, hi = 1.0;  // length grows with the scale
+  for (int it = 0; it < 30; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (loop_length(scaled(mid)) <= budget ? lo : hi) = mid;
+  }
+  circle->shape = scaled(lo);
+  return lo;
+}
+
 // Bends the loop around obstacles: every azimuth whose pose on the circle collides with the map
-// gets the nearest free radius (inward first, down to R_min, then outward up to 1.3 R); the view
+// gets the nearest free radius (inward first, down to r_min, then outward up to 1.3 R); the view
 // there may be incomplete, which the optimiser then improves. Azimuths without any free radius
 // keep the circle (the obstacle factor is left to clear them); false when more than a quarter
 // of the directions have no free radius.
-bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const DistanceField* map, double safety,
-               Circle* circle) {
+bool bend_loop(const Kinematics& kin, const GravityBox& box, const std::vector<double>& r_min,
+               const DistanceField* map, double safety, Circle* circle) {
   if (!map || map->empty()) return true;
   auto free_at = [&](double phi, double r) {
     RobotConfig c;
@@ -410,7 +460,7 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const
       r[k] = r0;
       continue;
     }
-    for (double x = r0 - 0.05; x >= R_min - 1e-9 && r[k] < 0; x -= 0.05)
+    for (double x = r0 - 0.05; x >= r_min[k] - 1e-9 && r[k] < 0; x -= 0.05)
       if (free_at(phi, x)) r[k] = x;
     for (double x = r0 + 0.05; x <= 1.3 * R && r[k] < 0; x += 0.05)
       if (free_at(phi, x)) r[k] = x;
@@ -428,14 +478,14 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, double R_min, const
   }
   circle->shape = out;
   if (blocked > 0)
-    log::warn(log::cat(blocked, " of ", kLoopSamples, " loop directions have no free radius in [", R_min, ", ",
+    log::warn(log::cat(blocked, " of ", kLoopSamples, " loop directions have no free radius in [", *std::min_element(r_min.begin(), r_min.end()), ", ",
                        1.3 * R, "] m; the optimiser's obstacle factor has to clear them"));
   // Mostly blocked (more than a quarter of the directions): no loop worth optimising.
   return blocked <= kLoopSamples / 4;
 }
 
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
-                              int N, double* entry_phi_out) {
+                              int N, double* entry_phi_out, int* n_approach_out = nullptr) {
   const GravityBox& box = req.target.box;
   const double R = circle.radius_m;
   double phi0 = -kPi / 2;
@@ -444,7 +494,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     phi0 = std::atan2(d.y(), d.x());
   }
   *entry_phi_out = phi0;
-  Eigen::Vector3d entry = circle_pose(box, R, phi0);
+  Eigen::Vector3d entry = circle_pose(box, circle.radius_at(phi0), phi0);
   std::vector<RobotConfig> configs;
   // Approach: from the robot's pose to the circle's nearest point (only when it is off it).
   int n_approach = 0;
@@ -470,6 +520,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     }
     phi0 = entry.z() - kPi / 2;  // continue the unwrapped heading
   }
+  if (n_approach_out) *n_approach_out = n_approach;
   const int n_loop = N - n_approach;
   // Loop points, then headings along the path; joint 1 turns the other way by the same angle,
   // so the arm (and the camera) keeps the orientation it has on the circle.
@@ -583,29 +634,59 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     auto searched = search_initial_circle(*kin, req.target, cfg,
                                           std::max(R_min, cfg.initial_radius_scale * R_paper),
                                           std::max(R_min, 2.5 * R_paper));
-    const bool searched_is_free =
-        searched && circle_clear_fraction(*kin, box, searched->radius_m, searched->joints,
-                                          req.map.get(), cfg.obstacle_safety_m) >= 0.999;
-    if (searched_is_free) shape_loop(*kin, req.target, cfg, R_min, req.map.get(), &*searched);
-    opo_circle = searched_is_free ? Result<Circle>(*searched)
-                     : make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
-    // Cluttered surroundings: no free circle at any radius; bend the searched loop around the
-    // obstacles instead.
-    if (!opo_circle) {
-      Circle bent;
-      if (searched) {
-        bent = *searched;
-        // Shape first (per azimuth the smallest radius with a complete, collision-free view;
-        // blocked azimuths keep the circle), then bend what is still blocked.
-        shape_loop(*kin, req.target, cfg, R_min, req.map.get(), &bent);
+    // Per azimuth: no closer than the footprint's clearance from the box's faces; in all no
+    // longer than a fraction of the orbit's circle (paper: 0.85 R vs 0.95 R), so the loop is
+    // shorter than the orbit's; where complete views need more distance the optimiser trades.
+    const std::vector<double> r_min =
+        box_clearance_radii(box, robot.chassis.footprint_radius_m + cfg.object_safety_m);
+    const double budget_m =
+        cfg.max_loop_length_orbit_ratio * 2 * kPi * circle_radius(robot, req.target, cfg, PlanMethod::kOrbit);
+    auto loop_is_free = [&](const Circle& c) {
+      if (!req.map || req.map->empty()) return true;
+      for (int k = 0; k < kLoopSamples; ++k) {
+        RobotConfig rc;
+        const double phi = 2 * kPi * k / kLoopSamples;
+        rc << circle_pose(box, c.radius_at(phi), phi), c.joints;
+        const KinematicState st = kin->compute(rc);
+        for (std::size_t i = 0; i < st.sphere_centers_world.size(); ++i)
+          if (req.map->distance(st.sphere_centers_world[i]) <= robot.spheres[i].radius_m + cfg.obstacle_safety_m)
+            return false;
+      }
+      return true;
+    };
+    if (searched) {
+      Circle loop = *searched;
+      // Shape (per azimuth the smallest radius with a complete, collision-free view, within the
+      // cap), then bend what is still blocked around the obstacles.
+      shape_loop(*kin, req.target, cfg, r_min, req.map.get(), &loop);
+      const double shaped_len = loop_length(loop.shape);
+      const double scale = fit_loop_budget(r_min, budget_m, &loop);
+      loop.radius_m = *std::max_element(loop.shape.begin(), loop.shape.end());
+      log::debug(log::cat("loop: searched R = ", searched->radius_m, " m, shaped length ", shaped_len,
+                          " m, budget ", budget_m, " m, scale ", scale, ", R ",
+                          *std::min_element(loop.shape.begin(), loop.shape.end()), " .. ", loop.radius_m, " m"));
+      if (loop_is_free(loop)) {
+        opo_circle = loop;
+      } else if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &loop)) {
+        log::info(log::cat("no free loop around the object; it bends around obstacles (R <= ", loop.radius_m, " m)"));
+        opo_circle = loop;
       } else {
+        opo_circle = Status::infeasible(
+            "no free space for a loop around the object: more than a quarter of its directions collide with the map");
+      }
+    } else {
+      // No posture sees the object completely from a circle: the paper's circle, grown while
+      // blocked, or bent around obstacles.
+      opo_circle = make_circle(PlanMethod::kOpo, circle_radius(robot, req.target, cfg, PlanMethod::kOpo));
+      if (!opo_circle) {
+        Circle bent;
         bent.radius_m = circle_radius(robot, req.target, cfg, PlanMethod::kOpo);
         bent.joints = look_at_joints(*kin, circle_pose(box, bent.radius_m, -kPi / 2), box.center, default_posture(),
                                      nullptr, nullptr);
-      }
-      if (bend_loop(*kin, box, R_min, req.map.get(), cfg.obstacle_safety_m, &bent)) {
-        log::info(log::cat("no free circle around the object; the loop bends around obstacles (R = ", bent.radius_m, " m)"));
-        opo_circle = bent;
+        if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &bent)) {
+          log::info(log::cat("no free circle around the object; the loop bends around obstacles (R = ", bent.radius_m, " m)"));
+          opo_circle = bent;
+        }
       }
     }
   }
@@ -616,7 +697,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
 
   double phi_opo = 0, phi_orbit = 0;
   Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, cfg.num_states, &phi_orbit);
-  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo) : init_orbit;
+  int n_approach_opo = 0;
+  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo, &n_approach_opo)
+                                   : init_orbit;
   // Same N and Δt for both methods; Δt keeps both initial circles within the speed limits.
   const double dt = std::max(required_dt(*kin, init_opo), required_dt(*kin, init_orbit));
   set_timing(dt, &init_opo);
@@ -644,6 +727,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
 
   Trajectory traj = init_opo;
   const int N = traj.size();
+  std::vector<double> loop_bound_m = opo_circle->shape.empty() ? std::vector<double>{opo_circle->radius_m}
+                                                               : opo_circle->shape;
+  for (double& b : loop_bound_m) b += cfg.loop_bound_slack_m;
   const bool numeric = cfg.jacobians == JacobianMode::kNumeric;
   ceres::Problem::Options popts;
   popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -667,6 +753,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     add(std::make_shared<NonholonomicFactor>(ctx), {s});
     add(std::make_shared<ObstacleFactor>(ctx), {s});
     if (cfg.camera_horizontal) add(std::make_shared<CameraHorizontalFactor>(ctx), {s});
+    if (i >= n_approach_opo) add(std::make_shared<LoopBoundFactor>(ctx, loop_bound_m), {s});
     if (i > 0) {
       add(std::make_shared<SmoothnessFactor>(ctx, dt, SmoothnessFactor::Body::kChassis),
           {traj.states[i - 1].data(), s});

@@ -21,6 +21,9 @@ void visit_fields(PlannerConfig& c, V&& v) {
   v("initial_radius_scale", c.initial_radius_scale);
   v("orbit_radius_scale", c.orbit_radius_scale);
   v("min_clearance_m", c.min_clearance_m);
+  v("max_loop_length_orbit_ratio", c.max_loop_length_orbit_ratio);
+  v("loop_bound_slack_m", c.loop_bound_slack_m);
+  v("sigma_loop_bound_m", c.sigma_loop_bound_m);
   v("completeness_mode", EnumField{reinterpret_cast<int*>(&c.completeness_mode), {"aspect_fit", "hinge"}});
   v("sigma_completeness_px", c.sigma_completeness_px);
   v("hinge_fill_ratio", c.hinge_fill_ratio);
@@ -88,6 +91,8 @@ Status PlannerConfig::validate() const {
   if (num_states < 8) os << "num_states must be at least 8, got " << num_states;
   else if (num_states > 5000) os << "num_states must be at most 5000, got " << num_states;
   else if (!(initial_radius_scale > 0.1 && orbit_radius_scale > 0.1)) os << "radius scales must be > 0.1";
+  else if (!(max_loop_length_orbit_ratio > 0.1)) os << "max_loop_length_orbit_ratio must be > 0.1";
+  else if (!(loop_bound_slack_m >= 0 && sigma_loop_bound_m > 0)) os << "loop_bound_slack_m must be >= 0 and sigma_loop_bound_m > 0";
   else if (!(sigma_completeness_px > 0 && sigma_in_image_px > 0 && sigma_chassis_speed_mps > 0 &&
              in_image_margin_px >= 0 && sigma_self_observation_m > 0 && sigma_end > 0 &&
              sigma_joint_limit_rad > 0 && sigma_speed > 0 && sigma_nonholonomic_mps > 0 &&

@@ -224,6 +224,45 @@ TEST(Factors, LimitAndConstraintJacobians) {
   check_jacobian(pr, {StateVector::Zero()}, false);
   ChassisSpeedPriorFactor sp(ctx);
   check_jacobian(sp, {StateVector::Ones()}, false);
+  // Loop bound (box at (3, 0), bound 1.5 m): active outside, zero with a zero Jacobian inside.
+  LoopBoundFactor lb(ctx, {1.5});
+  // ... and a bound varying with the azimuth (an ellipse-like loop, 72 samples).
+  std::vector<double> shape(72);
+  for (int k = 0; k < 72; ++k) shape[k] = 1.2 + 0.5 * std::abs(std::cos(2 * kPi * k / 72));
+  LoopBoundFactor lb_shaped(ctx, shape);
+  int rows_lb = 0;
+  for (int t = 0; t < 30; ++t) {
+    StateVector s = StateVector::Zero();
+    s[kStatePose] = 3.0 + 3.0 * n(rng);
+    s[kStatePose + 1] = 3.0 * n(rng);
+    rows_lb += check_jacobian(lb, {s});
+    rows_lb += check_jacobian(lb_shaped, {s});
+  }
+  EXPECT_GT(rows_lb, 20);
+  {
+    StateVector s = StateVector::Zero();
+    s[kStatePose] = 3.0 + 1.65;  // azimuth 0: bound 1.7 m, inside
+    double r = 1.0;
+    const double* p[1] = {s.data()};
+    lb_shaped.evaluate(p, &r, nullptr);
+    EXPECT_EQ(r, 0.0);
+    s[kStatePose] = 3.0;
+    s[kStatePose + 1] = 1.65;  // azimuth 90 degrees: bound 1.2 m, 0.45 m outside
+    lb_shaped.evaluate(p, &r, nullptr);
+    EXPECT_NEAR(r, (0.45 - 0.5 * 0.01) / PlannerConfig().sigma_loop_bound_m, 1e-6);
+  }
+  StateVector inside = StateVector::Zero();
+  inside[kStatePose] = 3.5;
+  double r_in = 1.0;
+  const double* p_in[1] = {inside.data()};
+  lb.evaluate(p_in, &r_in, nullptr);
+  EXPECT_EQ(r_in, 0.0);
+  StateVector outside = StateVector::Zero();
+  outside[kStatePose] = 3.0;
+  outside[kStatePose + 1] = 2.0;  // 0.5 m beyond the bound
+  const double* p_out[1] = {outside.data()};
+  lb.evaluate(p_out, &r_in, nullptr);
+  EXPECT_NEAR(r_in, (0.5 - 0.5 * 0.01) / PlannerConfig().sigma_loop_bound_m, 1e-9);  // 1 cm quadratic onset
 }
 
 TEST(Factors, ObstacleJacobian) {

@@ -110,6 +110,24 @@ class ChassisSpeedPriorFactor : public Factor {
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
+// Keeps the chassis within the observation loop: max(0, |p_xy - c_xy| - r(phi)) / sigma (with
+// a 1 cm quadratic onset, so it is C1 in the distance), c the object's centre, r(phi) the bound
+// at the state's azimuth phi about c (bound[k] at phi = 2 pi k / n, linear in between; one value
+// = a circle). As in the paper (the chassis keeps to its 0.85 R circle while the arm does the
+// looking), completeness may move the camera but not widen the loop beyond the orbit's.
+class LoopBoundFactor : public Factor {
+ public:
+  LoopBoundFactor(std::shared_ptr<const PlanningContext> ctx, std::vector<double> bound_m)
+      : Factor(std::move(ctx)), bound_m_(std::move(bound_m)) {}
+  const char* name() const override { return "loop_bound"; }
+  int num_residuals() const override { return 1; }
+  PartMask parts() const override { return {true, false, false, false}; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  std::vector<double> bound_m_;
+};
+
 // Pose (and optionally velocity) of a state pulled to a target (start / end factors).
 class StatePriorFactor : public Factor {
  public:

@@ -19,6 +19,13 @@ struct PlannerConfig {
   double initial_radius_scale = 0.85;   // optimised method's initial circle (paper)
   double orbit_radius_scale = 0.95;     // orbiting baseline's circle (paper)
   double min_clearance_m = 0.15;        // chassis footprint to object box, for any circle
+  // The optimised loop is at most this fraction of the orbit's circle long (paper: initial
+  // circle 0.85 R vs the orbit's 0.95 R); a longer complete-view loop is shrunk toward the object.
+  double max_loop_length_orbit_ratio = 0.9;
+  // The optimiser keeps the chassis within the initial loop's outer radius plus this slack
+  // (hinge with sigma_loop_bound_m); the approach from the start pose is exempt.
+  double loop_bound_slack_m = 0.05;
+  double sigma_loop_bound_m = 0.01;
 
   // Object completeness (paper eq. 19).
   CompletenessMode completeness_mode = CompletenessMode::kAspectFit;
