@@ -1,9 +1,11 @@
 # Living room (paper §7, scene 3): a dining table with three chairs (one cluster), a coffee
 # table with a vase on it (one cluster) and an L-shaped sofa: cluttered, little free space
-# between the groups (the observation loops pass close to the other furniture).
+# between the groups (the observation loops pass close to the other furniture). The room is
+# 12 x 10 m so that every group's observation loop stays inside the walls (in a 9 x 8 m room
+# the sofa's loop, either method's, ran through the wall behind it).
 # AWS RoboMaker small-house furniture. Units: metres, radians.
 name: living_room
-room: {min: [-4.5, -4.0], max: [4.5, 4.0], wall_height_m: 2.5}
+room: {min: [-6.0, -5.0], max: [6.0, 5.0], wall_height_m: 2.5}
 objects:
   - {id: dining_table, label: table, mesh: meshes/aws_KitchenTable_01/aws_KitchenTable_01_visual.DAE, xyz: [-2.0, 1.4, 0.0], yaw_rad: 0.0, cluster: dining}
   - {id: chair_1, label: chair, mesh: meshes/aws_ChairA_01/aws_ChairA_01_visual.DAE, xyz: [-2.62, 0.95, 0.0], yaw_rad: 0.0, cluster: dining}
