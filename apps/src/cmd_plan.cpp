@@ -22,6 +22,7 @@ struct PlanOptions {
   std::string objects;
   std::string object_id;
   std::string start;
+  std::string start_joints;
   std::string method = "opo";
   int states = 0;
   std::string config;
@@ -59,6 +60,13 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
     auto v = parse_number_list(o.start, "--start (x y yaw)", 3);
     if (!v) return report_error(err, cmd, v.status());
     req.start_pose = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
+  }
+  if (!o.start_joints.empty()) {
+    auto v = parse_number_list(o.start_joints, "--start-joints (7 joint angles, rad)", kNumJoints);
+    if (!v) return report_error(err, cmd, v.status());
+    JointVector q;
+    for (int k = 0; k < kNumJoints; ++k) q[k] = (*v)[k];
+    req.start_joints = q;
   }
   PlannerConfig cfg;
   if (!o.config.empty()) {
@@ -131,6 +139,8 @@ Command make_plan_command() {
     sub->add_option("--object-id", o->object_id, "id of the object in --objects");
     sub->add_option("--map", o->map, "OctoMap (.bt/.ot) of obstacles");
     sub->add_option("--start", o->start, "robot's chassis pose \"x y yaw\" (default: on the circle)");
+    sub->add_option("--start-joints", o->start_joints,
+                    "robot's arm joints \"q1 .. q7\" (rad) at the start (default: the loop's posture)");
     sub->add_option("--method", o->method, "opo (optimised) or orbit (baseline)")
         ->check(CLI::IsMember({"opo", "orbit"}))->capture_default_str();
     sub->add_option("--states", o->states, "number of states N (default: config, 240)")->check(CLI::Range(8, 5000));

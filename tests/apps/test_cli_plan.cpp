@@ -48,7 +48,9 @@ TEST(CliPlan, WritesPlanCameraTrajectoryAndFigure) {
   EXPECT_EQ((*j)["states"].size(), 240u);
   EXPECT_EQ((*j)["execution"].size(), 240u);
   EXPECT_EQ((*j)["states"][0]["joints"].size(), 7u);
-  EXPECT_GE((*j)["metrics"]["completeness_rate"].get<double>(), 0.95);
+  // The loop is held to 0.9 of the orbit's circle length, which costs this box a few complete
+  // views (measured 0.927; 1.000 without the path budget).
+  EXPECT_GE((*j)["metrics"]["completeness_rate"].get<double>(), 0.9);
   EXPECT_TRUE((*j)["solver"]["optimised"].get<bool>());
   // camera.tum: a header line, then 240 lines of exactly 8 columns.
   std::ifstream tum(out / "camera.tum");
@@ -125,7 +127,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--map", "/nonexistent.bt"}, 2, "map '/nonexistent.bt' does not exist"},
         BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--config", "/nonexistent.yaml"}, 2, "planner config: file '/nonexistent.yaml' does not exist"},
         BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--states", "3"}, 2, "--states"},
-        BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--method", "spiral"}, 2, "--method"}),
+        BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--method", "spiral"}, 2, "--method"},
+        BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--start-joints", "1.57 0 0 0.3 0 0"}, 2,
+                "--start-joints (7 joint angles, rad): expected 7 numbers, got 6"},
+        BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--start-joints", "1.57 0 0 0.3 0 0 9"}, 2,
+                "start joints are outside the joint limits"}),
     [](const auto& info) { return "case" + std::to_string(info.index); });
 
 TEST(CliPlan, UnwritableOutputFolder) {
