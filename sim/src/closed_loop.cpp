@@ -9,6 +9,7 @@
 #include "opo/core/geometry.h"
 #include "opo/core/log.h"
 #include "opo/planning/distance_field.h"
+#include "opo/planning/plan_metrics.h"
 #include "opo/planning/timing.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/robot_body.h"
@@ -151,6 +152,16 @@ class LoopRunner {
       rec.planning_time_s = plan->planning_time_s;
       const TimedTrajectory timing = time_parameterize(*kin_, exec_traj);
       rec.execution_time_s = timing.execution_time_s;
+      {
+        // The plan as the planner saw it (its map, its box, from the estimated start).
+        const PlanMetrics pm = evaluate_plan(*kin_, plan->trajectory, time_parameterize(*kin_, plan->trajectory),
+                                             req.target, req.map.get(), plan->planning_time_s);
+        std::ostringstream os;
+        os << "  plan (box yaw " << best->box.yaw_rad << " rad, loop R " << plan->circle_radius_m
+           << " m): completeness " << pm.completeness_rate << ", self-observation " << pm.self_observation_rate
+           << ", collisions " << pm.collision_count << ", chassis path " << pm.chassis_path_length_m << " m";
+        log::debug(os.str());
+      }
       const double before = path_;
       const std::vector<GravityBox> truth = truth_boxes(rec.truth_ids);
       const std::size_t f0 = run_.frames.size();
