@@ -656,8 +656,8 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     };
     if (searched) {
       Circle loop = *searched;
-      // Shape (per azimuth the smallest radius with a complete, collision-free view, within the
-      // cap), then bend what is still blocked around the obstacles.
+      // Shape (per azimuth the smallest radius with a complete, collision-free view), hold it to
+      // the path budget, then bend what is still blocked around the obstacles.
       shape_loop(*kin, req.target, cfg, r_min, req.map.get(), &loop);
       const double shaped_len = loop_length(loop.shape);
       const double scale = fit_loop_budget(r_min, budget_m, &loop);
