@@ -72,6 +72,38 @@ INSTANTIATE_TEST_SUITE_P(Objects, PlannerBeatsOrbit,
                                            ObjectCase{"chair", 0.5, 0.5, 0.5, kMinCompleteness}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+TEST(Planner, PathBudgetHoldsALowLongObjectsLoopInsideTheOrbitsCircle) {
+  // The bedroom's nightstand pair (1.63 x 0.47 x 0.67 m), start on the loop, no map: the
+  // complete-view loop is longer than the budget (0.9 x the orbit's circle), so it is shrunk
+  // toward the box's faces, never closer than the footprint's clearance. Measured: 8.60 m and
+  // completeness 0.996 with the budget, 8.97 m and 1.000 without, the orbit 9.23 m.
+  constexpr double kClearanceTolM = 0.05;  // the optimiser's hinges are soft
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(1.0, -2.0, 1.63, 0.47, 0.67, 0.3));
+  const Evaluated opo = plan_and_evaluate(req, PlanMethod::kOpo);
+  const Evaluated orbit = plan_and_evaluate(req, PlanMethod::kOrbit);
+  PlannerConfig unlimited;
+  unlimited.max_loop_length_orbit_ratio = 10.0;
+  const Evaluated free_loop = plan_and_evaluate(req, PlanMethod::kOpo, unlimited);
+  std::printf("budget: path %.2f m, completeness %.3f | no budget: %.2f m, %.3f | orbit %.2f m\n",
+              opo.metrics.chassis_path_length_m, opo.metrics.completeness_rate,
+              free_loop.metrics.chassis_path_length_m, free_loop.metrics.completeness_rate,
+              orbit.metrics.chassis_path_length_m);
+  EXPECT_LT(opo.metrics.chassis_path_length_m, 0.95 * orbit.metrics.chassis_path_length_m);
+  EXPECT_LT(opo.metrics.chassis_path_length_m, 0.98 * free_loop.metrics.chassis_path_length_m);
+  EXPECT_GE(free_loop.metrics.completeness_rate, opo.metrics.completeness_rate);
+  EXPECT_GE(opo.metrics.completeness_rate, kMinCompleteness);
+  EXPECT_EQ(opo.metrics.self_observation_rate, 0.0);
+  EXPECT_EQ(opo.metrics.collision_count, 0);
+  const RobotModel& robot = test::bundled_kinematics()->robot();
+  const PlannerConfig cfg;
+  const GravityBox& box = req.target.box;
+  for (const auto& st : opo.plan.trajectory.states) {
+    const double d = box.signed_distance(Eigen::Vector3d(st[kStatePose], st[kStatePose + 1], box.center.z()));
+    EXPECT_GE(d, robot.chassis.footprint_radius_m + cfg.object_safety_m - kClearanceTolM);
+  }
+}
+
 TEST(Planner, StartOffTheCircleApproachesFirst) {
   PlanRequest req;
   req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 0.8, 0.9));
