@@ -201,22 +201,26 @@ Eigen::Vector3d circle_pose(const GravityBox& box, double R, double phi) {
   return {box.center.x() + R * std::cos(phi), box.center.y() + R * std::sin(phi), phi + kPi / 2};
 }
 
+// Whether every robot sphere, with the chassis on the loop at azimuth phi and radius r and the
+// arm at q, keeps `safety` from the map's occupied space (no map: free).
+bool pose_is_free(const Kinematics& kin, const GravityBox& box, double phi, double r, const JointVector& q,
+                  const DistanceField* map, double safety) {
+  if (!map || map->empty()) return true;
+  RobotConfig c;
+  c << circle_pose(box, r, phi), q;
+  const KinematicState s = kin.compute(c);
+  for (std::size_t k = 0; k < s.sphere_centers_world.size(); ++k)
+    if (map->distance(s.sphere_centers_world[k]) <= kin.robot().spheres[k].radius_m + safety) return false;
+  return true;
+}
+
 // Fraction of circle samples whose chassis spheres are clear of the map.
 double circle_clear_fraction(const Kinematics& kin, const GravityBox& box, double R,
                              const JointVector& q, const DistanceField* map, double safety) {
   if (!map || map->empty()) return 1.0;
   int clear = 0;
   constexpr int kSamples = 72;
-  for (int i = 0; i < kSamples; ++i) {
-    RobotConfig c;
-    c << circle_pose(box, R, 2 * kPi * i / kSamples), q;
-    const KinematicState s = kin.compute(c);
-    bool ok = true;
-    for (std::size_t k = 0; k < s.sphere_centers_world.size() && ok; ++k) {
-      ok = map->distance(s.sphere_centers_world[k]) > kin.robot().spheres[k].radius_m + safety;
-    }
-    clear += ok;
-  }
+  for (int i = 0; i < kSamples; ++i) clear += pose_is_free(kin, box, 2 * kPi * i / kSamples, R, q, map, safety);
   return double(clear) / kSamples;
 }
 
@@ -441,14 +445,7 @@ double fit_loop_budget(const std::vector<double>& r_min, double budget, Circle* 
 bool bend_loop(const Kinematics& kin, const GravityBox& box, const std::vector<double>& r_min,
                const DistanceField* map, double safety, Circle* circle) {
   if (!map || map->empty()) return true;
-  auto free_at = [&](double phi, double r) {
-    RobotConfig c;
-    c << circle_pose(box, r, phi), circle->joints;
-    const KinematicState s = kin.compute(c);
-    for (std::size_t k = 0; k < s.sphere_centers_world.size(); ++k)
-      if (map->distance(s.sphere_centers_world[k]) <= kin.robot().spheres[k].radius_m + safety) return false;
-    return true;
-  };
+  auto free_at = [&](double phi, double r) { return pose_is_free(kin, box, phi, r, circle->joints, map, safety); };
   std::vector<double> r(kLoopSamples);
   const double R = circle->radius_m;
   int blocked = 0;
@@ -642,15 +639,10 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     const double budget_m =
         cfg.max_loop_length_orbit_ratio * 2 * kPi * circle_radius(robot, req.target, cfg, PlanMethod::kOrbit);
     auto loop_is_free = [&](const Circle& c) {
-      if (!req.map || req.map->empty()) return true;
       for (int k = 0; k < kLoopSamples; ++k) {
-        RobotConfig rc;
         const double phi = 2 * kPi * k / kLoopSamples;
-        rc << circle_pose(box, c.radius_at(phi), phi), c.joints;
-        const KinematicState st = kin->compute(rc);
-        for (std::size_t i = 0; i < st.sphere_centers_world.size(); ++i)
-          if (req.map->distance(st.sphere_centers_world[i]) <= robot.spheres[i].radius_m + cfg.obstacle_safety_m)
-            return false;
+        if (!pose_is_free(*kin, box, phi, c.radius_at(phi), c.joints, req.map.get(), cfg.obstacle_safety_m))
+          return false;
       }
       return true;
     };

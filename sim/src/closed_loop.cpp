@@ -152,7 +152,7 @@ class LoopRunner {
       rec.planning_time_s = plan->planning_time_s;
       const TimedTrajectory timing = time_parameterize(*kin_, exec_traj);
       rec.execution_time_s = timing.execution_time_s;
-      {
+      if (log::level() == log::Level::kDebug) {
         // The plan as the planner saw it (its map, its box, from the estimated start).
         const PlanMetrics pm = evaluate_plan(*kin_, plan->trajectory, time_parameterize(*kin_, plan->trajectory),
                                              req.target, req.map.get(), plan->planning_time_s);
