@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "map_outputs.h"
+#include "opo/core/geometry.h"
 #include "opo/core/io.h"
 #include "opo/core/log.h"
 #include "opo/datasets/tum.h"
@@ -71,9 +72,19 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   if (o.describe) {
     out << "scene " << scene->name << " (" << *path << "): room " << scene->room_min.transpose() << " .. "
         << scene->room_max.transpose() << "\n";
-    for (const auto& ob : scene->objects)
+    for (const auto& ob : scene->objects) {
       out << "  " << ob.id << " (" << ob.label << ", cluster " << ob.cluster << "): centre " << ob.truth.center.transpose()
-          << ", extent " << ob.truth.extent.transpose() << ", yaw " << ob.truth.yaw_rad << "\n";
+          << ", extent " << ob.truth.extent.transpose() << ", yaw " << ob.truth.yaw_rad;
+      std::vector<double> others;  // equally tight boxes at another yaw (more than 0.1 degree off)
+      for (double y : ob.truth_equivalent_yaws_rad)
+        if (std::abs(y - ob.truth.yaw_rad) > 0.1 * kPi / 180.0) others.push_back(y);
+      if (!others.empty()) {
+        out << " (as tight at yaw";
+        for (double y : others) out << " " << y;
+        out << ")";
+      }
+      out << "\n";
+    }
     return 0;
   }
   std::vector<PlanMethod> methods;

@@ -63,7 +63,7 @@ std::string sim_frames_csv(const SimRun& run) {
 
 std::vector<LabelledBox> truth_boxes(const Scene& scene) {
   std::vector<LabelledBox> out;
-  for (const auto& o : scene.objects) out.push_back({o.id, o.label, o.truth});
+  for (const auto& o : scene.objects) out.push_back({o.id, o.label, o.truth, o.truth_equivalent_yaws_rad});
   return out;
 }
 

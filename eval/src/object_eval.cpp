@@ -44,6 +44,11 @@ MapScore evaluate_object_map(const std::vector<LabelledBox>& truth, const std::v
       s.iou_3d = iou_3d(e.box, truth[t].box);
       s.trans_err_m = translation_error_m(e.box, truth[t].box);
       s.rot_err_rad = rotation_error_rad(e.box, truth[t].box);
+      for (double yaw : truth[t].equivalent_yaws_rad) {
+        GravityBox alt = truth[t].box;
+        alt.yaw_rad = yaw;
+        s.rot_err_rad = std::min(s.rot_err_rad, rotation_error_rad(e.box, alt));
+      }
       m.mean_trans_err_m += s.trans_err_m;
       m.mean_rot_err_rad += s.rot_err_rad;
       ++matched;

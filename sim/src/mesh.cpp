@@ -4,6 +4,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "opo/core/geometry.h"
@@ -74,6 +75,44 @@ GravityBox mesh_box(const TriangleMesh& m, const Eigen::Vector3d& xyz, double ya
   b.yaw_rad = yaw;
   b.center = xyz + Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * c_local;
   return b;
+}
+
+std::vector<double> mesh_equivalent_yaws(const TriangleMesh& m, double yaw, double area_tolerance) {
+  std::vector<double> out;
+  if (m.vertices.empty()) return out;
+  auto area = [&](double a) {
+    const double c = std::cos(a), s = std::sin(a);
+    double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
+    for (const auto& v : m.vertices) {
+      const double x = c * v.x() + s * v.y(), y = -s * v.x() + c * v.y();
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+    return (x1 - x0) * (y1 - y0);
+  };
+  // A(theta) has period 90 degrees; sample it every half degree and refine each local minimum.
+  constexpr int kSteps = 180;
+  constexpr double kStep = 0.5 * kPi / kSteps;
+  std::vector<double> a(kSteps);
+  for (int k = 0; k < kSteps; ++k) a[k] = area(k * kStep);
+  const double limit = (1.0 + area_tolerance) * a[0];
+  for (int k = 0; k < kSteps; ++k) {
+    const double prev = a[(k + kSteps - 1) % kSteps], next = a[(k + 1) % kSteps];
+    if (!(a[k] <= prev && a[k] < next)) continue;
+    // Golden-section refinement within one step on either side.
+    double lo = (k - 1) * kStep, hi = (k + 1) * kStep;
+    for (int it = 0; it < 30; ++it) {
+      const double m1 = hi - 0.618034 * (hi - lo), m2 = lo + 0.618034 * (hi - lo);
+      if (area(m1) < area(m2)) hi = m2;
+      else lo = m1;
+    }
+    // A box turned by 90 degrees is the same box: theta in (-45, 45] degrees.
+    const double theta = std::remainder(0.5 * (lo + hi), 0.5 * kPi);
+    if (area(theta) <= limit) out.push_back(yaw + theta);
+  }
+  return out;
 }
 
 }  // namespace opo

@@ -72,6 +72,7 @@ Result<Scene> load_scene(const std::string& path) {
       if (!mesh) o.child("mesh").fail(mesh.status().message());
       TriangleMesh local = mesh->transformed(Eigen::Isometry3d::Identity(), so.scale);
       so.truth = mesh_box(local, so.xyz, so.yaw_rad);
+      so.truth_equivalent_yaws_rad = mesh_equivalent_yaws(local, so.yaw_rad);
       so.mesh_world = local.transformed(se2_to_se3(so.xyz.x(), so.xyz.y(), so.yaw_rad) *
                                         Eigen::Translation3d(0, 0, so.xyz.z()));
       for (const auto& c : so.truth.corners()) {

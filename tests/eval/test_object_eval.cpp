@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "opo/core/geometry.h"
+
 namespace opo {
 namespace {
 
@@ -38,6 +40,28 @@ TEST(ObjectEval, EachEstimateMatchesOnceAndFarEstimatesDoNot) {
   EXPECT_EQ(*s.objects[0].estimate_id, "x");  // the larger overlap wins
   EXPECT_FALSE(s.objects[1].estimate_id.has_value());
   EXPECT_EQ(s.missed, 1);
+}
+
+// A truth with a second equally tight orientation (the vase): an estimate at that orientation
+// has no rotation error; other measures do not change.
+TEST(ObjectEval, RotationErrorIsToTheNearestEquivalentTrueYaw) {
+  constexpr double kDeg = kPi / 180.0;
+  LabelledBox t = box("vase", "vase", 0, 0, 0.1);
+  t.box.extent = {0.09, 0.12, 0.3};
+  LabelledBox e = t;
+  e.id = "e";
+  e.box.yaw_rad = -40.0 * kDeg;
+  const MapScore plain = evaluate_object_map({t}, {e});
+  EXPECT_NEAR(plain.objects[0].rot_err_rad, 40.0 * kDeg, kTol);
+  t.equivalent_yaws_rad = {2.0 * kDeg, -41.0 * kDeg};
+  const MapScore eq = evaluate_object_map({t}, {e});
+  EXPECT_NEAR(eq.objects[0].rot_err_rad, 1.0 * kDeg, kTol);
+  EXPECT_NEAR(eq.mean_rot_err_rad, 1.0 * kDeg, kTol);
+  EXPECT_NEAR(eq.objects[0].size_iou, plain.objects[0].size_iou, kTol);
+  EXPECT_NEAR(eq.objects[0].iou_3d, plain.objects[0].iou_3d, kTol);
+  // Modulo a quarter turn: an estimate at +50 degrees is the box at -40 degrees.
+  e.box.yaw_rad = 50.0 * kDeg;
+  EXPECT_NEAR(evaluate_object_map({t}, {e}).objects[0].rot_err_rad, 1.0 * kDeg, kTol);
 }
 
 }  // namespace

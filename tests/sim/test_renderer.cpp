@@ -68,5 +68,30 @@ TEST(Mesh, AwsBedHasItsMeasuredSize) {
   EXPECT_NEAR(lo.z(), 0.0, 0.02);  // stands on the floor
 }
 
+// Equally tight boxes at other yaws: none for a box or the (rectangular) bed; for the vase with
+// flowers (footprint area 0.01087 m^2 at yaw 0, 0.01085 m^2 near -40 degrees) two.
+TEST(Mesh, EquivalentYawsOfTheTightestBox) {
+  constexpr double kYawTolRad = 0.5 * kPi / 180.0;  // the minima are refined far below a degree
+  const double yaw = 0.3;
+  const TriangleMesh box = TriangleMesh::box({-1, -0.5f, 0}, {1, 0.5f, 1});
+  for (double y : mesh_equivalent_yaws(box, yaw)) EXPECT_NEAR(y, yaw, kYawTolRad);
+  auto bed = load_mesh(std::string(OPO_DATASETS_DIR) + "/meshes/aws_Bed_01/aws_Bed_01_visual.DAE");
+  ASSERT_TRUE(bed.is_ok());
+  const std::vector<double> bed_yaws = mesh_equivalent_yaws(*bed, yaw);
+  ASSERT_FALSE(bed_yaws.empty());  // its own yaw is a minimum
+  for (double y : bed_yaws) EXPECT_NEAR(y, yaw, kYawTolRad);
+  auto vase = load_mesh(std::string(OPO_DATASETS_DIR) + "/meshes/aws_Vase_01/aws_Vase_01_visual.DAE");
+  ASSERT_TRUE(vase.is_ok());
+  const std::vector<double> vase_yaws = mesh_equivalent_yaws(*vase, 0.0);
+  bool quarter_off = false;
+  for (double y : vase_yaws) {
+    EXPECT_LE(std::abs(y), kPi / 4 + 1e-9);
+    quarter_off |= std::abs(y + 40.4 * kPi / 180) < 2 * kYawTolRad;
+  }
+  EXPECT_TRUE(quarter_off) << "expected an equally tight box near -40.4 degrees";
+  // With no tolerance for a larger area, only minima at most as large as yaw 0's remain.
+  EXPECT_LE(mesh_equivalent_yaws(*vase, 0.0, 0.0).size(), vase_yaws.size());
+}
+
 }  // namespace
 }  // namespace opo

@@ -20,6 +20,9 @@ struct SceneObject {
   double scale = 1.0;
   TriangleMesh mesh_world;  // placed
   GravityBox truth;         // ground-truth gravity-aligned box
+  // Yaws at which the mesh's gravity-aligned box is as tight (mesh_equivalent_yaws):
+  // rotation errors are measured to the nearest of truth.yaw_rad and these.
+  std::vector<double> truth_equivalent_yaws_rad;
 };
 
 struct Scene {
