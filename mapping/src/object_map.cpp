@@ -194,21 +194,7 @@ void ObjectMap::refit(MapObject* o) const {
     return;
   }
   o->fitted_from_sdf = false;
-  // Too few surface voxels (a small or thin object: silhouette voxels are often seen through):
-  // the fused points, without those the SDF places well in front of or behind the surface -
-  // depth noise smears a small object's points along the viewing directions (the living room's
-  // vase: 7.8 x 16.1 cm from all its points, 7.9 x 11.7 cm from these, truly 9.0 x 12.1 cm).
-  const std::vector<Eigen::Vector3f>& fused = o->points.empty() ? o->partial_points : o->points;
-  if (o->sdf && !o->points.empty()) {
-    std::vector<Eigen::Vector3f> near = o->sdf->near_surface(fused, config_.fallback_max_abs_sdf * o->sdf->truncation_m());
-    if (static_cast<double>(near.size()) >= config_.fallback_min_kept * static_cast<double>(fused.size())) {
-      o->box = fit_gravity_box(near, config_.box_percentile);
-      o->ellipsoid = o->box.circumscribed_ellipsoid();
-      o->ellipsoid.radii /= std::sqrt(3.0);
-      return;
-    }
-  }
-  o->box = fit_gravity_box(fused, config_.box_percentile);
+  o->box = fit_gravity_box(o->points.empty() ? o->partial_points : o->points, config_.box_percentile);
   o->ellipsoid = o->box.circumscribed_ellipsoid();
   o->ellipsoid.radii /= std::sqrt(3.0);  // inscribed: semi-axes = half extents
 }

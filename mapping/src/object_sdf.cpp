@@ -134,18 +134,6 @@ double ObjectSdf::sdf(const Eigen::Vector3d& p) const {
   return sdf_[index(x, y, z)];
 }
 
-std::vector<Eigen::Vector3f> ObjectSdf::near_surface(const std::vector<Eigen::Vector3f>& points,
-                                                     double max_abs_sdf_m) const {
-  std::vector<Eigen::Vector3f> out;
-  for (const auto& p : points) {
-    int x, y, z;
-    if (!cell_of(p.cast<double>(), &x, &y, &z)) continue;
-    const int i = index(x, y, z);
-    if (weight_[i] > 0.0f && std::abs(sdf_[i]) < max_abs_sdf_m) out.push_back(p);
-  }
-  return out;
-}
-
 void ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q) const {
   const std::vector<Eigen::Vector3f> pts = surface_points();
   *box = fit_gravity_box(pts, q);

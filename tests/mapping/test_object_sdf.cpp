@@ -107,43 +107,5 @@ TEST(ObjectSdf, SeenFromOneSideTheFitStaysBounded) {
   EXPECT_LE(ell.radii.maxCoeff(), truth.extent.maxCoeff());
 }
 
-// Fused points of a small object smeared by depth noise along one viewing direction: the points
-// the SDF places well in front of or behind the surface are dropped, the surface's are kept.
-TEST(ObjectSdf, NearSurfaceDropsPointsTheViewsSawAsFreeOrHidden) {
-  constexpr double kSmearM = 0.05;        // stray points this far along the view direction
-  constexpr double kKeepM = 0.03;         // half the truncation: what the object map uses
-  GravityBox truth;
-  truth.center = {2.0, 0.0, 0.15};
-  truth.extent = {0.09, 0.12, 0.3};     // the living room's vase, as a box
-  const PinholeCamera K{525, 525, 320, 240, 640, 480};
-  ObjectSdf sdf(truth, 0.02, 0.06, 0.4);
-  DepthImage depth;
-  std::vector<std::uint8_t> mask;
-  std::vector<Eigen::Vector3f> surface;
-  for (int k = 0; k < 12; ++k) {
-    const double a = 2 * kPi * k / 12;
-    const Eigen::Vector3d eye = truth.center + Eigen::Vector3d(1.5 * std::cos(a), 1.5 * std::sin(a), 0.8);
-    const Eigen::Isometry3d T = look_at(eye, truth.center);
-    render(truth, K, T, &depth, &mask);
-    sdf.integrate(depth, mask, K, T);
-    for (int v = 0; v < K.height; v += 4)
-      for (int u = 0; u < K.width; u += 4)
-        if (mask[v * K.width + u])
-          surface.push_back((T * K.backproject({u + 0.5, v + 0.5}, depth.depth_m[v * K.width + u])).cast<float>());
-  }
-  const Eigen::Vector3f dir = Eigen::Vector3f(1, 1, 0).normalized();
-  std::vector<Eigen::Vector3f> stray;
-  for (int k = -1; k <= 1; k += 2)
-    for (int z = 2; z < 14; ++z) stray.push_back(truth.center.cast<float>() + Eigen::Vector3f(0, 0, z * 0.02f - 0.15f) +
-                                                  k * static_cast<float>(0.5 * truth.extent.head<2>().norm() + kSmearM) * dir);
-  std::vector<Eigen::Vector3f> all = surface;
-  all.insert(all.end(), stray.begin(), stray.end());
-  const std::vector<Eigen::Vector3f> kept = sdf.near_surface(all, kKeepM);
-  EXPECT_TRUE(sdf.near_surface(stray, kKeepM).empty());
-  EXPECT_GE(static_cast<double>(sdf.near_surface(surface, kKeepM).size()), 0.95 * static_cast<double>(surface.size()));
-  EXPECT_TRUE(sdf.near_surface({Eigen::Vector3f(9, 9, 9)}, kKeepM).empty());  // outside the grid
-  EXPECT_LT(kept.size(), all.size());
-}
-
 }  // namespace
 }  // namespace opo

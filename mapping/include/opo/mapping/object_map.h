@@ -33,10 +33,6 @@ struct ObjectMapConfig {
   double sdf_truncation_m = 0.06;
   double sdf_margin_m = 0.4;            // grid = first box inflated by this much
   int min_surface_points = 200;         // below: fit to the fused points instead of the SDF
-  // ... those within this fraction of the SDF's truncation of its surface, when at least
-  // fallback_min_kept of them are (else all of them: the SDF is still too sparse to judge).
-  double fallback_max_abs_sdf = 0.5;
-  double fallback_min_kept = 0.5;
   // Detection crops are segmented at half resolution (every other pixel and row): 4x fewer
   // pixels; the mask is expanded back to full resolution for the SDF.
   int crop_pixel_stride = 2;

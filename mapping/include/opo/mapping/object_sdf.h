@@ -34,11 +34,6 @@ class ObjectSdf {
   bool observed_free(const Eigen::Vector3d& p) const;
   // Signed distance at p (truncated; +truncation where unobserved).
   double sdf(const Eigen::Vector3d& p) const;
-  // The points whose fused signed distance is within max_abs_sdf_m of the surface: drops points
-  // in space the views saw in front of or behind the surface (depth noise, motion blur) and
-  // points outside the grid or never fused.
-  std::vector<Eigen::Vector3f> near_surface(const std::vector<Eigen::Vector3f>& points, double max_abs_sdf_m) const;
-  double truncation_m() const { return trunc_; }
 
   // Box from the zero level set (yaw minimising the footprint, robust extents); ellipsoid from a
   // linear least-squares quadric fit to the same points in the box frame, shrunk until at most
