@@ -15,7 +15,7 @@ namespace opo {
 struct LabelledBox {
   std::string id, label;
   GravityBox box;
-  // Truth only: other yaws at which the object's box is as tight as box.yaw_rad (an object
+  // Truth only: the yaws at which the object's box is as tight as at box.yaw_rad (an object
   // without a well-defined orientation, such as a vase with flowers); the rotation error is
   // measured to the nearest of them.
   std::vector<double> equivalent_yaws_rad = {};
