@@ -68,8 +68,8 @@ TEST(Mesh, AwsBedHasItsMeasuredSize) {
   EXPECT_NEAR(lo.z(), 0.0, 0.02);  // stands on the floor
 }
 
-// Equally tight boxes at other yaws: none for a box or the (rectangular) bed; for the vase with
-// flowers (footprint area 0.01087 m^2 at yaw 0, 0.01085 m^2 near -40 degrees) two.
+// Equally tight boxes: only the own yaw for a box or the (rectangular) bed; for the vase with
+// flowers (footprint area 0.01087 m^2 at yaw 0, 0.01085 m^2 near -40 degrees) also another.
 TEST(Mesh, EquivalentYawsOfTheTightestBox) {
   constexpr double kYawTolRad = 0.5 * kPi / 180.0;  // the minima are refined far below a degree
   const double yaw = 0.3;
