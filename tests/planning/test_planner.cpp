@@ -118,6 +118,43 @@ TEST(Planner, StartOffTheCircleApproachesFirst) {
   EXPECT_GT(e.metrics.completeness_rate, 0.6);       // the approach is not yet looking
 }
 
+TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
+  // The living room's sofa round (a sim run at seed 1): the arm still holds the coffee table's
+  // loop posture, the sofa cluster is 3 m away. With the start velocity free the optimiser
+  // jumped state 1 by 2.06 rad in one joint and the arm swept past the camera (self-observation
+  // 0.0017 of the samples, 17 frames with robot pixels in the run); from rest the largest step
+  // is 0.56 rad.
+  constexpr double kMaxJointStepRad = 1.0;
+  PlanRequest req;
+  GravityBox sofa;
+  sofa.center = {2.261805, 1.58206053, 0.486840367};
+  sofa.yaw_rad = 0.0287741453;
+  sofa.extent = {2.34524412, 2.26376494, 0.932335377};
+  req.target = ObservationTarget::from_box(sofa);
+  req.start_pose = Eigen::Vector3d(0.251241494, -0.902051049, 9.96942348);
+  JointVector q;
+  q << 2.55597806, -1.15699805, -0.275803455, 1.29390672, -0.181100368, 0.230761864, -0.47533388;
+  req.start_joints = q;
+  const Evaluated e = plan_and_evaluate(req, PlanMethod::kOpo);
+  const auto& st = e.plan.trajectory.states;
+  ASSERT_GT(st.size(), 2u);
+  EXPECT_EQ(st.front().segment<kNumJoints>(kStateJointVel).norm(), 0.0);  // starts at rest
+  double max_step = 0.0;
+  for (std::size_t i = 1; i < st.size(); ++i)
+    max_step = std::max(max_step, (st[i].segment<kNumJoints>(kStateJoints) - st[i - 1].segment<kNumJoints>(kStateJoints))
+                                      .cwiseAbs()
+                                      .maxCoeff());
+  EXPECT_LT(max_step, kMaxJointStepRad);
+  EXPECT_EQ(e.metrics.self_observation_rate, 0.0);
+  EXPECT_EQ(e.metrics.collision_count, 0);
+  EXPECT_GE(e.metrics.completeness_rate, kMinCompleteness);
+
+  PlannerConfig free_start;
+  free_start.start_at_rest = false;  // what it fixes
+  const Evaluated f = plan_and_evaluate(req, PlanMethod::kOpo, free_start);
+  EXPECT_GT(f.metrics.self_observation_rate, 0.0);
+}
+
 TEST(Planner, InfeasibleAndInvalidRequests) {
   auto kin = test::bundled_kinematics();
   PlanRequest req;

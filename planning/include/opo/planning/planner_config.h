@@ -49,7 +49,12 @@ struct PlannerConfig {
   // Start / end (paper Fig. 2).
   EndMode end_mode = EndMode::kPose;
   double sigma_end = 0.01;    // m or rad
-  bool start_at_rest = false; // also fix the start velocity to zero
+  // Also fix the start velocity to zero: the robot plans from standstill (opo plan takes no start
+  // velocity; in the simulator every plan starts where the last one stopped). Left free, the
+  // optimiser buys a smooth-looking jump of the first states with a start velocity the robot
+  // does not have: the arm flails past the camera (measured: a 2.1 rad joint step, robot pixels
+  // in 17 frames).
+  bool start_at_rest = true;
 
   // Limits.
   double joint_limit_margin_rad = 0.02;
