@@ -18,7 +18,8 @@ json::Json object_map_json(const ObjectMap& objects) {
                               {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
                               {"radii", json::from_vector(ob.ellipsoid.radii)}}},
                             {"n_observations", ob.n_observations},
-                            {"n_points", ob.points.size()}});
+                            {"n_points", ob.points.size()},
+                            {"box_from", ob.fitted_from_sdf ? "sdf" : "points"}});
   }
   j["clusters"] = json::Json::array();
   for (const auto& c : objects.clusters()) {

@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "opo/core/geometry.h"
+#include "opo/perception/cloud.h"
 
 namespace opo {
 namespace {
@@ -17,20 +18,106 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+long long voxel_key(const Eigen::Vector3f& p, double voxel) {
+  const Eigen::Vector3i c = (p.cast<double>() / voxel).array().floor().cast<int>();
+  return voxel_cell_key(c.x(), c.y(), c.z());
+}
+
+std::unordered_map<long long, std::size_t> voxel_index(const std::vector<Eigen::Vector3f>& pts, double voxel) {
+  std::unordered_map<long long, std::size_t> index;
+  index.reserve(pts.size() * 2);
+  for (std::size_t i = 0; i < pts.size(); ++i) index.emplace(voxel_key(pts[i], voxel), i);
+  return index;
+}
+
 }  // namespace
 
-GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q) {
+double weighted_percentile(std::vector<std::pair<double, float>>* values, double q) {
+  auto& v = *values;
+  if (v.empty()) return 0.0;
+  double total = 0.0;
+  for (const auto& e : v) total += e.second;
+  double target = std::clamp(q, 0.0, 1.0) * total;  // weight still to pass on the left
+  // Quickselect by weight: split at the median value, keep the side where the target falls.
+  auto lo = v.begin(), hi = v.end();
+  while (hi - lo > 1) {
+    auto mid = lo + (hi - lo) / 2;
+    std::nth_element(lo, mid, hi);
+    double left = 0.0;
+    for (auto it = lo; it != mid; ++it) left += it->second;
+    if (target <= left) {
+      hi = mid;
+    } else if (target <= left + mid->second) {
+      return mid->first;
+    } else {
+      target -= left + mid->second;
+      lo = mid + 1;
+    }
+  }
+  return (lo == hi ? std::prev(lo) : lo)->first;  // lo == hi: rounding left the target past the end
+}
+
+void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                         const std::vector<Eigen::Vector3f>& frame_points, double voxel) {
+  hits->resize(points->size(), 1.0f);
+  auto index = voxel_index(*points, voxel);
+  std::unordered_set<long long> touched;
+  for (const auto& p : frame_points) {
+    if (!p.allFinite()) continue;
+    const long long k = voxel_key(p, voxel);
+    if (!touched.insert(k).second) continue;
+    auto [it, fresh] = index.emplace(k, points->size());
+    if (fresh) {
+      points->push_back(p);
+      hits->push_back(1.0f);
+    } else {
+      (*hits)[it->second] += 1.0f;
+    }
+  }
+}
+
+void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                  const std::vector<Eigen::Vector3f>& other_points, const std::vector<float>& other_hits,
+                  double voxel) {
+  hits->resize(points->size(), 1.0f);
+  auto index = voxel_index(*points, voxel);
+  for (std::size_t i = 0; i < other_points.size(); ++i) {
+    const float h = i < other_hits.size() ? other_hits[i] : 1.0f;
+    auto [it, fresh] = index.emplace(voxel_key(other_points[i], voxel), points->size());
+    if (fresh) {
+      points->push_back(other_points[i]);
+      hits->push_back(h);
+    } else {
+      (*hits)[it->second] += h;
+    }
+  }
+}
+
+GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q, const std::vector<float>* all_w) {
   GravityBox best;
   if (all_pts.empty()) return best;
+  if (all_w && all_w->size() != all_pts.size()) all_w = nullptr;
   // The yaw search runs on at most 4000 evenly strided points (percentiles are robust to it).
   std::vector<Eigen::Vector3f> sub;
+  std::vector<float> w;
   const std::size_t stride = std::max<std::size_t>(1, all_pts.size() / 4000);
-  for (std::size_t i = 0; i < all_pts.size(); i += stride) sub.push_back(all_pts[i]);
+  for (std::size_t i = 0; i < all_pts.size(); i += stride) {
+    sub.push_back(all_pts[i]);
+    if (all_w) w.push_back((*all_w)[i]);
+  }
   const std::vector<Eigen::Vector3f>& pts = sub;
   double best_area = 1e18;
   std::vector<double> xs(pts.size()), ys(pts.size()), zs(pts.size());
+  std::vector<std::pair<double, float>> wv(all_w ? pts.size() : 0);
+  // Percentile q and 1 - q of one coordinate, weighted when weights are given.
+  auto range = [&](std::vector<double>& vals) -> std::pair<double, double> {
+    if (!all_w) return {percentile(vals, q), percentile(vals, 1.0 - q)};
+    for (std::size_t i = 0; i < vals.size(); ++i) wv[i] = {vals[i], w[i]};
+    const double lo = weighted_percentile(&wv, q);
+    return {lo, weighted_percentile(&wv, 1.0 - q)};
+  };
   for (std::size_t i = 0; i < pts.size(); ++i) zs[i] = pts[i].z();
-  const double z0 = percentile(zs, q), z1 = percentile(zs, 1.0 - q);
+  const auto [z0, z1] = range(zs);
   // Coarse 5-degree search, 1-degree refinement around the best, then a golden-section search
   // over the degree on either side (the best area seen is kept, so the refinement never loses).
   auto evaluate = [&](double yaw) {
@@ -39,8 +126,8 @@ GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q
       xs[i] = c * pts[i].x() + s * pts[i].y();
       ys[i] = -s * pts[i].x() + c * pts[i].y();
     }
-    const double x0 = percentile(xs, q), x1 = percentile(xs, 1.0 - q);
-    const double y0 = percentile(ys, q), y1 = percentile(ys, 1.0 - q);
+    const auto [x0, x1] = range(xs);
+    const auto [y0, y1] = range(ys);
     const double area = (x1 - x0) * (y1 - y0);
     if (area < best_area) {
       best_area = area;
@@ -194,7 +281,11 @@ void ObjectMap::refit(MapObject* o) const {
     return;
   }
   o->fitted_from_sdf = false;
-  o->box = fit_gravity_box(o->points.empty() ? o->partial_points : o->points, config_.box_percentile);
+  // Each voxel weighs as many frames as saw it: stray voxels of noisy or blurred views (seen
+  // once) are trimmed by the percentiles instead of stretching the box.
+  const bool partial = o->points.empty();
+  o->box = fit_gravity_box(partial ? o->partial_points : o->points, config_.box_percentile,
+                           partial ? &o->partial_hits : &o->point_hits);
   o->ellipsoid = o->box.circumscribed_ellipsoid();
   o->ellipsoid.radii /= std::sqrt(3.0);  // inscribed: semi-axes = half extents
 }
@@ -228,11 +319,9 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
     target->label = label;
   }
   if (object.truncated) {
-    target->partial_points.insert(target->partial_points.end(), cluster.begin(), cluster.end());
-    target->partial_points = voxel_downsample(target->partial_points, config_.voxel_m);
+    add_frame_to_voxels(&target->partial_points, &target->partial_hits, cluster, config_.voxel_m);
   } else {
-    target->points.insert(target->points.end(), cluster.begin(), cluster.end());
-    target->points = voxel_downsample(target->points, config_.voxel_m);
+    add_frame_to_voxels(&target->points, &target->point_hits, cluster, config_.voxel_m);
   }
   if (frame && camera && T_wc && !object.pixels.empty() && !object.truncated) {
     if (!target->sdf) {
@@ -262,10 +351,8 @@ void ObjectMap::merge_overlapping() {
         if (!overlap) continue;
         MapObject& keep = a.n_observations >= b.n_observations ? a : b;
         MapObject& gone = &keep == &a ? b : a;
-        keep.points.insert(keep.points.end(), gone.points.begin(), gone.points.end());
-        keep.points = voxel_downsample(keep.points, config_.voxel_m);
-        keep.partial_points.insert(keep.partial_points.end(), gone.partial_points.begin(), gone.partial_points.end());
-        keep.partial_points = voxel_downsample(keep.partial_points, config_.voxel_m);
+        merge_voxels(&keep.points, &keep.point_hits, gone.points, gone.point_hits, config_.voxel_m);
+        merge_voxels(&keep.partial_points, &keep.partial_hits, gone.partial_points, gone.partial_hits, config_.voxel_m);
         if (!keep.sdf && gone.sdf) keep.sdf = gone.sdf;
         keep.n_observations += gone.n_observations;
         if (keep.sdf && !keep.points.empty())

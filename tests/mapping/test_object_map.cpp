@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "opo/datasets/tum.h"
@@ -64,6 +65,82 @@ TEST(ObjectMap, GravityBoxYawIsResolvedBelowTheSearchGrid) {
   const double l = std::max(b.extent.x(), b.extent.y()), w = std::min(b.extent.x(), b.extent.y());
   EXPECT_NEAR(l, 1.2, kExtentTolM);
   EXPECT_NEAR(w, 0.5, kExtentTolM);
+}
+
+// Slow reference: sort, accumulate, first value whose cumulative weight reaches q * total.
+double sorted_weighted_percentile(std::vector<std::pair<double, float>> v, double q) {
+  std::sort(v.begin(), v.end());
+  double total = 0.0;
+  for (const auto& e : v) total += e.second;
+  double cum = 0.0;
+  for (const auto& e : v) {
+    cum += e.second;
+    if (cum >= q * total) return e.first;
+  }
+  return v.back().first;
+}
+
+TEST(ObjectMap, WeightedPercentileMatchesTheSortedReference) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> val(-3.0, 3.0);
+  std::uniform_int_distribution<int> weight(1, 300);  // hit counts
+  for (int n : {1, 2, 3, 10, 101, 4000}) {
+    std::vector<std::pair<double, float>> v(n);
+    for (auto& e : v) e = {val(rng), static_cast<float>(weight(rng))};
+    for (double q : {0.0, 0.02, 0.3, 0.5, 0.98, 1.0}) {
+      std::vector<std::pair<double, float>> w = v;
+      EXPECT_EQ(weighted_percentile(&w, q), sorted_weighted_percentile(v, q)) << "n " << n << " q " << q;
+    }
+  }
+  // Equal weights: the plain percentile.
+  std::vector<std::pair<double, float>> u;
+  for (int i = 0; i < 100; ++i) u.push_back({static_cast<double>(i), 1.0f});
+  EXPECT_EQ(weighted_percentile(&u, 0.5), 49.0);
+}
+
+TEST(ObjectMap, VoxelHitsCountFramesNotPoints) {
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<float> hits;
+  const double voxel = 0.1;
+  add_frame_to_voxels(&pts, &hits, {{0.01f, 0.01f, 0.01f}, {0.02f, 0.02f, 0.02f}, {0.5f, 0, 0}}, voxel);
+  add_frame_to_voxels(&pts, &hits, {{0.03f, 0.03f, 0.03f}, {0.95f, 0, 0}}, voxel);
+  ASSERT_EQ(pts.size(), 3u);
+  EXPECT_EQ(pts[0], Eigen::Vector3f(0.01f, 0.01f, 0.01f));  // the voxel keeps its first point
+  EXPECT_EQ(hits, (std::vector<float>{2.0f, 1.0f, 1.0f}));  // two points of one frame: one hit
+  std::vector<Eigen::Vector3f> other{{0.05f, 0.05f, 0.05f}, {2.0f, 0, 0}};
+  merge_voxels(&pts, &hits, other, {5.0f, 3.0f}, voxel);
+  ASSERT_EQ(pts.size(), 4u);
+  EXPECT_EQ(hits, (std::vector<float>{7.0f, 1.0f, 1.0f, 3.0f}));
+}
+
+TEST(ObjectMap, StrayVoxelsSeenOnceDoNotStretchTheFusedBox) {
+  // A 0.3 x 0.2 x 0.4 m object seen in 60 frames (noise 3 mm), plus, in each frame, a few points
+  // smeared up to 0.15 m beyond one side (blurred depth along the view): 13 % of the voxels.
+  constexpr double kExtentTolM = 0.03;
+  const Eigen::Vector3f e(0.3f, 0.2f, 0.4f);
+  ObjectMapConfig cfg;
+  cfg.min_cluster_points = 10;
+  ObjectMap map(cfg);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int f = 0; f < 60; ++f) {
+    std::vector<Eigen::Vector3f> pts = box_surface_points(e, 0.0f, 0.003f, 3000, 100 + f);
+    for (auto& p : pts) p.z() += 0.5f;
+    for (int k = 0; k < 6; ++k)
+      pts.push_back({0.15f + 0.15f * u(rng), -0.1f + 0.2f * u(rng), 0.3f + 0.4f * u(rng)});
+    map.integrate({pts, {}, "vase"});
+  }
+  ASSERT_EQ(map.objects().size(), 1u);
+  const MapObject& o = map.objects()[0];
+  int once = 0;
+  for (float h : o.point_hits) once += h == 1.0f;
+  ASSERT_GT(once, 0.1 * o.point_hits.size());  // the strays are a large share of the voxels
+  const GravityBox unweighted = fit_gravity_box(o.points, cfg.box_percentile);
+  const double l = std::max(o.box.extent.x(), o.box.extent.y()), w = std::min(o.box.extent.x(), o.box.extent.y());
+  EXPECT_NEAR(l, 0.3, kExtentTolM);
+  EXPECT_NEAR(w, 0.2, kExtentTolM);
+  EXPECT_NEAR(o.box.center.x(), 0.0, kExtentTolM);
+  EXPECT_GT(std::max(unweighted.extent.x(), unweighted.extent.y()), 0.3 + 2 * kExtentTolM);  // what it fixes
 }
 
 TEST(ObjectMap, OverlappingObjectsMergeAndRarelySeenArePruned) {

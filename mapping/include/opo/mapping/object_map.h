@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "opo/core/box.h"
@@ -54,7 +55,9 @@ struct MapObject {
   Ellipsoid ellipsoid;
   int n_observations = 0;
   std::vector<Eigen::Vector3f> points;  // voxelised fused cloud (world) of complete views
+  std::vector<float> point_hits;        // per voxel of points: how many frames put a point in it
   std::vector<Eigen::Vector3f> partial_points;  // from truncated views: the box until a complete view
+  std::vector<float> partial_hits;
   std::vector<Eigen::Vector3d> extent_history;  // box extent after each observation
   std::shared_ptr<ObjectSdf> sdf;               // truncated SDF fused from masked depth
   bool fitted_from_sdf = false;
@@ -76,8 +79,23 @@ struct ObjectCluster {
 };
 
 // Gravity-aligned box of points: yaw minimising the footprint area (1 degree search), extents
-// from robust percentiles.
-GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& points, double percentile = 0.02);
+// from robust percentiles. With weights (one per point), the percentiles are of the weight: a
+// fused cloud's voxels weighted by the frames that saw them trim stray voxels seen once.
+GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& points, double percentile = 0.02,
+                           const std::vector<float>* weights = nullptr);
+
+// The value below which a fraction q of the total weight lies (the smallest value whose
+// cumulative weight reaches q * total); values and weights are reordered. Expected O(n).
+double weighted_percentile(std::vector<std::pair<double, float>>* values, double q);
+
+// Adds one frame's points to a voxelised cloud: a voxel new to the cloud keeps its first point,
+// and every voxel the frame touches gains one hit, whatever the number of its points.
+void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                         const std::vector<Eigen::Vector3f>& frame_points, double voxel_m);
+// Merges another voxelised cloud into one: hits of shared voxels add up.
+void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                  const std::vector<Eigen::Vector3f>& other_points, const std::vector<float>& other_hits,
+                  double voxel_m);
 
 // Object clusters of one frame in the world frame: inside each 2-D detection when given
 // (largest segment after support-plane removal), else every geometric segment.
