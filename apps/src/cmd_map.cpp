@@ -2,6 +2,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -101,8 +102,12 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     return report_error(err, cmd, Status::invalid_argument("--use-groundtruth-poses: '" + o.dataset + "' has no groundtruth.txt"));
   }
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
+  const bool has_masks = std::any_of(ds->frames.begin(), ds->frames.end(), [](const auto& f) { return !f.mask_path.empty(); });
   log::info(log::cat(ds->frames.size(), " frames; objects from ",
-                     ds->has_detections ? "2-D detections" : "geometric segmentation", "; poses from ",
+                     has_masks             ? "instance masks"
+                     : ds->has_detections ? "2-D detections"
+                                          : "geometric segmentation",
+                     "; poses from ",
                      o.use_groundtruth ? "groundtruth.txt" : ds->has_groundtruth ? "the tracker (first frame at its ground-truth pose)"
                                                                                  : "the tracker (first frame: level camera at the origin)"));
 

@@ -157,9 +157,14 @@ class LoopRunner {
         const PlanMetrics pm = evaluate_plan(*kin_, plan->trajectory, time_parameterize(*kin_, plan->trajectory),
                                              req.target, req.map.get(), plan->planning_time_s);
         std::ostringstream os;
+        os.precision(9);
         os << "  plan (box yaw " << best->box.yaw_rad << " rad, loop R " << plan->circle_radius_m
            << " m): completeness " << pm.completeness_rate << ", self-observation " << pm.self_observation_rate
-           << ", collisions " << pm.collision_count << ", chassis path " << pm.chassis_path_length_m << " m";
+           << ", collisions " << pm.collision_count << ", chassis path " << pm.chassis_path_length_m
+           << " m; replay (with OUT/<method>/octomap.bt, the run's final map): opo plan --object \""
+           << best->box.center.transpose() << " " << best->box.yaw_rad << " " << best->box.extent.transpose()
+           << "\" --start \"" << start_est.transpose() << "\" --start-joints \""
+           << current_.tail<kNumJoints>().transpose() << "\"";
         log::debug(os.str());
       }
       const double before = path_;
