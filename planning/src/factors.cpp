@@ -135,6 +135,16 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
 }  // namespace
 
 // ---------------------------------------------------------------- completeness
+void ScaledFactor::evaluate(const double* const* s, double* r, double** J) const {
+  inner_->evaluate(s, r, J);
+  const int n = inner_->num_residuals();
+  for (int i = 0; i < n; ++i) r[i] *= weight_;
+  if (!J) return;
+  for (int k = 0; k < inner_->num_states(); ++k)
+    if (J[k])
+      for (int i = 0; i < n * kStateDim; ++i) J[k][i] *= weight_;
+}
+
 int CompletenessFactor::num_residuals() const {
   return (ctx_->config.completeness_mode == CompletenessMode::kHinge ? 5 : 4) + 4;
 }

@@ -736,7 +736,15 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   for (int i = 0; i < N; ++i) {
     double* s = traj.states[i].data();
     for (int p = 0; p < 4; ++p) problem.AddParameterBlock(s + kStatePartOffset[p], kStatePartSize[p]);
-    add(std::make_shared<CompletenessFactor>(ctx), {s});
+    if (i < n_approach_opo) {
+      // The approach turns the camera toward the object: completeness ramps in along it
+      // (demanded in full from the first state, it makes the optimiser jerk the arm around).
+      const double a = static_cast<double>(i) / n_approach_opo;
+      const double w = a * a * (3 - 2 * a);
+      if (w > 0) add(std::make_shared<ScaledFactor>(std::make_shared<CompletenessFactor>(ctx), w), {s});
+    } else {
+      add(std::make_shared<CompletenessFactor>(ctx), {s});
+    }
     add(std::make_shared<ChassisSpeedPriorFactor>(ctx), {s});
     add(std::make_shared<SelfObservationFactor>(ctx), {s});
     add(std::make_shared<JointLimitFactor>(ctx), {s});

@@ -93,6 +93,26 @@ TEST(Factors, CompletenessAspectFitJacobian) {
   EXPECT_GT(rows, 100);
 }
 
+TEST(Factors, ScaledFactorScalesResidualsAndJacobians) {
+  const GravityBox box = test::make_box(2, 1, 1.0, 0.6, 0.8);
+  auto ctx = test::make_context(box);
+  auto inner = std::make_shared<CompletenessFactor>(ctx);
+  constexpr double kWeight = 0.37;
+  ScaledFactor f(inner, kWeight);
+  EXPECT_STREQ(f.name(), inner->name());  // costs are reported under the inner factor's name
+  EXPECT_EQ(f.parts(), inner->parts());
+  std::mt19937 rng(5);
+  for (int t = 0; t < 10; ++t) {
+    const StateVector s = state_near(looking_config(box, 2.0, 0.6 * t), rng, 0.05);
+    const double* p[1] = {s.data()};
+    std::vector<double> r(f.num_residuals()), ri(f.num_residuals());
+    f.evaluate(p, r.data(), nullptr);
+    inner->evaluate(p, ri.data(), nullptr);
+    for (std::size_t i = 0; i < r.size(); ++i) EXPECT_DOUBLE_EQ(r[i], kWeight * ri[i]);
+    check_jacobian(f, {s});
+  }
+}
+
 TEST(Factors, CompletenessHingeJacobian) {
   const GravityBox box = test::make_box(2, 1, 1.0, 0.6, 0.8);
   PlannerConfig cfg;

@@ -54,6 +54,25 @@ class Factor {
   std::shared_ptr<const PlanningContext> ctx_;
 };
 
+// Any factor with its residuals (and Jacobians) multiplied by a constant weight: e.g. the
+// completeness factor ramping in along the approach, where the camera is still turning toward
+// the object.
+class ScaledFactor : public Factor {
+ public:
+  ScaledFactor(std::shared_ptr<const Factor> inner, double weight)
+      : Factor(nullptr), inner_(std::move(inner)), weight_(weight) {}
+  const char* name() const override { return inner_->name(); }
+  int num_residuals() const override { return inner_->num_residuals(); }
+  int num_states() const override { return inner_->num_states(); }
+  PartMask parts() const override { return inner_->parts(); }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+  double weight() const { return weight_; }
+
+ private:
+  std::shared_ptr<const Factor> inner_;
+  double weight_;
+};
+
 // Object completeness (eq. 19): box of the projected ellipsoid vs the FOV box, either fitted to
 // the predicted aspect ratio (4 residuals) or as a hinge "inside and at least this full" (5).
 // Projection failures (behind / inside / not an ellipse) give a bounded residual whose gradient

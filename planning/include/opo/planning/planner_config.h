@@ -74,7 +74,9 @@ struct PlannerConfig {
   double sigma_camera_horizontal = 0.05;
 
   // Solver.
-  int max_iterations = 8;  // the initial loop is already feasible: a few LM steps polish it
+  // The initial loop is already feasible: a few LM steps polish it (measured on the living
+  // room's two first plans: 8 leave one approach state seeing the robot, 12-25 give the same plan).
+  int max_iterations = 16;
   double function_tolerance = 1e-6;
   JacobianMode jacobians = JacobianMode::kAnalytic;
 
