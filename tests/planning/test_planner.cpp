@@ -37,7 +37,8 @@ struct ObjectCase {
   double l, w, h;
   // The loop is held to 0.9 of the orbit's circle length (max_loop_length_orbit_ratio); where
   // complete views need a longer loop (the SUV: 31.1 m vs the orbit's 33.4 m circle) it is
-  // shrunk and trades completeness (measured 0.81) for the shorter path.
+  // shrunk and may trade completeness for the shorter path (measured 0.81 with 8 LM steps, 0.989
+  // with 16).
   double min_completeness;
 };
 
