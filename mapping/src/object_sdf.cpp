@@ -81,6 +81,23 @@ void ObjectSdf::integrate(const DepthImage& depth, const std::vector<std::uint8_
   const Eigen::Matrix3d R = T_cw.linear();
   const Eigen::Vector3d t = T_cw.translation();
   const float tr = static_cast<float>(trunc_);
+  // Summed-area table of the mask: a ray through a voxel's centre that misses the object may
+  // still cross the object inside the voxel (a thin part, a silhouette, a top edge); the voxel
+  // counts as observed free only when no masked pixel lies within its image footprint.
+  const int W = depth.width, H = depth.height;
+  std::vector<int> sat(static_cast<std::size_t>(W + 1) * (H + 1), 0);
+  for (int v = 0; v < H; ++v) {
+    int row = 0;
+    for (int u = 0; u < W; ++u) {
+      row += mask[static_cast<std::size_t>(v) * W + u] ? 1 : 0;
+      sat[static_cast<std::size_t>(v + 1) * (W + 1) + u + 1] = sat[static_cast<std::size_t>(v) * (W + 1) + u + 1] + row;
+    }
+  }
+  auto masked_near = [&](int u, int v, int r) {
+    const int u0 = std::max(0, u - r), v0 = std::max(0, v - r), u1 = std::min(W, u + r + 1), v1 = std::min(H, v + r + 1);
+    const auto at = [&](int uu, int vv) { return sat[static_cast<std::size_t>(vv) * (W + 1) + uu]; };
+    return at(u1, v1) - at(u0, v1) - at(u1, v0) + at(u0, v0) > 0;
+  };
   for (int z = 0; z < nz_; ++z)
     for (int y = 0; y < ny_; ++y) {
       const Eigen::Vector3d row0 = origin_ + voxel_ * Eigen::Vector3d(0.5, y + 0.5, z + 0.5);
@@ -96,7 +113,8 @@ void ObjectSdf::integrate(const DepthImage& depth, const std::vector<std::uint8_
         const float d = zm - static_cast<float>(pc.z());  // > 0: voxel in front of the surface
         const int i = index(x, y, z);
         if (d > tr) {  // the ray passed through this voxel: observed free
-          if (free_hits_[i] < 65535) ++free_hits_[i];
+          const int r = static_cast<int>(std::ceil(0.5 * voxel_ * K.fx / pc.z()));
+          if (!masked_near(u, v, r) && free_hits_[i] < 65535) ++free_hits_[i];
           continue;
         }
         if (!mask[pix] || d < -tr) continue;  // another surface, or hidden behind this one

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "opo/core/geometry.h"
 #include "support/test_camera.h"
 
@@ -10,6 +12,9 @@ namespace {
 using test::look_at;
 
 constexpr double kExtentTolM = 0.05;  // 2.5 voxels
+// A thin object keeps enough surface voxels to be fitted from its SDF (ObjectMapConfig's
+// min_surface_points). Measured: 236; 8 with the centre ray alone as the free-space test.
+constexpr std::size_t kMinThinSurfaceVoxels = 200;
 
 // Depth image of an axis-aligned box (and a floor at z = 0) by ray casting; mask = box pixels.
 void render(const GravityBox& box, const PinholeCamera& K, const Eigen::Isometry3d& T_wc, DepthImage* depth,
@@ -85,6 +90,35 @@ TEST(ObjectSdf, FitsABoxSeenFromAroundIt) {
   // Space in front of a face is free; the box centre is not.
   EXPECT_TRUE(sdf.observed_free(truth.center + Eigen::Vector3d(0.5, 0, 0)));
   EXPECT_FALSE(sdf.observed_free(truth.center));
+}
+
+TEST(ObjectSdf, AThinObjectKeepsItsSurfaceVoxels) {
+  // A vase-thin box (3 voxels across) seen from around at 1.8 m: the ray through a surface
+  // voxel's centre often misses the object and sees the floor behind it; counted as free, the
+  // voxel is emptied. A voxel counts as free only when its whole image footprint misses the
+  // object.
+  GravityBox truth;
+  truth.center = {2.0, 0.0, 0.2};
+  truth.extent = {0.06, 0.06, 0.4};
+  const PinholeCamera K{525.0, 525.0, 320, 240, 640, 480};
+  ObjectSdf sdf(truth, 0.02, 0.06, 0.4);
+  DepthImage depth;
+  std::vector<std::uint8_t> mask;
+  for (int k = 0; k < 24; ++k) {
+    const double a = 2 * kPi * k / 24 + 0.1;
+    const Eigen::Vector3d eye = truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.9);
+    const Eigen::Isometry3d T = look_at(eye, truth.center);
+    render(truth, K, T, &depth, &mask);
+    sdf.integrate(depth, mask, K, T);
+  }
+  const std::size_t n = sdf.surface_points().size();
+  std::printf("thin box: %zu surface voxels\n", n);
+  EXPECT_GE(n, kMinThinSurfaceVoxels);
+  GravityBox box;
+  Ellipsoid ell;
+  sdf.fit(&box, &ell);
+  EXPECT_NEAR(box.extent.z(), truth.extent.z(), kExtentTolM);
+  EXPECT_LT(std::max(box.extent.x(), box.extent.y()), truth.extent.x() + kExtentTolM);
 }
 
 TEST(ObjectSdf, SeenFromOneSideTheFitStaysBounded) {
