@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "opo/core/geometry.h"
 #include "opo/perception/cloud.h"
@@ -57,25 +56,6 @@ double weighted_percentile(std::vector<std::pair<double, float>>* values, double
   return (lo == hi ? std::prev(lo) : lo)->first;  // lo == hi: rounding left the target past the end
 }
 
-void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
-                         const std::vector<Eigen::Vector3f>& frame_points, double voxel) {
-  hits->resize(points->size(), 1.0f);
-  auto index = voxel_index(*points, voxel);
-  std::unordered_set<long long> touched;
-  for (const auto& p : frame_points) {
-    if (!p.allFinite()) continue;
-    const long long k = voxel_key(p, voxel);
-    if (!touched.insert(k).second) continue;
-    auto [it, fresh] = index.emplace(k, points->size());
-    if (fresh) {
-      points->push_back(p);
-      hits->push_back(1.0f);
-    } else {
-      (*hits)[it->second] += 1.0f;
-    }
-  }
-}
-
 void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
                   const std::vector<Eigen::Vector3f>& other_points, const std::vector<float>& other_hits,
                   double voxel) {
@@ -91,6 +71,13 @@ void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits
       (*hits)[it->second] += h;
     }
   }
+}
+
+void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                         const std::vector<Eigen::Vector3f>& frame_points, double voxel) {
+  // One point per voxel of the frame (its first, finite ones only), one hit each.
+  const std::vector<Eigen::Vector3f> frame_voxels = voxel_downsample(frame_points, voxel);
+  merge_voxels(points, hits, frame_voxels, std::vector<float>(frame_voxels.size(), 1.0f), voxel);
 }
 
 GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q, const std::vector<float>* all_w) {

@@ -54,6 +54,20 @@ void render(const GravityBox& box, const PinholeCamera& K, const Eigen::Isometry
     }
 }
 
+// Integrates n views on a circle of radius 1.8 m around the box, 0.9 m above its centre,
+// the first at azimuth phase_rad, each looking at the centre.
+void integrate_views_around(const GravityBox& truth, const PinholeCamera& K, int n, double phase_rad, ObjectSdf* sdf) {
+  DepthImage depth;
+  std::vector<std::uint8_t> mask;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * kPi * k / n + phase_rad;
+    const Eigen::Vector3d eye = truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.9);
+    const Eigen::Isometry3d T = look_at(eye, truth.center);
+    render(truth, K, T, &depth, &mask);
+    sdf->integrate(depth, mask, K, T);
+  }
+}
+
 TEST(ObjectSdf, FitsABoxSeenFromAroundIt) {
   GravityBox truth;
   truth.center = {2.0, 0.0, 0.25};
@@ -63,15 +77,7 @@ TEST(ObjectSdf, FitsABoxSeenFromAroundIt) {
   GravityBox first = truth;
   first.extent *= 0.7;
   ObjectSdf sdf(first, 0.02, 0.06, 0.4);
-  DepthImage depth;
-  std::vector<std::uint8_t> mask;
-  for (int k = 0; k < 12; ++k) {
-    const double a = 2 * kPi * k / 12;
-    const Eigen::Vector3d eye = truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.9);
-    const Eigen::Isometry3d T = look_at(eye, truth.center);
-    render(truth, K, T, &depth, &mask);
-    sdf.integrate(depth, mask, K, T);
-  }
+  integrate_views_around(truth, K, 12, 0.0, &sdf);
   GravityBox box;
   Ellipsoid ell;
   sdf.fit(&box, &ell);
@@ -102,15 +108,7 @@ TEST(ObjectSdf, AThinObjectKeepsItsSurfaceVoxels) {
   truth.extent = {0.06, 0.06, 0.4};
   const PinholeCamera K{525.0, 525.0, 320, 240, 640, 480};
   ObjectSdf sdf(truth, 0.02, 0.06, 0.4);
-  DepthImage depth;
-  std::vector<std::uint8_t> mask;
-  for (int k = 0; k < 24; ++k) {
-    const double a = 2 * kPi * k / 24 + 0.1;
-    const Eigen::Vector3d eye = truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.9);
-    const Eigen::Isometry3d T = look_at(eye, truth.center);
-    render(truth, K, T, &depth, &mask);
-    sdf.integrate(depth, mask, K, T);
-  }
+  integrate_views_around(truth, K, 24, 0.1, &sdf);
   const std::size_t n = sdf.surface_points().size();
   std::printf("thin box: %zu surface voxels\n", n);
   EXPECT_GE(n, kMinThinSurfaceVoxels);
