@@ -53,7 +53,7 @@ class LoopRunner {
   LoopRunner(const Scene& scene, const SimConfig& cfg, const SimProgress& progress, const SimFrameSink& sink)
       : scene_(scene), cfg_(cfg), progress_(progress), sink_(sink),
         kin_(std::make_shared<Kinematics>(scene.robot)),
-        odom_(scene.start, cfg.executor) {
+        odom_(scene.start, cfg.executor), landmarks_(cfg.mapping.landmarks) {
     renderer_.add_mesh(scene.room_mesh(), 0);
     for (std::size_t k = 0; k < scene.objects.size(); ++k)
       renderer_.add_mesh(scene.objects[k].mesh_world, static_cast<std::uint16_t>(k + 1));
@@ -226,6 +226,15 @@ class LoopRunner {
     return b.signed_distance(Eigen::Vector3d(p.x(), p.y(), b.center.z())) < margin;
   }
 
+  // An object whose box has stopped growing: over its last 10 observations the extent changed
+  // by less than 2 cm (a model still growing has its centre where the views so far put it).
+  static bool model_settled(const MapObject& o) {
+    constexpr std::size_t kSpan = 10;
+    constexpr double kSettled_m = 0.02;
+    const auto& h = o.extent_history;
+    return h.size() > kSpan && (h.back() - h[h.size() - 1 - kSpan]).norm() < kSettled_m;
+  }
+
   bool confirmed(const ObjectCluster& c) const {
     for (const auto& o : run_.objects->objects())
       if (o.n_observations >= cfg_.min_observations_for_target &&
@@ -288,6 +297,19 @@ class LoopRunner {
         T_used = tr.T_world_camera;
         fallback = !tr.ok();
         if (tr.status == TrackStatus::kOdometryOnly) ++run_.tracking_odometry_only;
+        if (!fallback && cfg_.mapping.object_landmarks && st.robot_pixels == 0) {
+          // Object landmarks: the unoccluded instance-mask boxes against the map objects'
+          // ellipsoids (objects seen often enough), in the sliding window with the tracker's motion.
+          std::map<int, Ellipsoid> good;
+          for (const MapObject& o : run_.objects->objects())
+            if (o.n_observations >= cfg_.mapping.landmark_min_observations && model_settled(o)) good[o.id] = o.ellipsoid;
+          int used = 0;
+          T_used = landmarks_.add_and_optimise(T_used, unoccluded_mask_boxes(f), good, K, &used);
+          run_.landmark_boxes += used;
+          tracker_->correct_last_pose(T_used);
+        } else if (fallback || st.robot_pixels > 0) {
+          landmarks_.reset();  // the window's motion chain is broken
+        }
         if (fallback) {
           ++run_.tracking_fallbacks;
           if (run_.tracking_fallbacks <= 5) say("  tracking fell back at t = " + std::to_string(ef.t_s) + " s: " + tr.failure);
@@ -355,6 +377,7 @@ class LoopRunner {
   ObjectMapConfig object_cfg_;
   SimRun run_;
   std::unique_ptr<Tracker> tracker_;
+  LandmarkWindow landmarks_;
   std::optional<Eigen::Isometry3d> last_used_;  // last camera pose given to mapping
   RobotConfig current_ = RobotConfig::Zero();
   std::vector<GravityBox> explored_;

@@ -51,6 +51,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_EQ((*m)["poses"], "estimated");  // the tracker's poses by default
   EXPECT_LT((*m)["ate_rmse_m"].get<double>(), kMaxAteM);
   EXPECT_EQ((*m)["tracking_fallback_frames"].get<int>(), 0);
+  EXPECT_EQ((*m)["landmark_box_factors"].get<int>(), 0);  // object landmarks are off unless asked for
   ASSERT_EQ((*m)["objects"].size(), 1u);
   EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
   EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);

@@ -32,6 +32,17 @@ struct SimConfig {
     m.objects.cluster_gap_m = 0.5;            // partial early boxes underestimate extents
     m.objects.sdf_voxel_m = 0.04;             // room-sized objects (a bed, an SUV): 8x fewer voxels
     m.objects.sdf_truncation_m = 0.1;
+    // Object landmarks from the instance masks (occluded, truncated, huge and tiny boxes skipped;
+    // objects seen 30 times whose box stopped growing). Off: measured, they make the estimated
+    // poses worse in every scene (bedroom ATE 0.056 / 0.017 m ours / orbit with them against
+    // 0.023 / 0.018 without; see README "Tracking"). `opo sim --object-landmarks` turns them on.
+    m.object_landmarks = false;
+    m.landmark_min_observations = 30;
+    m.landmarks.planar = true;
+    m.landmarks.motion_sigma_m = 0.002;
+    m.landmarks.motion_sigma_rad = 0.002;
+    m.landmarks.anchor_sigma_m = 0.005;
+    m.landmarks.anchor_sigma_rad = 0.005;
     return m;
   }();
   PlannerConfig planner;
@@ -97,6 +108,7 @@ struct SimRun {
   bool true_poses = true;              // mapping used the true camera poses
   int tracking_fallbacks = 0;          // frames the tracker fell back on (not mapped)
   int tracking_odometry_only = 0;      // frames of new ground placed by the odometry alone (mapped)
+  int landmark_boxes = 0;              // object box factors used by the landmark window
   std::vector<SimFrameRecord> frames;
   std::vector<SimTargetRecord> targets;
   std::shared_ptr<OccupancyMap> occupancy;
