@@ -20,6 +20,7 @@ TrackerConfig tracker_config_with_odometry() {
   c.level_search_radius = {2, 2, 1};
   c.iterations_per_level = 6;
   c.max_surfel_weight = 10;
+  c.mature_guard_m = 0.06;
   c.prior_effective_points = 1;  // measured in the simulator: larger caps let noise-driven ICP drift win
   c.planar_correction = true;
   // Motion blur makes moving frames noisier than the static 1.4e-3 z^2: with the static model the
@@ -262,6 +263,7 @@ struct Tracker::Impl {
         update(surfels[merge], p, n, s.intensity);
         continue;
       }
+      if (cfg.mature_guard_m > 0 && model.find(voxel_key(p, inv)) == model.end() && near_frozen_surface(p, n, ray, inv)) continue;
       const auto [it, inserted] = model.try_emplace(voxel_key(p, inv), static_cast<std::uint32_t>(surfels.size()));
       if (inserted) {
         surfels.emplace_back();
@@ -277,6 +279,23 @@ struct Tracker::Impl {
       }
       update(surfels[it->second], p, n, s.intensity);
     }
+  }
+
+  // A frozen surfel of the same orientation within mature_guard_m along the ray: the point
+  // belongs to a surface the model already has, seen from a pose that has drifted off it. A new
+  // surfel there would be a second copy of the surface that the rendering then mixes with the
+  // first, and registration would follow the drift instead of pulling it back.
+  bool near_frozen_surface(const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& ray, float inv) const {
+    const float vox = static_cast<float>(cfg.model_voxel_m);
+    const int steps = static_cast<int>(std::ceil(cfg.mature_guard_m / cfg.model_voxel_m));
+    for (int k = 1; k <= steps; ++k)
+      for (const float sgn : {-1.0f, 1.0f}) {
+        const auto f = model.find(voxel_key(p + sgn * k * vox * ray, inv));
+        if (f == model.end()) continue;
+        const Surfel& c = surfels[f->second];
+        if (c.w >= static_cast<float>(cfg.max_surfel_weight) && c.n.dot(n) > 0.7f) return true;
+      }
+    return false;
   }
 
   // Running averages; a surfel seen max_surfel_weight times is frozen, so the model does not

@@ -192,6 +192,67 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   EXPECT_LT(rot_deg(est, T), kTurnDriftRotTol);
 }
 
+// The look-around's camera path in the bedroom at yaw (chassis turning in place), with its twist.
+std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w) {
+  const Eigen::Vector2d c0 = room().scene.start.head<2>();
+  const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
+  const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
+  CameraTwist tw;
+  tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
+  tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+  return {T, tw};
+}
+
+// Turns 40 frames one way with exact odometry (the model is built), then back with odometry
+// drifting 0.75 mm per frame sideways; returns the final position error.
+constexpr int kOut = 40;
+constexpr double kDriftPerFrame = 0.00075;
+struct DriftBack {
+  double error_m = 0.0;
+  std::size_t model_growth = 0;  // surfels added on the way back
+};
+DriftBack drift_back(const TrackerConfig& cfg) {
+  constexpr double drift_per_frame = kDriftPerFrame;
+  const double w = 2 * M_PI / 30.0;
+  Tracker tracker(cfg);
+  std::size_t built = 0;
+  Eigen::Isometry3d est, T;
+  for (int i = 0; i < 2 * kOut; ++i) {
+    const double yaw = i < kOut ? w * 0.1 * i : w * 0.1 * (2 * kOut - 1 - i);
+    const auto [Ti, tw] = turning_camera(yaw, i < kOut ? w : -w);
+    T = Ti;
+    const Eigen::Isometry3d drift = make_pose({0.0, drift_per_frame * std::max(0, i - kOut + 1), 0.0}, Eigen::Matrix3d::Identity());
+    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+                                     static_cast<std::uint64_t>(i), 0.1 * i);
+    const TrackResult r = tracker.track(f, kinect(), drift * T, T);
+    EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
+    est = r.T_world_camera;
+    if (i == kOut - 1) built = tracker.model_size();
+  }
+  return {(est.translation() - T.translation()).norm(), tracker.model_size() - built};
+}
+
+TEST(Tracker, AModelledSurfaceSeenAgainIsNotThickened) {
+  // Back over ground the model has, with a drifting odometry: a point near a frozen surfel of the
+  // same orientation adds no surfel (mature_guard_m), where noisy and drifted views otherwise
+  // stack new surfels in front of and behind the modelled surfaces, which the rendering then mixes
+  // in. (In the simulator this halved ours' ATE in the bedroom; the 40 frames here are too few
+  // for the capped ICP to move the pose, see kSameError_m.)
+  TrackerConfig guarded = tracker_config_with_odometry();
+  TrackerConfig unguarded = guarded;
+  unguarded.mature_guard_m = 0.0;
+  const DriftBack with_guard = drift_back(guarded);
+  const DriftBack without = drift_back(unguarded);
+  std::printf("drift back: %.4f m / %zu new surfels with the guard, %.4f m / %zu without\n", with_guard.error_m,
+              with_guard.model_growth, without.error_m, without.model_growth);
+  // Measured: 10725 against 13842 (and 13184 without the guard even with exact odometry: the
+  // sensor noise alone thickens the surfaces).
+  constexpr double kGuardedGrowthShare = 0.85;
+  EXPECT_LT(double(with_guard.model_growth), kGuardedGrowthShare * double(without.model_growth));
+  constexpr double kSameError_m = 0.001;  // over 40 frames the ICP's small gain barely moves either
+  EXPECT_LT(with_guard.error_m, without.error_m + kSameError_m);
+}
+
 TEST(Tracker, NewGroundWithOdometryIsMappedAtTheOdometryPose) {
   // The camera turns to a side the model has never seen: too little overlap for the ICP, but the
   // frame does not contradict the model, so with odometry it is fused at the odometry's pose

@@ -85,6 +85,9 @@ struct TrackerConfig {
   bool planar_correction = false;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
+  // > 0: a point lying within this distance along its ray of a frozen surfel of the same
+  // orientation adds no surfel (the surface is modelled; a drifted pose would copy it).
+  double mature_guard_m = 0.0;
 };
 
 // For a camera with a good odometry prior at video rate (the simulator's robot at 10 Hz: the
