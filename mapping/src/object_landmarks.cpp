@@ -217,10 +217,7 @@ Eigen::Isometry3d LandmarkWindow::add_and_optimise(const Eigen::Isometry3d& T_tr
   // association, an object model that changed, a near-degenerate set of boxes): rejected.
   for (std::size_t i = 0; i < frames_.size(); ++i) {
     const Eigen::Map<const Eigen::Vector3d> w(x[i].data()), v(x[i].data() + 3);
-    if (!w.allFinite() || !v.allFinite() || w.norm() > cfg_.max_step_rad || v.norm() > cfg_.max_step_m) {
-      ++rejected_;
-      return finish();
-    }
+    if (!w.allFinite() || !v.allFinite() || w.norm() > cfg_.max_step_rad || v.norm() > cfg_.max_step_m) return finish();
   }
   for (std::size_t i = 0; i < frames_.size(); ++i) frames_[i].T = apply(frames_[i].T, x[i].data());
   return finish();

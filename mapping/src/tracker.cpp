@@ -259,12 +259,14 @@ struct Tracker::Impl {
           }
         }
       }
-      if (model.find(voxel_key(p, inv)) == model.end() && merge != std::numeric_limits<std::uint32_t>::max()) {
+      const std::uint64_t key = voxel_key(p, inv);
+      const bool voxel_empty = model.find(key) == model.end();
+      if (voxel_empty && merge != std::numeric_limits<std::uint32_t>::max()) {
         update(surfels[merge], p, n, s.intensity);
         continue;
       }
-      if (cfg.mature_guard_m > 0 && model.find(voxel_key(p, inv)) == model.end() && near_frozen_surface(p, n, ray, inv)) continue;
-      const auto [it, inserted] = model.try_emplace(voxel_key(p, inv), static_cast<std::uint32_t>(surfels.size()));
+      if (voxel_empty && cfg.mature_guard_m > 0 && near_frozen_surface(p, n, ray, inv)) continue;
+      const auto [it, inserted] = model.try_emplace(key, static_cast<std::uint32_t>(surfels.size()));
       if (inserted) {
         surfels.emplace_back();
         const float binv = inv / kBlockVoxels;

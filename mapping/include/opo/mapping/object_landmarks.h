@@ -75,7 +75,6 @@ class LandmarkWindow {
                                      int* used_boxes = nullptr);
   // A frame the tracker could not place breaks the motion chain: the window restarts.
   void reset();
-  int rejected_solves() const { return rejected_; }
 
  private:
   struct Frame {
@@ -86,7 +85,6 @@ class LandmarkWindow {
   };
   LandmarkWindowConfig cfg_;
   std::deque<Frame> frames_;
-  int rejected_ = 0;
 };
 
 }  // namespace opo
