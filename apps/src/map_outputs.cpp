@@ -19,7 +19,9 @@ json::Json object_map_json(const ObjectMap& objects) {
                               {"radii", json::from_vector(ob.ellipsoid.radii)}}},
                             {"n_observations", ob.n_observations},
                             {"n_points", ob.points.size()},
-                            {"box_from", ob.fitted_from_sdf ? "sdf" : "points"}});
+                            {"box_from", ob.fitted_from_sdf ? "sdf" : "points"},
+                            {"yaw_from", ob.yaw_from_faces ? "faces" : "footprint"},
+                            {"face_support", ob.face_support}});
   }
   j["clusters"] = json::Json::array();
   for (const auto& c : objects.clusters()) {

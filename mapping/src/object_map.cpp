@@ -1,6 +1,7 @@
 #include "opo/mapping/object_map.h"
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <unordered_map>
 
@@ -80,86 +81,117 @@ void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float
   merge_voxels(points, hits, frame_voxels, std::vector<float>(frame_voxels.size(), 1.0f), voxel);
 }
 
-GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q, const std::vector<float>* all_w) {
-  GravityBox best;
-  if (all_pts.empty()) return best;
-  if (all_w && all_w->size() != all_pts.size()) all_w = nullptr;
-  // The yaw search runs on at most 4000 evenly strided points (percentiles are robust to it).
-  std::vector<Eigen::Vector3f> sub;
-  std::vector<float> w;
-  const std::size_t stride = std::max<std::size_t>(1, all_pts.size() / 4000);
-  for (std::size_t i = 0; i < all_pts.size(); i += stride) {
-    sub.push_back(all_pts[i]);
-    if (all_w) w.push_back((*all_w)[i]);
-  }
-  const std::vector<Eigen::Vector3f>& pts = sub;
-  double best_area = 1e18;
-  std::vector<double> xs(pts.size()), ys(pts.size()), zs(pts.size());
-  std::vector<std::pair<double, float>> wv(all_w ? pts.size() : 0);
-  // Percentile q and 1 - q of one coordinate, weighted when weights are given.
-  auto range = [&](std::vector<double>& vals) -> std::pair<double, double> {
-    if (!all_w) return {percentile(vals, q), percentile(vals, 1.0 - q)};
-    for (std::size_t i = 0; i < vals.size(); ++i) wv[i] = {vals[i], w[i]};
-    const double lo = weighted_percentile(&wv, q);
-    return {lo, weighted_percentile(&wv, 1.0 - q)};
-  };
-  for (std::size_t i = 0; i < pts.size(); ++i) zs[i] = pts[i].z();
-  const auto [z0, z1] = range(zs);
-  // Coarse 5-degree search, 1-degree refinement around the best, then a golden-section search
-  // over the degree on either side (the best area seen is kept, so the refinement never loses).
-  auto evaluate = [&](double yaw) {
-    const double c = std::cos(yaw), s = std::sin(yaw);
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      xs[i] = c * pts[i].x() + s * pts[i].y();
-      ys[i] = -s * pts[i].x() + c * pts[i].y();
+namespace {
+
+// The footprint of a point set at a given yaw: robust extents (percentiles, weighted when weights
+// are given) on at most 4000 evenly strided points (percentiles are robust to the striding); the
+// box of the smallest footprint evaluated so far is kept.
+class FootprintSearch {
+ public:
+  FootprintSearch(const std::vector<Eigen::Vector3f>& all_pts, double q, const std::vector<float>* all_w) : q_(q) {
+    if (all_w && all_w->size() != all_pts.size()) all_w = nullptr;
+    weighted_ = all_w != nullptr;
+    const std::size_t stride = std::max<std::size_t>(1, all_pts.size() / 4000);
+    for (std::size_t i = 0; i < all_pts.size(); i += stride) {
+      pts_.push_back(all_pts[i]);
+      if (all_w) w_.push_back((*all_w)[i]);
     }
-    const auto [x0, x1] = range(xs);
-    const auto [y0, y1] = range(ys);
+    xs_.resize(pts_.size());
+    ys_.resize(pts_.size());
+    wv_.resize(weighted_ ? pts_.size() : 0);
+    std::vector<double> zs(pts_.size());
+    for (std::size_t i = 0; i < pts_.size(); ++i) zs[i] = pts_[i].z();
+    std::tie(z0_, z1_) = range(zs);
+  }
+  double evaluate(double yaw) {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      xs_[i] = c * pts_[i].x() + s * pts_[i].y();
+      ys_[i] = -s * pts_[i].x() + c * pts_[i].y();
+    }
+    const auto [x0, x1] = range(xs_);
+    const auto [y0, y1] = range(ys_);
     const double area = (x1 - x0) * (y1 - y0);
-    if (area < best_area) {
-      best_area = area;
+    if (area < best_area_) {
+      best_area_ = area;
       const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-      best.yaw_rad = yaw;
-      best.center = {c * cx - s * cy, s * cx + c * cy, 0.5 * (z0 + z1)};
-      best.extent = {std::max(x1 - x0, 0.01), std::max(y1 - y0, 0.01), std::max(z1 - z0, 0.01)};
+      best_.yaw_rad = yaw;
+      best_.center = {c * cx - s * cy, s * cx + c * cy, 0.5 * (z0_ + z1_)};
+      best_.extent = {std::max(x1 - x0, 0.01), std::max(y1 - y0, 0.01), std::max(z1_ - z0_, 0.01)};
     }
     return area;
-  };
+  }
+  // The best box with its yaw in [0, 90) degrees (the same box modulo a quarter turn with the
+  // extents swapped).
+  GravityBox best() const {
+    GravityBox b = best_;
+    const double turns = std::floor(b.yaw_rad / (0.5 * kPi));
+    b.yaw_rad -= turns * 0.5 * kPi;
+    if (b.yaw_rad >= 0.5 * kPi) b.yaw_rad -= 0.5 * kPi;  // rounding
+    if (static_cast<long>(turns) % 2 != 0) std::swap(b.extent.x(), b.extent.y());
+    return b;
+  }
+  double best_yaw() const { return best_.yaw_rad; }
+
+ private:
+  std::pair<double, double> range(std::vector<double>& vals) {
+    if (!weighted_) return {percentile(vals, q_), percentile(vals, 1.0 - q_)};
+    for (std::size_t i = 0; i < vals.size(); ++i) wv_[i] = {vals[i], w_[i]};
+    const double lo = weighted_percentile(&wv_, q_);
+    return {lo, weighted_percentile(&wv_, 1.0 - q_)};
+  }
+  double q_;
+  bool weighted_ = false;
+  std::vector<Eigen::Vector3f> pts_;
+  std::vector<float> w_;
+  std::vector<double> xs_, ys_;
+  std::vector<std::pair<double, float>> wv_;
+  double z0_ = 0.0, z1_ = 0.0;
+  double best_area_ = 1e18;
+  GravityBox best_;
+};
+
+}  // namespace
+
+GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& all_pts, double q, const std::vector<float>* all_w) {
+  if (all_pts.empty()) return GravityBox();
+  FootprintSearch search(all_pts, q, all_w);
+  // Coarse 5-degree search, 1-degree refinement around the best, then a golden-section search
+  // over the degree on either side (the best area seen is kept, so the refinement never loses).
   constexpr double kDeg = kPi / 180.0;
-  for (int deg = 0; deg < 90; deg += 5) evaluate(deg * kDeg);
-  const double coarse = best.yaw_rad;
+  for (int deg = 0; deg < 90; deg += 5) search.evaluate(deg * kDeg);
+  const double coarse = search.best_yaw();
   for (int d = -4; d <= 4; ++d)
-    if (d != 0) evaluate(coarse + d * kDeg);
-  const double fine = best.yaw_rad;
+    if (d != 0) search.evaluate(coarse + d * kDeg);
+  const double fine = search.best_yaw();
   constexpr double kGolden = 0.6180339887498949;
   double a = fine - kDeg, b = fine + kDeg;
   double x1 = b - kGolden * (b - a), x2 = a + kGolden * (b - a);
-  double f1 = evaluate(x1), f2 = evaluate(x2);
+  double f1 = search.evaluate(x1), f2 = search.evaluate(x2);
   while (b - a > 0.02 * kDeg) {
     if (f1 < f2) {
       b = x2;
       x2 = x1;
       f2 = f1;
       x1 = b - kGolden * (b - a);
-      f1 = evaluate(x1);
+      f1 = search.evaluate(x1);
     } else {
       a = x1;
       x1 = x2;
       f1 = f2;
       x2 = a + kGolden * (b - a);
-      f2 = evaluate(x2);
+      f2 = search.evaluate(x2);
     }
   }
-  // Canonical yaw in [0, 90) degrees (the box is the same modulo a quarter turn with the
-  // extents swapped).
-  if (best.yaw_rad < 0) {
-    best.yaw_rad += kPi / 2;
-    std::swap(best.extent.x(), best.extent.y());
-  } else if (best.yaw_rad >= kPi / 2) {
-    best.yaw_rad -= kPi / 2;
-    std::swap(best.extent.x(), best.extent.y());
-  }
-  return best;
+  return search.best();
+}
+
+GravityBox fit_gravity_box_at_yaw(const std::vector<Eigen::Vector3f>& points, double yaw_rad, double q,
+                                  const std::vector<float>* weights) {
+  if (points.empty()) return GravityBox();
+  FootprintSearch search(points, q, weights);
+  search.evaluate(yaw_rad);
+  return search.best();
 }
 
 std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const PinholeCamera& cam,
@@ -263,11 +295,14 @@ std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const Pin
 
 void ObjectMap::refit(MapObject* o) const {
   if (o->sdf && static_cast<int>(o->sdf->surface_points().size()) >= config_.min_surface_points) {
-    o->sdf->fit(&o->box, &o->ellipsoid, config_.box_percentile);
+    o->face_support =
+        o->sdf->fit(&o->box, &o->ellipsoid, config_.box_percentile, config_.min_normal_support, &o->yaw_from_faces).support;
     o->fitted_from_sdf = true;
     return;
   }
   o->fitted_from_sdf = false;
+  o->yaw_from_faces = false;
+  o->face_support = 0.0;
   // Each voxel weighs as many frames as saw it: stray voxels of noisy or blurred views (seen
   // once) are trimmed by the percentiles instead of stretching the box.
   const bool partial = o->points.empty();

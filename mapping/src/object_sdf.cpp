@@ -1,11 +1,73 @@
 #include "opo/mapping/object_sdf.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 
+#include "opo/core/geometry.h"
 #include "opo/mapping/object_map.h"
 
 namespace opo {
+
+NormalYaw dominant_normal_yaw(const std::vector<Eigen::Vector3f>& normals, double max_tilt_rad, double window_rad) {
+  // Angles of the horizontal normal directions times four: a quarter turn maps to a full turn,
+  // so the four faces of a box fall on one direction.
+  std::vector<double> psi;
+  psi.reserve(normals.size());
+  const double min_horizontal = std::cos(max_tilt_rad);
+  for (const auto& n : normals) {
+    const double norm = n.cast<double>().norm();
+    if (!(norm > 1e-9)) continue;
+    if (std::hypot(n.x(), n.y()) < min_horizontal * norm) continue;
+    psi.push_back(4.0 * std::atan2(n.y(), n.x()));
+  }
+  NormalYaw out;
+  out.normals = static_cast<int>(psi.size());
+  if (psi.empty()) return out;
+  // Histogram of psi (1 degree of yaw per 4 bins), smoothed over the window: its peak.
+  constexpr int kBins = 360;
+  std::vector<double> hist(kBins, 0.0);
+  auto bin_of = [&](double a) {
+    const double u = a / (2.0 * kPi) - std::floor(a / (2.0 * kPi));
+    return std::min(kBins - 1, static_cast<int>(u * kBins));
+  };
+  for (double a : psi) hist[bin_of(a)] += 1.0;
+  const int half = std::max(1, static_cast<int>(std::round(4.0 * window_rad / (2.0 * kPi) * kBins)));
+  int peak = 0;
+  double best = -1.0;
+  for (int b = 0; b < kBins; ++b) {
+    double sum = 0.0;
+    for (int d = -half; d <= half; ++d) sum += hist[(b + d + kBins) % kBins];
+    if (sum > best) {
+      best = sum;
+      peak = b;
+    }
+  }
+  // Circular mean of the angles within the window around the peak, re-centred three times (the
+  // peak bin is coarse).
+  double centre = (peak + 0.5) * 2.0 * kPi / kBins;
+  int inside = 0;
+  for (int it = 0; it < 3; ++it) {
+    double c = 0.0, s = 0.0;
+    inside = 0;
+    for (double a : psi) {
+      const double d = std::remainder(a - centre, 2.0 * kPi);
+      if (std::abs(d) > 4.0 * window_rad) continue;
+      c += std::cos(d);
+      s += std::sin(d);
+      ++inside;
+    }
+    if (inside == 0) break;
+    centre += std::atan2(s, c);
+  }
+  double yaw = 0.25 * centre;
+  yaw -= std::floor(yaw / (0.5 * kPi)) * 0.5 * kPi;
+  if (yaw >= 0.5 * kPi) yaw -= 0.5 * kPi;
+  out.yaw_rad = yaw;
+  out.support = static_cast<double>(inside) / static_cast<double>(psi.size());
+  return out;
+}
 
 ObjectSdf::ObjectSdf(const GravityBox& box, double voxel, double trunc, double margin)
     : voxel_(voxel), trunc_(trunc) {
@@ -126,16 +188,87 @@ void ObjectSdf::integrate(const DepthImage& depth, const std::vector<std::uint8_
     }
 }
 
-std::vector<Eigen::Vector3f> ObjectSdf::surface_points() const {
-  std::vector<Eigen::Vector3f> out;
+bool ObjectSdf::is_surface(int i) const {
+  return weight_[i] >= 2.0f && std::abs(sdf_[i]) < 0.5 * voxel_ && free_hits_[i] <= surface_hits_[i];
+}
+
+template <class Visit>
+void ObjectSdf::for_each_surface_voxel(Visit&& visit) const {
   for (int z = 0; z < nz_; ++z)
     for (int y = 0; y < ny_; ++y)
-      for (int x = 0; x < nx_; ++x) {
-        const int i = index(x, y, z);
-        if (weight_[i] >= 2.0f && std::abs(sdf_[i]) < 0.5 * voxel_ && free_hits_[i] <= surface_hits_[i]) {
-          out.emplace_back((origin_ + voxel_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5)).cast<float>());
+      for (int x = 0; x < nx_; ++x)
+        if (is_surface(index(x, y, z))) visit(x, y, z);
+}
+
+std::vector<Eigen::Vector3f> ObjectSdf::surface_points() const {
+  std::vector<Eigen::Vector3f> out;
+  for_each_surface_voxel([&](int x, int y, int z) {
+    out.emplace_back((origin_ + voxel_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5)).cast<float>());
+  });
+  return out;
+}
+
+bool ObjectSdf::gradient(int x, int y, int z, Eigen::Vector3d* g) const {
+  const int c[3] = {x, y, z};
+  const int dims[3] = {nx_, ny_, nz_};
+  const double s0 = sdf_[index(x, y, z)];
+  for (int a = 0; a < 3; ++a) {
+    int lo[3] = {x, y, z}, hi[3] = {x, y, z};
+    --lo[a];
+    ++hi[a];
+    const bool has_lo = c[a] > 0 && weight_[index(lo[0], lo[1], lo[2])] > 0.0f;
+    const bool has_hi = c[a] + 1 < dims[a] && weight_[index(hi[0], hi[1], hi[2])] > 0.0f;
+    if (has_lo && has_hi) (*g)[a] = 0.5 * (sdf_[index(hi[0], hi[1], hi[2])] - sdf_[index(lo[0], lo[1], lo[2])]);
+    else if (has_hi) (*g)[a] = sdf_[index(hi[0], hi[1], hi[2])] - s0;
+    else if (has_lo) (*g)[a] = s0 - sdf_[index(lo[0], lo[1], lo[2])];
+    else return false;
+  }
+  *g /= voxel_;
+  return g->squaredNorm() > 1e-12;
+}
+
+std::vector<Eigen::Vector3f> ObjectSdf::surface_normals(int stride) const {
+  constexpr int kRadius = 2;       // neighbourhood: 5 x 5 x 5 voxels
+  constexpr int kMinNeighbours = 8;
+  constexpr double kMaxFlatness = 0.1;  // smallest / middle eigenvalue of a plane's scatter
+  stride = std::max(1, stride);
+  std::vector<Eigen::Vector3f> out;
+  long k = -1;
+  for_each_surface_voxel([&](int x, int y, int z) {
+    if (++k % stride != 0) return;
+    Eigen::Vector3d g;
+    if (!gradient(x, y, z, &g)) {
+      out.push_back(Eigen::Vector3f::Zero());
+      return;
+    }
+    const Eigen::Vector3d step = g / g.squaredNorm();  // voxel centre -> zero crossing: -sdf * step
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    int n = 0;
+    for (int dz = -kRadius; dz <= kRadius; ++dz)
+      for (int dy = -kRadius; dy <= kRadius; ++dy)
+        for (int dx = -kRadius; dx <= kRadius; ++dx) {
+          const int xx = x + dx, yy = y + dy, zz = z + dz;
+          if (xx < 0 || yy < 0 || zz < 0 || xx >= nx_ || yy >= ny_ || zz >= nz_) continue;
+          const int i = index(xx, yy, zz);
+          if (!is_surface(i)) continue;
+          const Eigen::Vector3d q = voxel_ * Eigen::Vector3d(dx, dy, dz) - sdf_[i] * step;
+          sum += q;
+          scatter += q * q.transpose();
+          ++n;
         }
-      }
+    if (n < kMinNeighbours) {
+      out.push_back(Eigen::Vector3f::Zero());
+      return;
+    }
+    const Eigen::Vector3d mean = sum / n;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter / n - mean * mean.transpose());
+    if (es.eigenvalues()(0) > kMaxFlatness * es.eigenvalues()(1)) {
+      out.push_back(Eigen::Vector3f::Zero());
+      return;
+    }
+    out.push_back(es.eigenvectors().col(0).cast<float>());
+  });
   return out;
 }
 
@@ -152,13 +285,20 @@ double ObjectSdf::sdf(const Eigen::Vector3d& p) const {
   return sdf_[index(x, y, z)];
 }
 
-void ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q) const {
+NormalYaw ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q, double min_normal_support,
+                         bool* yaw_from_faces) const {
   const std::vector<Eigen::Vector3f> pts = surface_points();
-  *box = fit_gravity_box(pts, q);
+  // At least this many near-vertical normals before their directions decide the yaw.
+  constexpr int kMinFaceNormals = 50;
+  // The normals of at most about 4000 evenly strided surface voxels.
+  const NormalYaw faces = dominant_normal_yaw(surface_normals(static_cast<int>(pts.size() / 4000) + 1));
+  const bool use_faces = faces.normals >= kMinFaceNormals && faces.support >= min_normal_support;
+  if (yaw_from_faces) *yaw_from_faces = use_faces;
+  *box = use_faces ? fit_gravity_box_at_yaw(pts, faces.yaw_rad, q) : fit_gravity_box(pts, q);
   ell->center = box->center;
   ell->rotation = box->rotation();
   ell->radii = 0.5 * box->extent;
-  if (pts.size() < 20) return;
+  if (pts.size() < 20) return faces;
   // Linear least squares for u = (1/a², 1/b², 1/c²): sum (u · q²) = 1 in the box frame.
   Eigen::MatrixXd A(pts.size(), 3);
   for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -184,6 +324,7 @@ void ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q) const {
     if (free <= 0.1 * inside) break;
     ell->radii *= 0.95;
   }
+  return faces;
 }
 
 }  // namespace opo

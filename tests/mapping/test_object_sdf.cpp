@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <random>
 
 #include "opo/core/geometry.h"
 #include "support/test_camera.h"
@@ -12,25 +13,33 @@ namespace {
 using test::look_at;
 
 constexpr double kExtentTolM = 0.05;  // 2.5 voxels
+constexpr double kDeg = kPi / 180.0;
+// Yaw of a box's faces from its fused SDF's normals: measured 0.02 degrees off for the partial
+// view below, where the smallest footprint of the same points is 0.38 degrees off (and the
+// field's gradient, taken as the normal, 4 degrees).
+constexpr double kFaceYawTolRad = 0.3 * kDeg;
 // A thin object keeps enough surface voxels to be fitted from its SDF (ObjectMapConfig's
 // min_surface_points). Measured: 236; 8 with the centre ray alone as the free-space test.
 constexpr std::size_t kMinThinSurfaceVoxels = 200;
 
-// Depth image of an axis-aligned box (and a floor at z = 0) by ray casting; mask = box pixels.
+// Depth image of a gravity-aligned box (and a floor at z = 0) by ray casting; mask = box pixels.
 void render(const GravityBox& box, const PinholeCamera& K, const Eigen::Isometry3d& T_wc, DepthImage* depth,
             std::vector<std::uint8_t>* mask) {
   depth->width = K.width;
   depth->height = K.height;
   depth->depth_m.assign(K.width * K.height, 0.0f);
   mask->assign(K.width * K.height, 0);
-  const Eigen::Vector3d lo = box.center - 0.5 * box.extent, hi = box.center + 0.5 * box.extent;
+  // The slab test in the box frame (the ray's parameter t is the same in both frames).
+  const Eigen::Matrix3d R_bw = box.rotation().transpose();
+  const Eigen::Vector3d lo = -0.5 * box.extent, hi = 0.5 * box.extent;
   for (int v = 0; v < K.height; ++v)
     for (int u = 0; u < K.width; ++u) {
       const Eigen::Vector3d dc = K.backproject({u + 0.5, v + 0.5}, 1.0);
       const Eigen::Vector3d d = T_wc.linear() * dc, o = T_wc.translation();
+      const Eigen::Vector3d db = R_bw * d, ob = R_bw * (o - box.center);
       double t0 = 0, t1 = 1e9;
       for (int k = 0; k < 3; ++k) {
-        const double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+        const double a = (lo[k] - ob[k]) / db[k], b = (hi[k] - ob[k]) / db[k];
         t0 = std::max(t0, std::min(a, b));
         t1 = std::min(t1, std::max(a, b));
       }
@@ -137,6 +146,71 @@ TEST(ObjectSdf, SeenFromOneSideTheFitStaysBounded) {
   // Only the front face and the top are seen: the box cannot be larger than the truth.
   EXPECT_LE(box.extent.maxCoeff(), truth.extent.maxCoeff() + kExtentTolM);
   EXPECT_LE(ell.radii.maxCoeff(), truth.extent.maxCoeff());
+}
+
+// Angle between two yaws of a box, modulo a quarter turn.
+double quarter_turn_diff(double a, double b) { return std::abs(std::remainder(a - b, 0.5 * kPi)); }
+
+TEST(DominantNormalYaw, FindsTheFacesOfANoisyBoxAndNoneOfACylinder) {
+  const double yaw = 17.0 * kDeg;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 4.0 * kDeg);
+  std::vector<Eigen::Vector3f> normals;
+  // Two faces seen (600 and 250 normals), the top (not horizontal, ignored), noise of 4 degrees.
+  for (int i = 0; i < 850; ++i) {
+    const double a = yaw + (i < 600 ? 0.0 : 0.5 * kPi) + noise(rng);
+    normals.emplace_back(std::cos(a), std::sin(a), 0.1 * noise(rng));
+  }
+  for (int i = 0; i < 400; ++i) normals.emplace_back(0.0f, 0.0f, 1.0f);
+  const NormalYaw box = dominant_normal_yaw(normals);
+  EXPECT_EQ(box.normals, 850);
+  EXPECT_LT(quarter_turn_diff(box.yaw_rad, yaw), kFaceYawTolRad);
+  EXPECT_GE(box.yaw_rad, 0.0);
+  EXPECT_LT(box.yaw_rad, 0.5 * kPi);
+  EXPECT_GT(box.support, 0.5);
+  // A cylinder's normals point everywhere: the share in a +-3 degree window stays near 6/90.
+  std::vector<Eigen::Vector3f> cylinder;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = 2.0 * kPi * i / 2000;
+    cylinder.emplace_back(std::cos(a), std::sin(a), 0.0f);
+  }
+  EXPECT_LT(dominant_normal_yaw(cylinder).support, 0.1);
+  // Zero normals (undefined gradients) are not counted.
+  EXPECT_EQ(dominant_normal_yaw({Eigen::Vector3f::Zero()}).normals, 0);
+}
+
+TEST(ObjectSdf, TakesTheYawOfTheFacesFromAPartialView) {
+  // A yawed box seen from one side only (a 70 degree arc of four views): the yaw of the fit is
+  // the faces' (normals of the fused SDF), exact to a fraction of a degree.
+  GravityBox truth;
+  truth.center = {2.0, 0.0, 0.25};
+  truth.extent = {0.8, 0.4, 0.5};
+  truth.yaw_rad = 23.0 * kDeg;
+  const PinholeCamera K{262.5, 262.5, 160, 120, 320, 240};
+  ObjectSdf sdf(truth, 0.02, 0.06, 0.4);
+  DepthImage depth;
+  std::vector<std::uint8_t> mask;
+  for (int k = 0; k < 4; ++k) {
+    const double a = kPi + (k - 1.5) * 23.0 * kDeg;
+    const Eigen::Vector3d eye = truth.center + Eigen::Vector3d(1.6 * std::cos(a), 1.6 * std::sin(a), 0.8);
+    const Eigen::Isometry3d T = look_at(eye, truth.center);
+    render(truth, K, T, &depth, &mask);
+    sdf.integrate(depth, mask, K, T);
+    sdf.integrate(depth, mask, K, T);
+  }
+  GravityBox faces_box, footprint_box;
+  Ellipsoid ell;
+  bool from_faces = false;
+  const NormalYaw faces = sdf.fit(&faces_box, &ell, 0.02, 0.3, &from_faces);
+  EXPECT_TRUE(from_faces);
+  EXPECT_EQ(sdf.surface_normals().size(), sdf.surface_points().size());
+  sdf.fit(&footprint_box, &ell, 0.02, 2.0, &from_faces);  // support above 1: always the footprint
+  EXPECT_FALSE(from_faces);
+  std::printf("partial view: faces yaw error %.2f deg (support %.2f of %d normals), footprint yaw error %.2f deg\n",
+              quarter_turn_diff(faces_box.yaw_rad, truth.yaw_rad) / kDeg, faces.support, faces.normals,
+              quarter_turn_diff(footprint_box.yaw_rad, truth.yaw_rad) / kDeg);
+  EXPECT_LT(quarter_turn_diff(faces_box.yaw_rad, truth.yaw_rad), kFaceYawTolRad);
+  EXPECT_NEAR(faces_box.extent.z(), truth.extent.z(), kExtentTolM);
 }
 
 }  // namespace

@@ -30,6 +30,9 @@ struct ObjectMapConfig {
   bool detections_only = false;
   double cluster_gap_m = 0.3;           // objects closer than this form one cluster
   double box_percentile = 0.02;         // extents from the 2nd..98th percentile (outliers)
+  // SDF models: the yaw of the vertical faces when this share of the horizontal normals agree
+  // on it (dominant_normal_yaw), else the smallest footprint; above 1: always the footprint.
+  double min_normal_support = 0.3;
   double sdf_voxel_m = 0.02;            // per-object TSDF
   double sdf_truncation_m = 0.06;
   double sdf_margin_m = 0.4;            // grid = first box inflated by this much
@@ -61,6 +64,10 @@ struct MapObject {
   std::vector<Eigen::Vector3d> extent_history;  // box extent after each observation
   std::shared_ptr<ObjectSdf> sdf;               // truncated SDF fused from masked depth
   bool fitted_from_sdf = false;
+  // The SDF fit's yaw came from the vertical faces' normals (else the smallest footprint), and
+  // the share of the horizontal normals that agreed on it.
+  bool yaw_from_faces = false;
+  double face_support = 0.0;
 };
 
 // One object seen in one frame: its points (world) and its pixels (organised frame indices).
@@ -83,6 +90,10 @@ struct ObjectCluster {
 // fused cloud's voxels weighted by the frames that saw them trim stray voxels seen once.
 GravityBox fit_gravity_box(const std::vector<Eigen::Vector3f>& points, double percentile = 0.02,
                            const std::vector<float>* weights = nullptr);
+
+// The same box at a given yaw (no search): extents from the percentiles along that yaw's axes.
+GravityBox fit_gravity_box_at_yaw(const std::vector<Eigen::Vector3f>& points, double yaw_rad, double percentile = 0.02,
+                                  const std::vector<float>* weights = nullptr);
 
 // The value below which a fraction q of the total weight lies (the smallest value whose
 // cumulative weight reaches q * total); values and weights are reordered. Expected O(n).

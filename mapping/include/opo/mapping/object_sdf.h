@@ -15,6 +15,21 @@
 
 namespace opo {
 
+// Yaw of an object's vertical faces from its surface normals: the horizontal directions of the
+// normals tilted at most max_tilt_rad from horizontal, modulo a quarter turn (a box's four faces
+// agree), at the peak of their histogram smoothed over +-window_rad and refined by the circular
+// mean inside that window. A partial view of a box (two faces, part of a third) gives the
+// faces' yaw where the smallest footprint of the points seen need not. `support`: the share of
+// those normals inside the window around the yaw (2 window / 90 degrees for normals in every
+// direction, 1 for a box's exact faces); `normals`: how many were horizontal enough.
+struct NormalYaw {
+  double yaw_rad = 0.0;  // in [0, 90) degrees
+  double support = 0.0;
+  int normals = 0;
+};
+NormalYaw dominant_normal_yaw(const std::vector<Eigen::Vector3f>& normals, double max_tilt_rad = 0.5236,
+                              double window_rad = 0.0524);
+
 class ObjectSdf {
  public:
   // A grid over the box inflated by margin_m on every side.
@@ -30,18 +45,35 @@ class ObjectSdf {
 
   // Voxel centres on the zero level set (|sdf| < half a voxel, seen at least twice).
   std::vector<Eigen::Vector3f> surface_points() const;
+  // Unit normals of every stride-th surface voxel (in surface_points' order): the plane through
+  // the zero crossings of the surface voxels within 2 voxels (each voxel centre moved along the
+  // field's gradient onto the zero level set). Not the gradient itself: the field is a projective
+  // (axial) distance whose slope differs between views, so where views' truncation differs from
+  // voxel to voxel the gradient tilts by degrees, while the zero crossings agree. Zero where
+  // fewer than 8 neighbours or no plane (edges, corners, thin parts).
+  std::vector<Eigen::Vector3f> surface_normals(int stride = 1) const;
   // True when rays have passed through the voxel containing p more often than they ended there.
   bool observed_free(const Eigen::Vector3d& p) const;
   // Signed distance at p (truncated; +truncation where unobserved).
   double sdf(const Eigen::Vector3d& p) const;
 
-  // Box from the zero level set (yaw minimising the footprint, robust extents); ellipsoid from a
+  // Box from the zero level set, robust extents, with the yaw of the object's vertical faces
+  // (dominant_normal_yaw of the surface normals) when at least `min_normal_support` of the
+  // horizontal normals agree on it, else the yaw minimising the footprint; ellipsoid from a
   // linear least-squares quadric fit to the same points in the box frame, shrunk until at most
   // 10 % of its interior lies in observed free space.
-  void fit(GravityBox* box, Ellipsoid* ellipsoid, double percentile = 0.02) const;
+  // Returns the faces' yaw estimate; the box took its yaw when `*yaw_from_faces`.
+  NormalYaw fit(GravityBox* box, Ellipsoid* ellipsoid, double percentile = 0.02, double min_normal_support = 0.3,
+                bool* yaw_from_faces = nullptr) const;
 
  private:
   int index(int x, int y, int z) const { return (z * ny_ + y) * nx_ + x; }
+  template <class Visit>
+  void for_each_surface_voxel(Visit&& visit) const;
+  bool is_surface(int i) const;
+  // Field gradient (per metre) by central differences over observed voxels; false where an axis
+  // has no observed neighbour.
+  bool gradient(int x, int y, int z, Eigen::Vector3d* g) const;
   bool cell_of(const Eigen::Vector3d& p, int* x, int* y, int* z) const;
   Eigen::Vector3d origin_;
   double voxel_, trunc_;
