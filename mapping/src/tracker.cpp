@@ -21,11 +21,7 @@ TrackerConfig tracker_config_with_odometry() {
   c.iterations_per_level = 6;
   c.max_surfel_weight = 10;
   c.mature_guard_m = 0.06;
-  // The points' information counts as 16 points' against the odometry prior. Measured in the
-  // simulator (README "Tracking"): before the mature-surface guard any cap above 1 let the ICP
-  // follow its own creeping model; with the guard, 16 gives the lower ATE averaged over both
-  // methods and the three scenes (seed 1: 0.0101 m against 0.0115 m with a cap of 1).
-  c.prior_effective_points = 16;
+  c.prior_effective_points = 1;  // measured in the simulator: larger caps let noise-driven ICP drift win
   c.planar_correction = true;
   // Motion blur makes moving frames noisier than the static 1.4e-3 z^2: with the static model the
   // fusion's 2-sigma merge window let blurred outliers stack in front of surfaces and the model

@@ -30,11 +30,8 @@ constexpr double kNoisyTransTol = 0.015;  // m, Kinect noise model
 constexpr double kNoisyRotTol = 0.6;      // deg
 constexpr double kPriorTransTol = 0.025;  // m, after a 40 cm jump with a drifted odometry prior
 constexpr double kPlanarExactTol = 1e-6;  // m / unit-vector difference: planar correction
-// After a 12 s turn in place with exact odometry: the ICP's noise, weighed as 16 points against
-// the prior, moves the estimate by millimetres (measured 2.3 mm, 0.14 deg; 1 mm with the
-// information capped at one point), a creeping model by centimetres (3.3 cm measured).
-constexpr double kTurnDriftTransTol = 0.004;  // m
-constexpr double kTurnDriftRotTol = 0.25;     // deg
+constexpr double kTurnDriftTransTol = 0.001;  // m after a 12 s turn in place, exact odometry
+constexpr double kTurnDriftRotTol = 0.1;       // deg
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
@@ -143,8 +140,8 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   // floor, exact arm encoders). The correction must stay planar, to rounding, and not lose to
   // the odometry. Drift faster than the simulator's: 1.5 mm, 1 mm and 0.03 deg per frame (about
   // the world origin, 2 m away) over 40 frames at 10 Hz while the camera creeps along the room.
-  // (The preset trusts the odometry's increments - the points' information capped at 16 points'
-  // against the prior - so it corrects such a drift only gradually; see README "Tracking".)
+  // (The preset trusts the odometry's increments - information capped at one point's - so it
+  // corrects such a drift only slowly; see README "Tracking".)
   const auto poses = sweep(40, 0.005, 0.003);
   Tracker tracker(tracker_config_with_odometry());
   double odom_err = 0, err = 0;
@@ -248,8 +245,8 @@ TEST(Tracker, AModelledSurfaceSeenAgainIsNotThickened) {
   const DriftBack without = drift_back(unguarded);
   std::printf("drift back: %.4f m / %zu new surfels with the guard, %.4f m / %zu without\n", with_guard.error_m,
               with_guard.model_growth, without.error_m, without.model_growth);
-  // Measured: 10866 against 13828 (and, with the information capped at one point, 13184 without
-  // the guard even with exact odometry: the sensor noise alone thickens the surfaces).
+  // Measured: 10725 against 13842 (and 13184 without the guard even with exact odometry: the
+  // sensor noise alone thickens the surfaces).
   constexpr double kGuardedGrowthShare = 0.85;
   EXPECT_LT(double(with_guard.model_growth), kGuardedGrowthShare * double(without.model_growth));
   constexpr double kSameError_m = 0.001;  // over 40 frames the ICP's small gain barely moves either

@@ -93,9 +93,9 @@ struct TrackerConfig {
 // For a camera with a good odometry prior at video rate (the simulator's robot at 10 Hz: the
 // prediction is within millimetres per frame): three levels, small gates and search windows
 // (about 3x less work than the defaults, which are tuned for 0.7 s keyframes without odometry),
-// surfels frozen after 10 observations, the mature-surface guard at 6 cm, and the points'
-// information capped at 16 points' against the prior (measured in the simulator, see README
-// "Tracking": without the guard only a cap of 1 kept the ICP from following its creeping model).
+// surfels frozen after 10 observations, and the points' information capped at one point's
+// against the prior — measured in the simulator, larger caps let the ICP's noise-driven drift
+// win over the odometry (see README "Tracking").
 TrackerConfig tracker_config_with_odometry();
 
 // kOdometryOnly: with an odometry prior, a frame that overlaps the model too little for the ICP
