@@ -1,6 +1,7 @@
 // On the real 640x480 cabinet frames at 5 cm: the whole mapping step, opo's discretized OctoMap
 // insertion alone, and the reference cost of stock octomap insertPointCloud (no discretization)
-// on the raw cloud of the same frames, in the same run.
+// on the raw cloud of the same frames, in the same run; and the object box's yaw from the
+// cabinet's fused SDF, from its faces' normals against the smallest-footprint search.
 // Run: taskset -c 0 build/bin/bench_mapping
 #include <benchmark/benchmark.h>
 
@@ -10,6 +11,7 @@
 
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
+#include "opo/mapping/object_sdf.h"
 #include "opo/mapping/occupancy_map.h"
 
 namespace {
@@ -75,6 +77,49 @@ void BM_MappingStep(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MappingStep)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// The cabinet's SDF fused from the frames above (ground-truth poses), the object seen most.
+const opo::ObjectSdf& cabinet_sdf() {
+  static const std::shared_ptr<opo::ObjectSdf> sdf = [] {
+    const Frames& f = frames();
+    opo::ObjectMapConfig cfg;
+    cfg.detections_only = true;
+    opo::ObjectMap objects(cfg);
+    for (std::size_t i = 0; i < f.rgbd.size(); ++i)
+      for (const auto& fo : opo::extract_frame_objects(f.rgbd[i], f.ds.intrinsics, f.poses[i], cfg))
+        objects.integrate(fo, &f.rgbd[i], &f.ds.intrinsics, &f.poses[i]);
+    std::shared_ptr<opo::ObjectSdf> best;
+    int most = -1;
+    for (const auto& o : objects.objects())
+      if (o.sdf && o.n_observations > most) {
+        most = o.n_observations;
+        best = o.sdf;
+      }
+    if (!best) std::abort();
+    return best;
+  }();
+  return *sdf;
+}
+
+// The box of the SDF's zero level set with the yaw of its faces (normals of every stride-th
+// surface voxel, histogram peak, extents at that yaw): ObjectSdf::fit's box.
+void BM_SdfBox_FacesYaw(benchmark::State& state) {
+  const opo::ObjectSdf& sdf = cabinet_sdf();
+  for (auto _ : state) {
+    const std::vector<Eigen::Vector3f> pts = sdf.surface_points();
+    const opo::NormalYaw faces = opo::dominant_normal_yaw(sdf.surface_normals(static_cast<int>(pts.size() / 4000) + 1));
+    benchmark::DoNotOptimize(opo::fit_gravity_box_at_yaw(pts, faces.yaw_rad));
+  }
+  state.counters["surface_voxels"] = double(sdf.surface_points().size());
+}
+BENCHMARK(BM_SdfBox_FacesYaw)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// Reference: the same box with the yaw minimising the footprint (coarse-to-fine search).
+void BM_SdfBox_FootprintYaw(benchmark::State& state) {
+  const opo::ObjectSdf& sdf = cabinet_sdf();
+  for (auto _ : state) benchmark::DoNotOptimize(opo::fit_gravity_box(sdf.surface_points()));
+}
+BENCHMARK(BM_SdfBox_FootprintYaw)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_Insert_Discretized(benchmark::State& s) { run(s, true); }
 
