@@ -46,7 +46,7 @@ Result<OfflineMappingConfig> load_mapping_config(const std::string& path) {
       const yaml::Reader o = r.child("objects");
       o.expect_map({"voxel_m", "association_distance_m", "min_cluster_points", "min_object_height_m",
                     "min_observations", "min_detection_score", "cluster_gap_m", "crop_pixel_stride", "sdf_voxel_m",
-                    "sdf_truncation_m", "sdf_margin_m"});
+                    "sdf_truncation_m", "sdf_margin_m", "min_normal_support"});
       auto& b = c.objects;
       b.voxel_m = o.get_double("voxel_m", b.voxel_m);
       b.association_distance_m = o.get_double("association_distance_m", b.association_distance_m);
@@ -59,6 +59,8 @@ Result<OfflineMappingConfig> load_mapping_config(const std::string& path) {
       b.sdf_voxel_m = o.get_double("sdf_voxel_m", b.sdf_voxel_m);
       b.sdf_truncation_m = o.get_double("sdf_truncation_m", b.sdf_truncation_m);
       b.sdf_margin_m = o.get_double("sdf_margin_m", b.sdf_margin_m);
+      b.min_normal_support = o.get_double("min_normal_support", b.min_normal_support);
+      if (!(b.min_normal_support >= 0)) o.fail("min_normal_support must be >= 0 (above 1: always the smallest footprint)");
       if (!(b.voxel_m > 0 && b.sdf_voxel_m > 0 && b.sdf_truncation_m > 0)) o.fail("voxel sizes and truncation must be positive");
       if (b.crop_pixel_stride < 1) o.fail("crop_pixel_stride must be >= 1");
     }
@@ -83,6 +85,7 @@ std::string mapping_config_to_yaml(const OfflineMappingConfig& c) {
      << "\n  cluster_gap_m: " << format_double(b.cluster_gap_m) << "\n  crop_pixel_stride: " << b.crop_pixel_stride
      << "\n  sdf_voxel_m: " << format_double(b.sdf_voxel_m) << "\n  sdf_truncation_m: " << format_double(b.sdf_truncation_m)
      << "\n  sdf_margin_m: " << format_double(b.sdf_margin_m)
+     << "\n  min_normal_support: " << format_double(b.min_normal_support)
      << "\ntracking:\n  object_landmarks: " << (c.object_landmarks ? "true" : "false")
      << "\n  landmark_min_observations: " << c.landmark_min_observations
      << "\n  landmark_box_sigma_px: " << format_double(c.landmarks.box_sigma_px)

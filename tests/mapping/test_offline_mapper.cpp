@@ -154,5 +154,21 @@ TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {
   for (const auto& f : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << f.path();
 }
 
+TEST(OfflineMapper, ConfigRoundTripsAndRejectsANegativeFaceSupport) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "map_cfg";
+  fs::create_directories(dir);
+  OfflineMappingConfig c;
+  c.objects.min_normal_support = 2.0;  // always the smallest footprint
+  std::ofstream(dir / "used.yaml") << mapping_config_to_yaml(c);
+  const auto back = load_mapping_config((dir / "used.yaml").string());
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_EQ(back->objects.min_normal_support, 2.0);
+  EXPECT_EQ(back->objects.sdf_margin_m, c.objects.sdf_margin_m);
+  std::ofstream(dir / "bad.yaml") << "objects:\n  min_normal_support: -0.5\n";
+  const auto bad = load_mapping_config((dir / "bad.yaml").string());
+  ASSERT_FALSE(bad.is_ok());
+  EXPECT_NE(bad.status().message().find("min_normal_support"), std::string::npos) << bad.status().message();
+}
+
 }  // namespace
 }  // namespace opo
