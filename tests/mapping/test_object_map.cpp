@@ -67,6 +67,26 @@ TEST(ObjectMap, GravityBoxYawIsResolvedBelowTheSearchGrid) {
   EXPECT_NEAR(w, 0.5, kExtentTolM);
 }
 
+TEST(ObjectMap, GravityBoxAtAGivenYawIsTheSearchsBoxInItsCanonicalForm) {
+  // The yaw given as 0.3 rad plus one, two or minus one quarter turns: the same box, reported
+  // at its canonical yaw in [0, 90) degrees with the extents swapped for odd turns, and equal
+  // to the footprint search's box for the same points.
+  constexpr double kSameBoxTol = 1e-6;
+  constexpr double kExtentTolM = 0.05;
+  const float yaw = 0.3f;
+  const std::vector<Eigen::Vector3f> pts = box_surface_points({1.2f, 0.5f, 0.7f}, yaw, 0.003f, 20000, 3);
+  const GravityBox searched = fit_gravity_box(pts, 0.02);
+  for (int turns : {0, 1, 2, -1}) {
+    const GravityBox b = fit_gravity_box_at_yaw(pts, yaw + turns * 0.5 * M_PI, 0.02);
+    EXPECT_NEAR(b.yaw_rad, yaw, kSameBoxTol) << turns;
+    EXPECT_NEAR(b.extent.x(), 1.2, kExtentTolM) << turns;
+    EXPECT_NEAR(b.extent.y(), 0.5, kExtentTolM) << turns;
+    EXPECT_NEAR(b.extent.z(), searched.extent.z(), kSameBoxTol) << turns;
+    EXPECT_LT((b.center - searched.center).norm(), kExtentTolM) << turns;
+  }
+  EXPECT_EQ(fit_gravity_box_at_yaw({}, yaw).extent, GravityBox().extent);
+}
+
 // Slow reference: sort, accumulate, first value whose cumulative weight reaches q * total.
 double sorted_weighted_percentile(std::vector<std::pair<double, float>> v, double q) {
   std::sort(v.begin(), v.end());
