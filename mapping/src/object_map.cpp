@@ -1,8 +1,8 @@
 #include "opo/mapping/object_map.h"
 
 #include <algorithm>
-#include <tuple>
 #include <cmath>
+#include <tuple>
 #include <unordered_map>
 
 #include "opo/core/geometry.h"

@@ -192,19 +192,24 @@ bool ObjectSdf::is_surface(int i) const {
   return weight_[i] >= 2.0f && std::abs(sdf_[i]) < 0.5 * voxel_ && free_hits_[i] <= surface_hits_[i];
 }
 
-template <class Visit>
-void ObjectSdf::for_each_surface_voxel(Visit&& visit) const {
+std::vector<Eigen::Vector3i> ObjectSdf::surface_voxels() const {
+  std::vector<Eigen::Vector3i> out;
   for (int z = 0; z < nz_; ++z)
     for (int y = 0; y < ny_; ++y)
       for (int x = 0; x < nx_; ++x)
-        if (is_surface(index(x, y, z))) visit(x, y, z);
+        if (is_surface(index(x, y, z))) out.emplace_back(x, y, z);
+  return out;
+}
+
+Eigen::Vector3f ObjectSdf::centre_of(const Eigen::Vector3i& v) const {
+  return (origin_ + voxel_ * (v.cast<double>() + Eigen::Vector3d::Constant(0.5))).cast<float>();
 }
 
 std::vector<Eigen::Vector3f> ObjectSdf::surface_points() const {
+  const std::vector<Eigen::Vector3i> voxels = surface_voxels();
   std::vector<Eigen::Vector3f> out;
-  for_each_surface_voxel([&](int x, int y, int z) {
-    out.emplace_back((origin_ + voxel_ * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5)).cast<float>());
-  });
+  out.reserve(voxels.size());
+  for (const auto& v : voxels) out.push_back(centre_of(v));
   return out;
 }
 
@@ -228,18 +233,22 @@ bool ObjectSdf::gradient(int x, int y, int z, Eigen::Vector3d* g) const {
 }
 
 std::vector<Eigen::Vector3f> ObjectSdf::surface_normals(int stride) const {
+  return normals_of(surface_voxels(), stride);
+}
+
+std::vector<Eigen::Vector3f> ObjectSdf::normals_of(const std::vector<Eigen::Vector3i>& voxels, int stride) const {
   constexpr int kRadius = 2;       // neighbourhood: 5 x 5 x 5 voxels
   constexpr int kMinNeighbours = 8;
   constexpr double kMaxFlatness = 0.1;  // smallest / middle eigenvalue of a plane's scatter
   stride = std::max(1, stride);
   std::vector<Eigen::Vector3f> out;
-  long k = -1;
-  for_each_surface_voxel([&](int x, int y, int z) {
-    if (++k % stride != 0) return;
+  out.reserve(voxels.size() / stride + 1);
+  for (std::size_t k = 0; k < voxels.size(); k += stride) {
+    const int x = voxels[k].x(), y = voxels[k].y(), z = voxels[k].z();
     Eigen::Vector3d g;
     if (!gradient(x, y, z, &g)) {
       out.push_back(Eigen::Vector3f::Zero());
-      return;
+      continue;
     }
     const Eigen::Vector3d step = g / g.squaredNorm();  // voxel centre -> zero crossing: -sdf * step
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -259,16 +268,13 @@ std::vector<Eigen::Vector3f> ObjectSdf::surface_normals(int stride) const {
         }
     if (n < kMinNeighbours) {
       out.push_back(Eigen::Vector3f::Zero());
-      return;
+      continue;
     }
     const Eigen::Vector3d mean = sum / n;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter / n - mean * mean.transpose());
-    if (es.eigenvalues()(0) > kMaxFlatness * es.eigenvalues()(1)) {
-      out.push_back(Eigen::Vector3f::Zero());
-      return;
-    }
-    out.push_back(es.eigenvectors().col(0).cast<float>());
-  });
+    out.push_back(es.eigenvalues()(0) > kMaxFlatness * es.eigenvalues()(1) ? Eigen::Vector3f::Zero()
+                                                                             : Eigen::Vector3f(es.eigenvectors().col(0).cast<float>()));
+  }
   return out;
 }
 
@@ -287,11 +293,14 @@ double ObjectSdf::sdf(const Eigen::Vector3d& p) const {
 
 NormalYaw ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q, double min_normal_support,
                          bool* yaw_from_faces) const {
-  const std::vector<Eigen::Vector3f> pts = surface_points();
+  const std::vector<Eigen::Vector3i> voxels = surface_voxels();  // one pass over the grid
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(voxels.size());
+  for (const auto& v : voxels) pts.push_back(centre_of(v));
   // At least this many near-vertical normals before their directions decide the yaw.
   constexpr int kMinFaceNormals = 50;
   // The normals of at most about 4000 evenly strided surface voxels.
-  const NormalYaw faces = dominant_normal_yaw(surface_normals(static_cast<int>(pts.size() / 4000) + 1));
+  const NormalYaw faces = dominant_normal_yaw(normals_of(voxels, static_cast<int>(voxels.size() / 4000) + 1));
   const bool use_faces = faces.normals >= kMinFaceNormals && faces.support >= min_normal_support;
   if (yaw_from_faces) *yaw_from_faces = use_faces;
   *box = use_faces ? fit_gravity_box_at_yaw(pts, faces.yaw_rad, q) : fit_gravity_box(pts, q);

@@ -68,9 +68,10 @@ class ObjectSdf {
 
  private:
   int index(int x, int y, int z) const { return (z * ny_ + y) * nx_ + x; }
-  template <class Visit>
-  void for_each_surface_voxel(Visit&& visit) const;
   bool is_surface(int i) const;
+  std::vector<Eigen::Vector3i> surface_voxels() const;  // grid coordinates, in grid order
+  Eigen::Vector3f centre_of(const Eigen::Vector3i& voxel) const;
+  std::vector<Eigen::Vector3f> normals_of(const std::vector<Eigen::Vector3i>& voxels, int stride) const;
   // Field gradient (per metre) by central differences over observed voxels; false where an axis
   // has no observed neighbour.
   bool gradient(int x, int y, int z, Eigen::Vector3d* g) const;
