@@ -470,6 +470,44 @@ void ObstacleFactor::evaluate(const double* const* s, double* r, double** J) con
   if (want_J) config_to_state_jacobian(Jc, J[0]);
 }
 
+// ---------------------------------------------------------------- floor
+FloorFactor::FloorFactor(std::shared_ptr<const PlanningContext> ctx) : Factor(std::move(ctx)) {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  for (int i = 0; i < static_cast<int>(robot.spheres.size()); ++i)
+    if (robot.spheres[i].frame != kChassisFrame && robot.spheres[i].frame != kArmBaseFrame) arm_spheres_.push_back(i);
+}
+
+void FloorFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  const bool want_J = J && J[0];
+  KinematicState ks;
+  ctx_->kinematics->compute(state_config(s[0]), want_J, &ks);
+  const double is = 1.0 / ctx_->config.sigma_floor_m;
+  const int n = num_residuals();
+  Eigen::Matrix<double, Eigen::Dynamic, kConfigDim> Jc;
+  if (want_J) Jc.setZero(n, kConfigDim);
+  // The floor's forbidden side {x : -z > 0}.
+  const Eigen::Vector3d below(0, 0, -1);
+  for (int k = 0; k + 1 < n; ++k) {
+    const int i = arm_spheres_[k];
+    const Eigen::Vector3d& c = ks.sphere_centers_world[i];
+    const double inflated = robot.spheres[i].radius_m + ctx_->config.floor_safety_m;
+    double pen = inflated - c.z();
+    if (pen <= 0.0) {
+      r[k] = 0.0;
+      continue;
+    }
+    const double fcl_pen = fcl_sphere_halfspace_penetration(c, inflated, below, 0.0);
+    if (fcl_pen > 0.0) pen = fcl_pen;  // tangency reports no depth: keep the analytic value
+    r[k] = pen * is;
+    if (want_J) Jc.row(k) = -ks.J_spheres[i].row(2) * is;
+  }
+  const double pen = ctx_->config.min_camera_height_m - ks.T_world_camera.translation().z();
+  r[n - 1] = pen > 0.0 ? pen * is : 0.0;
+  if (want_J && pen > 0.0) Jc.row(n - 1) = -ks.J_camera.row(2) * is;
+  if (want_J) config_to_state_jacobian(Jc, J[0]);
+}
+
 // ---------------------------------------------------------------- camera horizontal
 void CameraHorizontalFactor::evaluate(const double* const* s, double* r, double** J) const {
   const double is = 1.0 / ctx_->config.sigma_camera_horizontal;

@@ -13,6 +13,7 @@ json::Json metrics_json(const PlanMetrics& m) {
           {"completeness_rate", m.completeness_rate},
           {"self_observation_rate", m.self_observation_rate},
           {"collision_count", m.collision_count},
+          {"min_camera_height_m", m.min_camera_height_m},
           {"joint_limits_ok", m.joint_limits_ok},
           {"max_camera_speed_mps", m.max_camera_speed_mps},
           {"mean_camera_speed_mps", m.mean_camera_speed_mps},

@@ -62,7 +62,8 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
       *self_obs = *self_obs || sphere_in_frustum(cam, s.T_world_camera, p, r);
       const bool hit_object = target.box.signed_distance(p) < r;
       const bool hit_map = map && !map->empty() && map->cell_distance(p) < r;
-      *collide = *collide || hit_object || hit_map;
+      const bool hit_floor = robot.spheres[i].frame >= 1 && p.z() < r;
+      *collide = *collide || hit_object || hit_map || hit_floor;
     }
     return s.T_world_camera;
   };
@@ -80,6 +81,8 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
       const RobotConfig c = (i + 1 < n) ? timing.config_at(traj, t) : state_config(traj.states[i]);
       bool complete, self_obs, collide;
       poses.push_back(check(c, &complete, &self_obs, &collide));
+      const double h = poses.back().translation().z();
+      m.min_camera_height_m = poses.size() == 1 ? h : std::min(m.min_camera_height_m, h);
       times.push_back(t);
       n_complete += complete;
       n_self += self_obs;

@@ -752,6 +752,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     add(std::make_shared<CameraSpeedLimitFactor>(ctx), {s});
     add(std::make_shared<NonholonomicFactor>(ctx), {s});
     add(std::make_shared<ObstacleFactor>(ctx), {s});
+    add(std::make_shared<FloorFactor>(ctx), {s});
     if (cfg.camera_horizontal) add(std::make_shared<CameraHorizontalFactor>(ctx), {s});
     if (i >= n_approach_opo) add(std::make_shared<LoopBoundFactor>(ctx, loop_bound_m), {s});
     if (i > 0) {

@@ -47,6 +47,9 @@ void visit_fields(PlannerConfig& c, V&& v) {
   v("sigma_obstacle_m", c.sigma_obstacle_m);
   v("map_resolution_m", c.map_resolution_m);
   v("floor_clearance_m", c.floor_clearance_m);
+  v("floor_safety_m", c.floor_safety_m);
+  v("min_camera_height_m", c.min_camera_height_m);
+  v("sigma_floor_m", c.sigma_floor_m);
   v("camera_horizontal", c.camera_horizontal);
   v("sigma_camera_horizontal", c.sigma_camera_horizontal);
   v("max_iterations", c.max_iterations);
@@ -96,13 +99,13 @@ Status PlannerConfig::validate() const {
   else if (!(sigma_completeness_px > 0 && sigma_in_image_px > 0 && sigma_chassis_speed_mps > 0 &&
              in_image_margin_px >= 0 && sigma_self_observation_m > 0 && sigma_end > 0 &&
              sigma_joint_limit_rad > 0 && sigma_speed > 0 && sigma_nonholonomic_mps > 0 &&
-             sigma_obstacle_m > 0 && sigma_camera_horizontal > 0))
+             sigma_obstacle_m > 0 && sigma_floor_m > 0 && sigma_camera_horizontal > 0))
     os << "every sigma must be positive";
   else if (!(qc_chassis > 0 && qc_arm > 0)) os << "qc_chassis and qc_arm must be positive";
   else if (!(hinge_fill_ratio > 0 && hinge_fill_ratio <= 1)) os << "hinge_fill_ratio must be in (0, 1]";
   else if (!(completeness_saturation_px > 10)) os << "completeness_saturation_px must be > 10";
   else if (!(self_observation_margin_m >= 0 && obstacle_safety_m >= 0 && object_safety_m >= 0 &&
-             joint_limit_margin_rad >= 0 && min_clearance_m >= 0))
+             floor_safety_m >= 0 && min_camera_height_m >= 0 && joint_limit_margin_rad >= 0 && min_clearance_m >= 0))
     os << "margins must be non-negative";
   else if (!(map_resolution_m >= 0.01 && map_resolution_m <= 1.0)) os << "map_resolution_m must be in [0.01, 1]";
   else if (max_iterations < 0) os << "max_iterations must be >= 0";

@@ -305,5 +305,49 @@ TEST(Factors, ObstacleJacobian) {
   EXPECT_GT(rows, 30);
 }
 
+// The floor: zero with the arm up; with the arm swung down (shoulder pitch past 90 degrees) the
+// wrist spheres and the camera are below their clearances, the rows are the analytic depths and
+// the Jacobian matches finite differences; the chassis spheres never enter.
+TEST(Factors, FloorJacobianAndDepths) {
+  auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
+  FloorFactor f(ctx);
+  const RobotModel& robot = ctx->kinematics->robot();
+  int arm = 0;
+  for (const auto& sp : robot.spheres) arm += sp.frame >= 1;
+  ASSERT_EQ(f.num_residuals(), arm + 1);
+  std::vector<double> r(f.num_residuals());
+  {
+    RobotConfig up = RobotConfig::Zero();  // arm straight up: camera at about 1.3 m
+    StateVector s = make_state(up, RobotConfig::Zero());
+    const double* p[1] = {s.data()};
+    f.evaluate(p, r.data(), nullptr);
+    for (double v : r) EXPECT_EQ(v, 0.0);
+  }
+  std::mt19937 rng(8);
+  int rows = 0;
+  for (int t = 0; t < 30; ++t) {
+    RobotConfig c = RobotConfig::Zero();
+    c[3 + 1] = 1.9;   // shoulder pitch: upper arm nearly horizontal
+    c[3 + 3] = 1.6;   // elbow: forearm pointing down
+    StateVector s = state_near(c, rng, 0.1);
+    rows += check_jacobian(f, {s});
+    // Analytic depths.
+    const double* p[1] = {s.data()};
+    f.evaluate(p, r.data(), nullptr);
+    KinematicState ks = ctx->kinematics->compute(state_config(s.data()));
+    const double is = 1.0 / ctx->config.sigma_floor_m;
+    int k = 0;
+    for (int i = 0; i < static_cast<int>(robot.spheres.size()); ++i) {
+      if (robot.spheres[i].frame < 1) continue;
+      const double want = std::max(0.0, robot.spheres[i].radius_m + ctx->config.floor_safety_m -
+                                            ks.sphere_centers_world[i].z());
+      EXPECT_NEAR(r[k++], want * is, 1e-6 * is);
+    }
+    const double cam = std::max(0.0, ctx->config.min_camera_height_m - ks.T_world_camera.translation().z());
+    EXPECT_NEAR(r[k], cam * is, 1e-9 * is);
+  }
+  EXPECT_GT(rows, 30);
+}
+
 }  // namespace
 }  // namespace opo

@@ -59,6 +59,7 @@ TEST_P(PlannerBeatsOrbit, CompleteNoSelfObservationShorterPath) {
   EXPECT_GE(opo.metrics.completeness_rate, c.min_completeness);
   EXPECT_EQ(opo.metrics.self_observation_rate, 0.0);
   EXPECT_EQ(opo.metrics.collision_count, 0);
+  EXPECT_GE(opo.metrics.min_camera_height_m, PlannerConfig().min_camera_height_m - 0.02);
   EXPECT_TRUE(opo.metrics.joint_limits_ok);
   EXPECT_LT(opo.metrics.chassis_path_length_m, orbit.metrics.chassis_path_length_m);
   EXPECT_GE(opo.metrics.completeness_rate, orbit.metrics.completeness_rate);
@@ -213,8 +214,14 @@ TEST(Planner, RandomProblems) {
   auto kin = test::bundled_kinematics();
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  int ok = 0, infeasible = 0, good = 0;
+  int ok = 0, infeasible = 0, good = 0, low_camera = 0;
   constexpr int kProblems = 200;
+  // The floor factor is a hinge with sigma 5 mm: a plan may sink a little below its clearance.
+  // Measured: 1 of the 200 plans has the camera lower than this (0.25 m, a plan whose solver did
+  // not converge: completeness, loop bound and self-observation in conflict), 5 without the floor
+  // factor (two below the floor).
+  constexpr double kFloorToleranceM = 0.02;
+  const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
     const double l = 0.3 + 5.7 * u(rng), w = 0.3 + (l - 0.3) * u(rng), h = 0.3 + 1.9 * u(rng);
     PlanRequest req;
@@ -250,8 +257,9 @@ TEST(Planner, RandomProblems) {
     const PlanMetrics m = evaluate_plan(*kin, plan->trajectory, timing, req.target, req.map.get(), 0.0);
     EXPECT_TRUE(m.joint_limits_ok) << "problem " << p;
     EXPECT_TRUE(std::isfinite(m.execution_time_s));
+    low_camera += m.min_camera_height_m < min_camera_height;
     const bool success = m.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
-                         m.collision_count == 0;
+                         m.collision_count == 0 && m.min_camera_height_m >= min_camera_height;
     good += success;
     if (!success && ok - good <= 12) {
       std::printf("  unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
@@ -261,10 +269,12 @@ TEST(Planner, RandomProblems) {
     }
   }
   std::printf("random problems: %d planned, %d infeasible; success (completeness >= %.2f, no "
-              "self-observation, no collision): %d / %d = %.1f%%\n",
-              ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems);
+              "self-observation, no collision): %d / %d = %.1f%%; camera below %.2f m: %d\n",
+              ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems,
+              min_camera_height, low_camera);
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
+  EXPECT_LE(low_camera, 2);
 }
 
 }  // namespace

@@ -216,6 +216,21 @@ class ObstacleFactor : public Factor {
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
+// The floor (z = 0) as a sphere-plane check (FCL): one row per arm sphere (the chassis spheres
+// stand on the floor and cannot leave it), max(0, r + floor_safety - z) / sigma_floor, and a
+// last row for the camera, max(0, min_camera_height - z) / sigma_floor.
+class FloorFactor : public Factor {
+ public:
+  explicit FloorFactor(std::shared_ptr<const PlanningContext> ctx);
+  PartMask parts() const override { return {true, false, true, false}; }
+  const char* name() const override { return "floor"; }
+  int num_residuals() const override { return static_cast<int>(arm_spheres_.size()) + 1; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  std::vector<int> arm_spheres_;  // indices into RobotModel::spheres
+};
+
 // Optional: the camera's x axis horizontal (authors' extra factor).
 class CameraHorizontalFactor : public Factor {
  public:

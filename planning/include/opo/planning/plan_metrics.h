@@ -18,7 +18,10 @@ struct PlanMetrics {
   double completeness_rate = 0.0;
   // Fraction of samples where any robot sphere intersects the full camera frustum.
   double self_observation_rate = 0.0;
-  int collision_count = 0;  // samples with a sphere inside occupied space (map or object box)
+  // Samples with a sphere inside occupied space (map or object box) or an arm sphere through the
+  // floor (z = 0).
+  int collision_count = 0;
+  double min_camera_height_m = 0.0;  // lowest camera height over the samples
   double max_camera_speed_mps = 0.0, mean_camera_speed_mps = 0.0;
   double max_camera_angular_speed_radps = 0.0, mean_camera_angular_speed_radps = 0.0;
   double max_camera_accel_mps2 = 0.0, max_camera_angular_accel_radps2 = 0.0;

@@ -68,6 +68,13 @@ struct PlannerConfig {
   double sigma_obstacle_m = 0.005;
   double map_resolution_m = 0.05;    // distance-field grid
   double floor_clearance_m = 0.08;   // occupied voxels below this height are floor, not obstacles
+  // The floor (z = 0; its voxels are not obstacles, above): every arm sphere keeps this margin
+  // to it, and the camera - which no sphere covers - stays at least min_camera_height_m above it
+  // (a camera looking ~35 degrees down from lower sees the floor nearer than the depth sensor's
+  // 0.5 m minimum range). Without it a plan in the living room took the wrist to the floor.
+  double floor_safety_m = 0.1;
+  double min_camera_height_m = 0.3;
+  double sigma_floor_m = 0.005;
 
   // Optional: camera x axis horizontal (authors' extra factor).
   bool camera_horizontal = false;
