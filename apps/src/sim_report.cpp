@@ -87,6 +87,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   int self = 0, complete = 0;
   for (const auto& f : run.frames) {
     m.collision_frames += f.collision;
+    m.floor_contact_frames += f.floor_contact;
     if (f.phase != SimPhase::kObservation) continue;
     ++m.observation_frames;
     self += f.sensor.robot_pixels > 0;
@@ -146,6 +147,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["frames"] = m.frames;
   j["observation_frames"] = m.observation_frames;
   j["collision_frames"] = m.collision_frames;
+  j["floor_contact_frames"] = m.floor_contact_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
   j["ate_rmse_m"] = m.ate_rmse_m;
   j["ate_mean_m"] = m.ate_mean_m;
@@ -288,7 +290,9 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
     os << "| frames with the target entirely in the image | " << fmt(ours->complete_view_frame_rate) << " | "
        << fmt(orbit->complete_view_frame_rate) << " | | | | |\n";
     os << "| frames with the chassis inside furniture (no physics here) | " << ours->collision_frames << " | "
-       << orbit->collision_frames << " | | | | |\n\n";
+       << orbit->collision_frames << " | | | | |\n";
+    os << "| frames with the arm or camera through the floor | " << ours->floor_contact_frames << " | "
+       << orbit->floor_contact_frames << " | | | | |\n\n";
   }
   if (ours && orbit) {
     os << "## Table 3. Localisation (camera trajectory used for mapping vs truth)\n\n"

@@ -18,6 +18,7 @@ struct SimMetrics {
   double self_observation_frame_rate = 0, complete_view_frame_rate = 0;
   int observation_frames = 0, frames = 0;
   int collision_frames = 0;  // chassis footprint inside a true object box (the simulator has no physics)
+  int floor_contact_frames = 0;  // an arm sphere or the camera through the floor
   bool true_poses = true;
   // Odometry-only camera trajectory against the truth (what tracking has to improve on).
   double odometry_ate_rmse_m = 0, odometry_rpe_1s_trans_m = 0;

@@ -349,6 +349,13 @@ class LoopRunner {
         const Eigen::Vector3d c(ef.config_true.x(), ef.config_true.y(), std::min(0.1, o.truth.center.z()));
         if (o.truth.signed_distance(c) < scene_.robot.chassis.footprint_radius_m) rec.collision = true;
       }
+      {
+        const KinematicState ks = kin_->compute(ef.config_true);
+        rec.floor_contact = ks.T_world_camera.translation().z() < 0.0;
+        for (std::size_t i = 0; i < scene_.robot.spheres.size(); ++i)
+          if (scene_.robot.spheres[i].frame >= 1 && ks.sphere_centers_world[i].z() < scene_.robot.spheres[i].radius_m)
+            rec.floor_contact = true;
+      }
       if (truth && !truth->empty()) {
         rec.target_complete = true;
         for (const GravityBox& b : *truth) rec.target_complete = rec.target_complete && box_inside_image(K, ef.T_world_camera_true, b);

@@ -56,6 +56,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
   EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);
   EXPECT_EQ((*m)["self_observation_frame_rate"].get<double>(), 0.0);
+  EXPECT_EQ((*m)["floor_contact_frames"].get<int>(), 0);
   EXPECT_GT((*m)["complete_view_frame_rate"].get<double>(), kMinCompleteViewRate);
   EXPECT_GT((*m)["chassis_path_length_m"].get<double>(), 3.0);
   EXPECT_NE(o.str().find("size IoU"), std::string::npos);

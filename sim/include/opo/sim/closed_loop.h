@@ -92,6 +92,7 @@ struct SimFrameRecord {
   SensorStats sensor;                  // the sensor model's pixel counts (robot pixels, image motion, ...)
   bool target_complete = false;        // the target's true boxes entirely inside the image
   bool collision = false;              // the chassis footprint overlaps a true object box
+  bool floor_contact = false;          // an arm sphere reaches below the floor (z < r) or the camera below z = 0
 };
 
 struct SimTargetRecord {
