@@ -205,13 +205,14 @@ Eigen::Vector3f ObjectSdf::centre_of(const Eigen::Vector3i& v) const {
   return (origin_ + voxel_ * (v.cast<double>() + Eigen::Vector3d::Constant(0.5))).cast<float>();
 }
 
-std::vector<Eigen::Vector3f> ObjectSdf::surface_points() const {
-  const std::vector<Eigen::Vector3i> voxels = surface_voxels();
+std::vector<Eigen::Vector3f> ObjectSdf::centres_of(const std::vector<Eigen::Vector3i>& voxels) const {
   std::vector<Eigen::Vector3f> out;
   out.reserve(voxels.size());
   for (const auto& v : voxels) out.push_back(centre_of(v));
   return out;
 }
+
+std::vector<Eigen::Vector3f> ObjectSdf::surface_points() const { return centres_of(surface_voxels()); }
 
 bool ObjectSdf::gradient(int x, int y, int z, Eigen::Vector3d* g) const {
   const int c[3] = {x, y, z};
@@ -294,9 +295,7 @@ double ObjectSdf::sdf(const Eigen::Vector3d& p) const {
 NormalYaw ObjectSdf::fit(GravityBox* box, Ellipsoid* ell, double q, double min_normal_support,
                          bool* yaw_from_faces) const {
   const std::vector<Eigen::Vector3i> voxels = surface_voxels();  // one pass over the grid
-  std::vector<Eigen::Vector3f> pts;
-  pts.reserve(voxels.size());
-  for (const auto& v : voxels) pts.push_back(centre_of(v));
+  const std::vector<Eigen::Vector3f> pts = centres_of(voxels);
   // At least this many near-vertical normals before their directions decide the yaw.
   constexpr int kMinFaceNormals = 50;
   // The normals of at most about 4000 evenly strided surface voxels.

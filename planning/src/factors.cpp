@@ -474,7 +474,7 @@ void ObstacleFactor::evaluate(const double* const* s, double* r, double** J) con
 FloorFactor::FloorFactor(std::shared_ptr<const PlanningContext> ctx) : Factor(std::move(ctx)) {
   const RobotModel& robot = ctx_->kinematics->robot();
   for (int i = 0; i < static_cast<int>(robot.spheres.size()); ++i)
-    if (robot.spheres[i].frame != kChassisFrame && robot.spheres[i].frame != kArmBaseFrame) arm_spheres_.push_back(i);
+    if (robot.spheres[i].on_arm()) arm_spheres_.push_back(i);
 }
 
 void FloorFactor::evaluate(const double* const* s, double* r, double** J) const {

@@ -62,7 +62,7 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
       *self_obs = *self_obs || sphere_in_frustum(cam, s.T_world_camera, p, r);
       const bool hit_object = target.box.signed_distance(p) < r;
       const bool hit_map = map && !map->empty() && map->cell_distance(p) < r;
-      const bool hit_floor = robot.spheres[i].frame >= 1 && p.z() < r;
+      const bool hit_floor = sphere_through_floor(robot.spheres[i], p);
       *collide = *collide || hit_object || hit_map || hit_floor;
     }
     return s.T_world_camera;

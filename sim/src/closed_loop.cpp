@@ -353,8 +353,7 @@ class LoopRunner {
         const KinematicState ks = kin_->compute(ef.config_true);
         rec.floor_contact = ks.T_world_camera.translation().z() < 0.0;
         for (std::size_t i = 0; i < scene_.robot.spheres.size(); ++i)
-          if (scene_.robot.spheres[i].frame >= 1 && ks.sphere_centers_world[i].z() < scene_.robot.spheres[i].radius_m)
-            rec.floor_contact = true;
+          rec.floor_contact = rec.floor_contact || sphere_through_floor(scene_.robot.spheres[i], ks.sphere_centers_world[i]);
       }
       if (truth && !truth->empty()) {
         rec.target_complete = true;

@@ -313,7 +313,7 @@ TEST(Factors, FloorJacobianAndDepths) {
   FloorFactor f(ctx);
   const RobotModel& robot = ctx->kinematics->robot();
   int arm = 0;
-  for (const auto& sp : robot.spheres) arm += sp.frame >= 1;
+  for (const auto& sp : robot.spheres) arm += sp.on_arm();
   ASSERT_EQ(f.num_residuals(), arm + 1);
   std::vector<double> r(f.num_residuals());
   {
@@ -338,7 +338,7 @@ TEST(Factors, FloorJacobianAndDepths) {
     const double is = 1.0 / ctx->config.sigma_floor_m;
     int k = 0;
     for (int i = 0; i < static_cast<int>(robot.spheres.size()); ++i) {
-      if (robot.spheres[i].frame < 1) continue;
+      if (!robot.spheres[i].on_arm()) continue;
       const double want = std::max(0.0, robot.spheres[i].radius_m + ctx->config.floor_safety_m -
                                             ks.sphere_centers_world[i].z());
       EXPECT_NEAR(r[k++], want * is, 1e-6 * is);

@@ -71,6 +71,7 @@ class ObjectSdf {
   bool is_surface(int i) const;
   std::vector<Eigen::Vector3i> surface_voxels() const;  // grid coordinates, in grid order
   Eigen::Vector3f centre_of(const Eigen::Vector3i& voxel) const;
+  std::vector<Eigen::Vector3f> centres_of(const std::vector<Eigen::Vector3i>& voxels) const;
   std::vector<Eigen::Vector3f> normals_of(const std::vector<Eigen::Vector3i>& voxels, int stride) const;
   // Field gradient (per metre) by central differences over observed voxels; false where an axis
   // has no observed neighbour.

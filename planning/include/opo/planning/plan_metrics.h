@@ -45,5 +45,9 @@ bool object_completely_in_view(const PinholeCamera& cam, const ImageBox& fov,
                                const ObservationTarget& target);
 bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_world_camera,
                        const Eigen::Vector3d& center_world, double radius_m);
+// An arm sphere reaching below the floor (z = 0).
+inline bool sphere_through_floor(const AvoidanceSphere& sphere, const Eigen::Vector3d& center_world) {
+  return sphere.on_arm() && center_world.z() < sphere.radius_m;
+}
 
 }  // namespace opo

@@ -40,6 +40,8 @@ struct AvoidanceSphere {
   int frame = kChassisFrame;                          // frame the centre is expressed in
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // metres, in that frame
   double radius_m = 0.0;
+  // Carried by an arm link (frames 1..7): it can move relative to the chassis and the floor.
+  bool on_arm() const { return frame >= 1; }
 };
 
 struct ChassisModel {
