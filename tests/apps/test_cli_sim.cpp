@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include "opo/apps/cli.h"
 #include "opo/core/json.h"
@@ -24,7 +27,9 @@ constexpr double kMaxAteM = 0.1;          // tracked camera vs truth over the ru
 constexpr double kMinCompleteViewRate = 0.3;  // plan from the estimated pose, executed from the true one
 
 fs::path small_scene() {
-  const fs::path p = fs::path(::testing::TempDir()) / "opo_sim_small.yaml";
+  // One file per test process: ctest -j runs these tests in parallel processes, and a shared
+  // path let one test truncate the scene while another was reading it.
+  const fs::path p = fs::path(::testing::TempDir()) / ("opo_sim_small_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(p) << "name: small\nroom: {min: [-3.5, -3.5], max: [3.5, 3.5], wall_height_m: 2.5}\nobjects:\n"
                    << "  - {id: stand, label: nightstand, mesh: " << OPO_DATASETS_DIR
                    << "/meshes/aws_NightStand_01/aws_NightStand_01_visual.DAE, xyz: [0.0, 0.0, 0.0], yaw_rad: 0.4}\n"
