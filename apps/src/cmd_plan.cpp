@@ -120,7 +120,7 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
   out << "plan (" << plan_method_name(method) << "): completeness " << metrics.completeness_rate
       << ", self-observation " << metrics.self_observation_rate << ", collisions "
       << metrics.collision_count << ", chassis path " << metrics.chassis_path_length_m
-      << " m, execution " << metrics.execution_time_s << " s, planning "
+      << " m (sideways " << metrics.chassis_sideways_m << " m), execution " << metrics.execution_time_s << " s, planning "
       << metrics.planning_time_s << " s\n"
       << "wrote " << dir << "plan.json, camera.tum, plan.png, config_used.yaml\n";
   return 0;

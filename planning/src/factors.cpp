@@ -428,6 +428,36 @@ void NonholonomicFactor::evaluate(const double* const* s, double* r, double** J)
   }
 }
 
+// ---------------------------------------------------------------- chassis step
+ChassisStepFactor::ChassisStepFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s)
+    : Factor(std::move(ctx)), dt_(dt_s) {
+  if (!(dt_s > 0.0)) throw std::invalid_argument("ChassisStepFactor: dt must be positive");
+}
+
+void ChassisStepFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const PlannerConfig& cfg = ctx_->config;
+  const double ip = cfg.sigma_step_speed_mps > 0.0 ? 1.0 / (dt_ * cfg.sigma_step_speed_mps) : 0.0;
+  const double in = cfg.sigma_step_nonholonomic_mps > 0.0 ? 1.0 / (dt_ * cfg.sigma_step_nonholonomic_mps) : 0.0;
+  const double dx = s[1][kStatePose] - s[0][kStatePose], dy = s[1][kStatePose + 1] - s[0][kStatePose + 1];
+  const double ym = 0.5 * (s[0][kStatePose + 2] + s[1][kStatePose + 2]);
+  const double c = std::cos(ym), sn = std::sin(ym);
+  r[0] = dx * ip;
+  r[1] = dy * ip;
+  r[2] = (-sn * dx + c * dy) * in;
+  const double dr2_dy = 0.5 * (-c * dx - sn * dy) * in;  // per state's heading
+  for (int k = 0; k < 2; ++k) {
+    if (!J || !J[k]) continue;
+    Eigen::Map<RowJ> Jk(J[k], 3, kStateDim);
+    Jk.setZero();
+    const double sign = k == 0 ? -1.0 : 1.0;
+    Jk(0, kStatePose) = sign * ip;
+    Jk(1, kStatePose + 1) = sign * ip;
+    Jk(2, kStatePose) = -sign * sn * in;
+    Jk(2, kStatePose + 1) = sign * c * in;
+    Jk(2, kStatePose + 2) = dr2_dy;
+  }
+}
+
 // ---------------------------------------------------------------- obstacles
 int ObstacleFactor::num_residuals() const {
   return static_cast<int>(ctx_->kinematics->robot().spheres.size());

@@ -22,6 +22,7 @@ json::Json metrics_json(const PlanMetrics& m) {
           {"max_camera_accel_mps2", m.max_camera_accel_mps2},
           {"max_camera_angular_accel_radps2", m.max_camera_angular_accel_radps2},
           {"chassis_path_length_m", m.chassis_path_length_m},
+          {"chassis_sideways_m", m.chassis_sideways_m},
           {"execution_time_s", m.execution_time_s},
           {"planning_time_s", m.planning_time_s}};
 }

@@ -760,6 +760,10 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
           {traj.states[i - 1].data(), s});
       add(std::make_shared<SmoothnessFactor>(ctx, dt, SmoothnessFactor::Body::kArm),
           {traj.states[i - 1].data(), s});
+      // The approach's steps (into the loop's entry included): the loop is held by the loop
+      // bound and its length budget, the approach by nothing but this.
+      if (i <= n_approach_opo && (cfg.sigma_step_nonholonomic_mps > 0 || cfg.sigma_step_speed_mps > 0))
+        add(std::make_shared<ChassisStepFactor>(ctx, dt), {traj.states[i - 1].data(), s});
     }
   }
   // Start: the robot's current state (pose and joints held; velocity too when at rest).

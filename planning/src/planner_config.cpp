@@ -31,6 +31,8 @@ void visit_fields(PlannerConfig& c, V&& v) {
   v("in_image_margin_px", c.in_image_margin_px);
   v("sigma_in_image_px", c.sigma_in_image_px);
   v("sigma_chassis_speed_mps", c.sigma_chassis_speed_mps);
+  v("sigma_step_speed_mps", c.sigma_step_speed_mps);
+  v("sigma_step_nonholonomic_mps", c.sigma_step_nonholonomic_mps);
   v("self_observation_margin_m", c.self_observation_margin_m);
   v("sigma_self_observation_m", c.sigma_self_observation_m);
   v("qc_chassis", c.qc_chassis);
@@ -108,6 +110,8 @@ Status PlannerConfig::validate() const {
              floor_safety_m >= 0 && min_camera_height_m >= 0 && joint_limit_margin_rad >= 0 && min_clearance_m >= 0))
     os << "margins must be non-negative";
   else if (!(map_resolution_m >= 0.01 && map_resolution_m <= 1.0)) os << "map_resolution_m must be in [0.01, 1]";
+  else if (!(sigma_step_speed_mps >= 0 && sigma_step_nonholonomic_mps >= 0))
+    os << "sigma_step_speed_mps and sigma_step_nonholonomic_mps must be >= 0 (0 = off)";
   else if (max_iterations < 0) os << "max_iterations must be >= 0";
   else if (!(function_tolerance > 0)) os << "function_tolerance must be positive";
   else return Status::ok();

@@ -219,6 +219,34 @@ TEST(Factors, SmoothnessJacobianAndWhitening) {
   EXPECT_NEAR(r[0] * r[0] + r[1] * r[1], e.dot(Q.inverse() * e), 1e-9);
 }
 
+TEST(Factors, ChassisStepJacobianAndValues) {
+  auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
+  const PlannerConfig& cfg = ctx->config;
+  ASSERT_GT(cfg.sigma_step_nonholonomic_mps, 0.0);
+  ASSERT_GT(cfg.sigma_step_speed_mps, 0.0);
+  const double dt = 0.2;
+  ChassisStepFactor f(ctx, dt);
+  std::mt19937 rng(8);
+  for (int t = 0; t < 20; ++t)
+    check_jacobian(f, {state_near(RobotConfig::Zero(), rng, 1.0), state_near(RobotConfig::Zero(), rng, 1.0)}, false);
+  // Analytic values: a step of 0.1 m along the mean heading (0.3 and 0.5 rad -> 0.4 rad) has no
+  // sideways part; the same step turned by 90 degrees is all sideways.
+  constexpr double kTol = 1e-12;
+  constexpr double kStep = 0.1, kMeanYaw = 0.4;
+  StateVector a = StateVector::Zero(), b = StateVector::Zero();
+  a[kStatePose + 2] = 0.3;
+  b[kStatePose + 2] = 0.5;
+  std::vector<double> r(3);
+  const double* p[2] = {a.data(), b.data()};
+  for (const double turn : {0.0, kPi / 2}) {
+    b[kStatePose] = kStep * std::cos(kMeanYaw + turn);
+    b[kStatePose + 1] = kStep * std::sin(kMeanYaw + turn);
+    f.evaluate(p, r.data(), nullptr);
+    EXPECT_NEAR(std::hypot(r[0], r[1]), kStep / (dt * cfg.sigma_step_speed_mps), kTol);
+    EXPECT_NEAR(r[2], turn == 0.0 ? 0.0 : kStep / (dt * cfg.sigma_step_nonholonomic_mps), kTol);
+  }
+}
+
 TEST(Factors, LimitAndConstraintJacobians) {
   auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
   std::mt19937 rng(6);

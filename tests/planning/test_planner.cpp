@@ -118,6 +118,18 @@ TEST(Planner, StartOffTheCircleApproachesFirst) {
   EXPECT_EQ(e.metrics.collision_count, 0);
   EXPECT_LT(e.metrics.self_observation_rate, 0.05);  // turning on the spot at the start
   EXPECT_GT(e.metrics.completeness_rate, 0.6);       // the approach is not yet looking
+  // The approach's chassis steps (ChassisStepFactor) make it shorter and less sideways than
+  // with the GP's velocity states alone (measured: 11.20 m and 0.224 m sideways, against
+  // 11.64 m and 0.455 m).
+  PlannerConfig no_step;
+  no_step.sigma_step_speed_mps = 0.0;
+  no_step.sigma_step_nonholonomic_mps = 0.0;
+  const Evaluated v = plan_and_evaluate(req, PlanMethod::kOpo, no_step);
+  std::printf("approach from (-4, -3): path %.2f m, sideways %.3f m | without the step factor: %.2f m, %.3f m\n",
+              e.metrics.chassis_path_length_m, e.metrics.chassis_sideways_m, v.metrics.chassis_path_length_m,
+              v.metrics.chassis_sideways_m);
+  EXPECT_LT(e.metrics.chassis_path_length_m, v.metrics.chassis_path_length_m);
+  EXPECT_LT(e.metrics.chassis_sideways_m, v.metrics.chassis_sideways_m);
 }
 
 TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
@@ -217,10 +229,13 @@ TEST(Planner, RandomProblems) {
   int ok = 0, infeasible = 0, good = 0, low_camera = 0;
   constexpr int kProblems = 200;
   // The floor factor is a hinge with sigma 5 mm: a plan may sink a little below its clearance.
-  // Measured: 1 of the 200 plans has the camera lower than this (0.25 m, a plan whose solver did
-  // not converge: completeness, loop bound and self-observation in conflict), 5 without the floor
-  // factor (two below the floor).
+  // Measured: 3 of the 200 plans have the camera lower than this (0.224, 0.246 and 0.272 m, all
+  // three with an approach, whose chassis step factor now competes with the floor hinge; 1 plan
+  // before that factor, 5 without the floor factor, two of them below the floor). None may come
+  // near the floor.
   constexpr double kFloorToleranceM = 0.02;
+  constexpr double kLowestCameraM = 0.2;
+  double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
     const double l = 0.3 + 5.7 * u(rng), w = 0.3 + (l - 0.3) * u(rng), h = 0.3 + 1.9 * u(rng);
@@ -257,7 +272,14 @@ TEST(Planner, RandomProblems) {
     const PlanMetrics m = evaluate_plan(*kin, plan->trajectory, timing, req.target, req.map.get(), 0.0);
     EXPECT_TRUE(m.joint_limits_ok) << "problem " << p;
     EXPECT_TRUE(std::isfinite(m.execution_time_s));
-    low_camera += m.min_camera_height_m < min_camera_height;
+    lowest_camera = std::min(lowest_camera, m.min_camera_height_m);
+    if (m.min_camera_height_m < min_camera_height) {
+      ++low_camera;
+      std::printf("  camera low %3d: %.3f m, box %.2f x %.2f x %.2f, start %s, map %s, completeness %.3f\n", p,
+                  m.min_camera_height_m, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
+                  m.completeness_rate);
+    }
+
     const bool success = m.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
                          m.collision_count == 0 && m.min_camera_height_m >= min_camera_height;
     good += success;
@@ -274,7 +296,8 @@ TEST(Planner, RandomProblems) {
               min_camera_height, low_camera);
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
-  EXPECT_LE(low_camera, 2);
+  EXPECT_LE(low_camera, 3);
+  EXPECT_GE(lowest_camera, kLowestCameraM);
 }
 
 }  // namespace

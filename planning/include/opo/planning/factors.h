@@ -205,6 +205,25 @@ class NonholonomicFactor : public Factor {
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
+// Between consecutive states, on the pose increment d = p[i+1] - p[i] itself (the velocity
+// states are tied to the poses only softly by the GP prior, so a factor on them alone lets the
+// poses slide sideways while the velocities stay small):
+//   r0, r1 = d_xy / (dt sigma_step_speed_mps)            path efficiency (0 = off)
+//   r2 = (-sin(y_mid) d_x + cos(y_mid) d_y) / (dt sigma_step_nonholonomic_mps)   no sideways step
+// with y_mid the mean heading of the two states.
+class ChassisStepFactor : public Factor {
+ public:
+  ChassisStepFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s);
+  const char* name() const override { return "chassis_step"; }
+  int num_residuals() const override { return 3; }
+  int num_states() const override { return 2; }
+  PartMask parts() const override { return {true, false, false, false}; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  double dt_;
+};
+
 // Every sphere against the occupancy map's distance field and the target object's box:
 // max(0, r + safety - d) / sigma, one row per sphere (the larger of the two penetrations).
 class ObstacleFactor : public Factor {

@@ -37,6 +37,11 @@ struct PlannerConfig {
   double sigma_in_image_px = 2.0;
   // Path efficiency: a weak prior on chassis speed, so the loop is no longer than it must be.
   double sigma_chassis_speed_mps = 0.25;
+  // Between consecutive states (ChassisStepFactor): the pose increment over dt as a speed,
+  // pulled to zero (path efficiency on the poses themselves), and its sideways part
+  // (differential drive). 0 = that part off.
+  double sigma_step_speed_mps = 0.06;
+  double sigma_step_nonholonomic_mps = 0.005;
 
   // Self-observation prevention (paper eq. 21-24): spheres below the bottom FOV plane.
   double self_observation_margin_m = 0.1;  // e_p (paper 0.1, authors' code 0.05)
