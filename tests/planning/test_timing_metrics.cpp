@@ -25,6 +25,29 @@ TEST(Timing, RespectsEverySpeedLimit) {
   EXPECT_LT((t.config_at(traj, 1.0) - 0.5 * b).norm(), 1e-9);
 }
 
+TEST(PlanMetrics, SidewaysStepsOfTheChassis) {
+  // Heading 0: 1 m forward, then 0.3 m to the left (sideways), then 0.2 m further along +y while
+  // the heading turns to pi (mean heading pi/2: forward in the robot's frame): sideways 0.3 m of
+  // a 1.5 m path.
+  constexpr double kTol = 1e-12;
+  auto kin = test::bundled_kinematics();
+  Trajectory traj;
+  traj.dt_s = 0.5;
+  std::vector<RobotConfig> cs(4, RobotConfig::Zero());
+  cs[1][0] = 1.0;
+  cs[2][0] = 1.0;
+  cs[2][1] = 0.3;
+  cs[3] = cs[2];
+  cs[3][1] = 0.5;
+  cs[2][2] = 0.0;
+  cs[3][2] = kPi;  // the step 2 -> 3 at mean heading pi/2 is along the body x axis
+  for (const auto& c : cs) traj.states.push_back(make_state(c, RobotConfig::Zero()));
+  const ObservationTarget t = ObservationTarget::from_box(test::make_box(5, 5, 1, 1, 1));
+  const PlanMetrics m = evaluate_plan(*kin, traj, time_parameterize(*kin, traj), t, nullptr, 0.0, 1);
+  EXPECT_NEAR(m.chassis_path_length_m, 1.5, kTol);
+  EXPECT_NEAR(m.chassis_sideways_m, 0.3, kTol);
+}
+
 TEST(PlanMetrics, SinglePoseChecks) {
   auto kin = test::bundled_kinematics();
   const auto& cam = kin->robot().camera.intrinsics;
