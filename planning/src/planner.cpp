@@ -4,6 +4,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -833,14 +834,53 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     return Status::internal("the optimiser failed: " + summary.message);
   }
   // Joint limits are hinges in the graph; make them hard on the result.
-  for (auto& st : traj.states) {
-    for (int k = 0; k < kNumJoints; ++k) {
-      const auto& l = robot.arm.joint_limits[k];
-      st[kStateJoints + k] = std::clamp(st[kStateJoints + k], l.lower_rad, l.upper_rad);
+  auto clamped = [&](const Trajectory& t) {
+    Trajectory out = t;
+    for (auto& st : out.states)
+      for (int k = 0; k < kNumJoints; ++k) {
+        const auto& l = robot.arm.joint_limits[k];
+        st[kStateJoints + k] = std::clamp(st[kStateJoints + k], l.lower_rad, l.upper_rad);
+      }
+    return out;
+  };
+  // Violations of what must not happen (robot in view, collisions), as the plan's evaluation
+  // counts them; LM continues from a result that has any.
+  auto violations = [&](const Trajectory& t) {
+    const PlanMetrics m = evaluate_plan(*kin, t, time_parameterize(*kin, t), req.target, req.map.get(), 0.0);
+    return std::make_pair(m.self_observation_rate, m.collision_count);
+  };
+  Trajectory result = clamped(traj);
+  if (cfg.repair_iterations > 0) {
+    auto v = violations(result);
+    for (int done = 0; (v.first > 0.0 || v.second > 0) && done < cfg.repair_iterations;) {
+      opts.max_num_iterations = std::min(std::max(1, cfg.max_iterations), cfg.repair_iterations - done);
+      done += opts.max_num_iterations;
+      const Trajectory before = traj;
+      ceres::Solver::Summary more;
+      ceres::Solve(opts, &problem, &more);
+      if (more.termination_type == ceres::FAILURE) {
+        std::copy(before.states.begin(), before.states.end(), traj.states.begin());  // the blocks stay put
+        break;
+      }
+      plan.solver.iterations += static_cast<int>(more.iterations.size()) - 1;
+      plan.solver.final_cost = more.final_cost;
+      plan.solver.termination = ceres::TerminationTypeToString(more.termination_type);
+      const Trajectory next = clamped(traj);
+      const auto vn = violations(next);
+      log::info(log::cat("the plan saw the robot in ", v.first, " of its samples and collided in ", v.second,
+                         "; ", more.iterations.size() - 1, " more LM iterations: ", vn.first, ", ", vn.second));
+      if (vn.first > v.first || (vn.first == v.first && vn.second >= v.second)) {  // no better: keep
+        std::copy(before.states.begin(), before.states.end(), traj.states.begin());  // the blocks stay put
+        break;
+      }
+      result = next;
+      v = vn;
     }
-    if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
+    plan.solver.final_factor_cost = factor_costs();
   }
-  plan.trajectory = traj;
+  for (const auto& st : result.states)
+    if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
+  plan.trajectory = result;
   plan.planning_time_s = std::chrono::duration<double>(Clock::now() - t_begin).count();
   return plan;
 }

@@ -55,6 +55,7 @@ void visit_fields(PlannerConfig& c, V&& v) {
   v("camera_horizontal", c.camera_horizontal);
   v("sigma_camera_horizontal", c.sigma_camera_horizontal);
   v("max_iterations", c.max_iterations);
+  v("repair_iterations", c.repair_iterations);
   v("function_tolerance", c.function_tolerance);
   v("jacobians", EnumField{reinterpret_cast<int*>(&c.jacobians), {"analytic", "numeric"}});
 }
@@ -113,6 +114,7 @@ Status PlannerConfig::validate() const {
   else if (!(sigma_step_speed_mps >= 0 && sigma_step_nonholonomic_mps >= 0))
     os << "sigma_step_speed_mps and sigma_step_nonholonomic_mps must be >= 0 (0 = off)";
   else if (max_iterations < 0) os << "max_iterations must be >= 0";
+  else if (repair_iterations < 0) os << "repair_iterations must be >= 0";
   else if (!(function_tolerance > 0)) os << "function_tolerance must be positive";
   else return Status::ok();
   return Status::invalid_argument(os.str());

@@ -89,6 +89,11 @@ struct PlannerConfig {
   // The initial loop is already feasible: a few LM steps polish it (measured on the living
   // room's two first plans: 8 leave one approach state seeing the robot, 12-25 give the same plan).
   int max_iterations = 16;
+  // When the result still sees the robot or collides (PlanMetrics of the plan), LM continues
+  // from it for up to this many more iterations (in rounds of max_iterations), keeping the
+  // better of the two (0 = never). Measured: a living-room plan (seed 2, the table-and-chairs
+  // cluster) saw the robot in 1 % of its samples after 16 iterations.
+  int repair_iterations = 32;
   double function_tolerance = 1e-6;
   JacobianMode jacobians = JacobianMode::kAnalytic;
 
