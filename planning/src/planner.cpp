@@ -862,9 +862,6 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
         std::copy(before.states.begin(), before.states.end(), traj.states.begin());  // the blocks stay put
         break;
       }
-      plan.solver.iterations += static_cast<int>(more.iterations.size()) - 1;
-      plan.solver.final_cost = more.final_cost;
-      plan.solver.termination = ceres::TerminationTypeToString(more.termination_type);
       const Trajectory next = clamped(traj);
       const auto vn = violations(next);
       log::info(log::cat("the plan saw the robot in ", v.first, " of its samples and collided in ", v.second,
@@ -875,6 +872,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       }
       result = next;
       v = vn;
+      plan.solver.iterations += static_cast<int>(more.iterations.size()) - 1;
+      plan.solver.final_cost = more.final_cost;
+      plan.solver.termination = ceres::TerminationTypeToString(more.termination_type);
     }
     plan.solver.final_factor_cost = factor_costs();
   }
