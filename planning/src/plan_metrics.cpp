@@ -47,13 +47,7 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
   const PinholeCamera& cam = robot.camera.intrinsics;
   const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
   m.chassis_path_length_m = traj.chassis_path_length_m();
-  for (int i = 1; i < traj.size(); ++i) {
-    const StateVector& a = traj.states[i - 1];
-    const StateVector& b = traj.states[i];
-    const double ym = 0.5 * (a[kStatePose + 2] + b[kStatePose + 2]);
-    m.chassis_sideways_m += std::abs(-std::sin(ym) * (b[kStatePose] - a[kStatePose]) +
-                                     std::cos(ym) * (b[kStatePose + 1] - a[kStatePose + 1]));
-  }
+  m.chassis_sideways_m = traj.chassis_sideways_m();
   m.execution_time_s = timing.execution_time_s;
   m.planning_time_s = planning_time_s;
   if (traj.states.empty()) return m;

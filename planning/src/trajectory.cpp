@@ -43,4 +43,15 @@ double Trajectory::chassis_path_length_m() const {
   return L;
 }
 
+double Trajectory::chassis_sideways_m() const {
+  double s = 0.0;
+  for (int i = 1; i < size(); ++i) {
+    const StateVector& a = states[i - 1];
+    const StateVector& b = states[i];
+    const double ym = 0.5 * (a[kStatePose + 2] + b[kStatePose + 2]);
+    s += std::abs(-std::sin(ym) * (b[kStatePose] - a[kStatePose]) + std::cos(ym) * (b[kStatePose + 1] - a[kStatePose + 1]));
+  }
+  return s;
+}
+
 }  // namespace opo

@@ -279,7 +279,6 @@ TEST(Planner, RandomProblems) {
                   m.min_camera_height_m, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
                   m.completeness_rate);
     }
-
     const bool success = m.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
                          m.collision_count == 0 && m.min_camera_height_m >= min_camera_height;
     good += success;

@@ -39,7 +39,6 @@ TEST(PlanMetrics, SidewaysStepsOfTheChassis) {
   cs[2][1] = 0.3;
   cs[3] = cs[2];
   cs[3][1] = 0.5;
-  cs[2][2] = 0.0;
   cs[3][2] = kPi;  // the step 2 -> 3 at mean heading pi/2 is along the body x axis
   for (const auto& c : cs) traj.states.push_back(make_state(c, RobotConfig::Zero()));
   const ObservationTarget t = ObservationTarget::from_box(test::make_box(5, 5, 1, 1, 1));

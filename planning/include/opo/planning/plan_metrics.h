@@ -26,9 +26,7 @@ struct PlanMetrics {
   double max_camera_angular_speed_radps = 0.0, mean_camera_angular_speed_radps = 0.0;
   double max_camera_accel_mps2 = 0.0, max_camera_angular_accel_radps2 = 0.0;
   double chassis_path_length_m = 0.0;
-  // Sum over the state steps of the step's sideways part (body frame at the mean heading): what
-  // a differential drive cannot do (0 for a plan it can execute).
-  double chassis_sideways_m = 0.0;
+  double chassis_sideways_m = 0.0;  // Trajectory::chassis_sideways_m
   double execution_time_s = 0.0;
   double planning_time_s = 0.0;
   bool joint_limits_ok = true;

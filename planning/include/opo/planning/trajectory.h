@@ -33,6 +33,9 @@ struct Trajectory {
   RobotConfig config_at(double t_s) const;
   // Chassis path length (sum of |Δ(x, y)| between states).
   double chassis_path_length_m() const;
+  // Sum over the steps between states of the step's sideways part (body frame at the mean
+  // heading): what a differential drive cannot do (0 for a plan it can execute).
+  double chassis_sideways_m() const;
 };
 
 }  // namespace opo
