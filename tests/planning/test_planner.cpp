@@ -163,7 +163,44 @@ TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
   EXPECT_EQ(e.metrics.self_observation_rate, 0.0);
   EXPECT_EQ(e.metrics.collision_count, 0);
   EXPECT_GE(e.metrics.completeness_rate, kMinCompleteness);
+}
 
+TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
+  // Problem 53 of RandomProblems (a 5.5 x 4.8 m object, the robot 7.6 m away): after the 16 LM
+  // steps the plan still sees the robot in 0.0021 of its samples (measured); the repair rounds
+  // continue LM while the plan's own evaluation finds the robot in view or a collision, and keep
+  // a round only when it is better.
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(4.0117504782766673, -2.0556935231896682, 5.5138119726854384,
+                                                          4.7535159747077698, 1.243437553228758, 0.33767138144386172));
+  const double a = 5.6506431292301009, d = 7.5770310157590419;
+  req.start_pose = Eigen::Vector3d(req.target.box.center.x() + d * std::cos(a), req.target.box.center.y() + d * std::sin(a),
+                                   -1.6249982634562146);
+  PlannerConfig no_repair;
+  no_repair.repair_iterations = 0;
+  const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);
+  const Evaluated after = plan_and_evaluate(req, PlanMethod::kOpo);
+  std::printf("repair: self-observation %.4f -> %.4f, completeness %.3f -> %.3f, LM iterations %d -> %d\n",
+              before.metrics.self_observation_rate, after.metrics.self_observation_rate,
+              before.metrics.completeness_rate, after.metrics.completeness_rate, before.plan.solver.iterations,
+              after.plan.solver.iterations);
+  ASSERT_GT(before.metrics.self_observation_rate, 0.0);  // the case still needs the repair
+  EXPECT_EQ(before.plan.solver.iterations, no_repair.max_iterations);
+  EXPECT_EQ(after.metrics.self_observation_rate, 0.0);
+  EXPECT_EQ(after.metrics.collision_count, 0);
+  EXPECT_GT(after.plan.solver.iterations, before.plan.solver.iterations);  // the kept round is reported
+  EXPECT_LE(after.plan.solver.iterations, no_repair.max_iterations + PlannerConfig().repair_iterations);
+  EXPECT_GE(after.metrics.completeness_rate, kMinCompleteness);
+  // The repair only continues the same problem: the first 16 steps are those of the plain solve,
+  // so a plan without violations comes out unchanged.
+  PlanRequest clean;
+  clean.target = ObservationTarget::from_box(test::make_box(0.5, 0.5, 1.5, 0.7, 1.0));
+  const Evaluated c0 = plan_and_evaluate(clean, PlanMethod::kOpo, no_repair);
+  const Evaluated c1 = plan_and_evaluate(clean, PlanMethod::kOpo);
+  ASSERT_EQ(c0.metrics.self_observation_rate, 0.0);
+  ASSERT_EQ(c0.metrics.collision_count, 0);
+  ASSERT_EQ(c0.plan.trajectory.size(), c1.plan.trajectory.size());
+  for (int i = 0; i < c0.plan.trajectory.size(); ++i) EXPECT_EQ(c0.plan.trajectory.states[i], c1.plan.trajectory.states[i]);
 }
 
 TEST(Planner, InfeasibleAndInvalidRequests) {
