@@ -7,7 +7,9 @@
 
 #include <octomap/OcTree.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
@@ -153,5 +155,107 @@ void BM_Insert_StockInsertPointCloud(benchmark::State& state) {
 }
 BENCHMARK(BM_Insert_Discretized)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_Insert_StockInsertPointCloud)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// The simulator's case: long rays. A camera 1.2 m above the floor of an empty 12 x 10 x 2.5 m
+// room (the living room's), looking 20 degrees down, turning in place in 24 steps (the
+// look-around); every 4th pixel, rays truncated at 5 m, as `opo sim` inserts its frames.
+struct RoomFrames {
+  std::vector<opo::PointCloud> clouds;
+  std::vector<Eigen::Isometry3d> poses;
+};
+
+const RoomFrames& room_frames() {
+  static const RoomFrames f = [] {
+    RoomFrames out;
+    const double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
+    const Eigen::Vector3d lo(-6, -5, 0), hi(6, 5, 2.5), c(0.7, -0.4, 1.2);
+    for (int k = 0; k < 24; ++k) {
+      const double yaw = 2 * M_PI * k / 24, pitch = 20.0 * M_PI / 180;
+      Eigen::Matrix3d R;
+      R.col(2) = Eigen::Vector3d(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), -std::sin(pitch));
+      R.col(0) = R.col(2).cross(Eigen::Vector3d::UnitZ()).normalized();
+      R.col(1) = R.col(2).cross(R.col(0));
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = R;
+      T.translation() = c;
+      opo::PointCloud cloud;
+      cloud.width = 640;
+      cloud.height = 480;
+      for (int v = 0; v < 480; ++v)
+        for (int u = 0; u < 640; ++u) {
+          const Eigen::Vector3d ray_c((u - cx) / fx, (v - cy) / fy, 1.0);
+          const Eigen::Vector3d d = R * ray_c;
+          double t = 1e9;  // nearest wall, floor or ceiling along the ray
+          for (int a = 0; a < 3; ++a) {
+            if (d[a] > 1e-9) t = std::min(t, (hi[a] - c[a]) / d[a]);
+            if (d[a] < -1e-9) t = std::min(t, (lo[a] - c[a]) / d[a]);
+          }
+          const double z = t;  // ray_c has z = 1: t is the depth
+          cloud.points.push_back(z <= 8.0 ? Eigen::Vector3f((ray_c * z).cast<float>())
+                                          : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+        }
+      out.clouds.push_back(std::move(cloud));
+      out.poses.push_back(T);
+    }
+    return out;
+  }();
+  return f;
+}
+
+opo::OccupancyMapConfig room_config() {
+  opo::OccupancyMapConfig cfg;
+  cfg.pixel_stride = 4;
+  cfg.max_range_m = 5.0;
+  return cfg;
+}
+
+// opo's insertion (bit sets over the scan's key box).
+void BM_InsertRoom5m_Opo(benchmark::State& state) {
+  const RoomFrames& f = room_frames();
+  auto map = std::make_unique<opo::OccupancyMap>(room_config());
+  std::size_t k = 0;
+  for (auto _ : state) {
+    map->insert(f.clouds[k % f.clouds.size()], f.poses[k % f.clouds.size()]);
+    if (++k % f.clouds.size() == 0) {
+      state.PauseTiming();
+      map = std::make_unique<opo::OccupancyMap>(room_config());
+      state.ResumeTiming();
+    }
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// The reference: stock insertPointCloud with the same arguments (discretized, lazy), the same
+// points, so the same tree (test OccupancyMap.FastInsertionEqualsStockOctoMap).
+void BM_InsertRoom5m_StockDiscretized(benchmark::State& state) {
+  const RoomFrames& f = room_frames();
+  const opo::OccupancyMapConfig cfg = room_config();
+  std::vector<octomap::Pointcloud> pcs(f.clouds.size());
+  for (std::size_t i = 0; i < f.clouds.size(); ++i) {
+    const Eigen::Matrix3f R = f.poses[i].linear().cast<float>();
+    const Eigen::Vector3f t = f.poses[i].translation().cast<float>();
+    const auto& cl = f.clouds[i];
+    for (std::size_t j = 0; j < cl.size(); ++j) {
+      if (((j % cl.width) % cfg.pixel_stride) || ((j / cl.width) % cfg.pixel_stride) || !cl.points[j].allFinite()) continue;
+      const Eigen::Vector3f w = R * cl.points[j] + t;
+      pcs[i].push_back(w.x(), w.y(), w.z());
+    }
+  }
+  auto tree = std::make_unique<octomap::OcTree>(cfg.resolution_m);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ % pcs.size();
+    const Eigen::Vector3d o = f.poses[i].translation();
+    tree->insertPointCloud(pcs[i], octomap::point3d(o.x(), o.y(), o.z()), cfg.max_range_m, true, true);
+    if (k % pcs.size() == 0) {
+      state.PauseTiming();
+      tree = std::make_unique<octomap::OcTree>(cfg.resolution_m);
+      state.ResumeTiming();
+    }
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_InsertRoom5m_Opo)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_InsertRoom5m_StockDiscretized)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace

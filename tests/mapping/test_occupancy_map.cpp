@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <octomap/OcTree.h>
+
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "opo/datasets/tum.h"
 #include "opo/planning/distance_field.h"
@@ -36,6 +40,61 @@ TEST(OccupancyMap, FusesTheCabinetAndLoadsBack) {
   EXPECT_NEAR(double(back->size()), double(map.num_occupied()), 0.05 * map.num_occupied());
   ASSERT_TRUE(map.write(::testing::TempDir() + "/cabinet.ot").is_ok());
   EXPECT_FALSE(map.write("/nonexistent/dir/map.bt").is_ok());
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The fast discretized insertion (bit sets over the scan's key box) against stock OctoMap's
+// insertPointCloud(discretize = true, lazy) on the same points: the full .ot files (every
+// node's log-odds) must be byte-identical - with rays ending at surfaces, rays truncated at the
+// maximum range, and a far point that makes the key box too large (OctoMap's own path).
+TEST(OccupancyMap, FastInsertionEqualsStockOctoMap) {
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok());
+  for (const double max_range : {5.0, 1.2}) {
+    for (const bool far_point : {false, true}) {
+      OccupancyMapConfig cfg;
+      cfg.resolution_m = 0.05;
+      cfg.max_range_m = max_range;
+      cfg.pixel_stride = 3;
+      OccupancyMap map(cfg);
+      octomap::OcTree stock(cfg.resolution_m);
+      for (std::size_t i = 0; i < ds->frames.size(); i += 7) {
+        auto f = load_tum_frame(*ds, i);
+        ASSERT_TRUE(f.is_ok());
+        PointCloud cloud = depth_to_cloud(*f, ds->intrinsics);
+        const Eigen::Isometry3d T = *f->T_world_camera;
+        if (far_point) cloud.points[cloud.points.size() / 2] = T.inverse().cast<float>() * Eigen::Vector3f(900, 900, 900);
+        map.insert(cloud, T);
+        // The same points as OccupancyMap::insert makes of the cloud (stride, float transform).
+        octomap::Pointcloud pc;
+        const Eigen::Matrix3f R = T.linear().cast<float>();
+        const Eigen::Vector3f t = T.translation().cast<float>();
+        for (std::size_t k = 0; k < cloud.size(); ++k) {
+          if (((k % cloud.width) % cfg.pixel_stride) || ((k / cloud.width) % cfg.pixel_stride)) continue;
+          const Eigen::Vector3f& p = cloud.points[k];
+          if (!p.allFinite()) continue;
+          const Eigen::Vector3f w = R * p + t;
+          pc.push_back(w.x(), w.y(), w.z());
+        }
+        stock.insertPointCloud(pc, octomap::point3d(t.x(), t.y(), t.z()), max_range, true, true);
+      }
+      stock.updateInnerOccupancy();
+      const std::string a = ::testing::TempDir() + "/fast.ot", b = ::testing::TempDir() + "/stock.ot";
+      ASSERT_TRUE(map.write(a).is_ok());
+      ASSERT_TRUE(stock.write(b));
+      const std::string fa = file_bytes(a), fb = file_bytes(b);
+      EXPECT_GT(stock.getNumLeafNodes(), 10000u);
+      EXPECT_EQ(map.num_leaves(), stock.getNumLeafNodes()) << "max range " << max_range << ", far point " << far_point;
+      EXPECT_TRUE(fa == fb) << "max range " << max_range << ", far point " << far_point << ": .ot files differ ("
+                            << fa.size() << " vs " << fb.size() << " bytes)";
+    }
+  }
 }
 
 }  // namespace
