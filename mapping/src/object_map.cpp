@@ -57,14 +57,18 @@ double weighted_percentile(std::vector<std::pair<double, float>>* values, double
   return (lo == hi ? std::prev(lo) : lo)->first;  // lo == hi: rounding left the target past the end
 }
 
-void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
-                  const std::vector<Eigen::Vector3f>& other_points, const std::vector<float>& other_hits,
-                  double voxel) {
+namespace {
+
+// merge_voxels with the cloud's voxel index kept between calls (an object's cloud only grows by
+// merges, so the index is in step when it has one entry per point; else it is rebuilt).
+void merge_indexed(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                   const std::vector<Eigen::Vector3f>& other_points, const std::vector<float>& other_hits, double voxel,
+                   std::unordered_map<long long, std::size_t>* index) {
   hits->resize(points->size(), 1.0f);
-  auto index = voxel_index(*points, voxel);
+  if (index->size() != points->size()) *index = voxel_index(*points, voxel);
   for (std::size_t i = 0; i < other_points.size(); ++i) {
     const float h = i < other_hits.size() ? other_hits[i] : 1.0f;
-    auto [it, fresh] = index.emplace(voxel_key(other_points[i], voxel), points->size());
+    auto [it, fresh] = index->emplace(voxel_key(other_points[i], voxel), points->size());
     if (fresh) {
       points->push_back(other_points[i]);
       hits->push_back(h);
@@ -74,11 +78,27 @@ void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits
   }
 }
 
-void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
-                         const std::vector<Eigen::Vector3f>& frame_points, double voxel) {
+void add_frame_indexed(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                       const std::vector<Eigen::Vector3f>& frame_points, double voxel,
+                       std::unordered_map<long long, std::size_t>* index) {
   // One point per voxel of the frame (its first, finite ones only), one hit each.
   const std::vector<Eigen::Vector3f> frame_voxels = voxel_downsample(frame_points, voxel);
-  merge_voxels(points, hits, frame_voxels, std::vector<float>(frame_voxels.size(), 1.0f), voxel);
+  merge_indexed(points, hits, frame_voxels, std::vector<float>(frame_voxels.size(), 1.0f), voxel, index);
+}
+
+}  // namespace
+
+void merge_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                  const std::vector<Eigen::Vector3f>& other_points, const std::vector<float>& other_hits,
+                  double voxel) {
+  std::unordered_map<long long, std::size_t> index;
+  merge_indexed(points, hits, other_points, other_hits, voxel, &index);
+}
+
+void add_frame_to_voxels(std::vector<Eigen::Vector3f>* points, std::vector<float>* hits,
+                         const std::vector<Eigen::Vector3f>& frame_points, double voxel) {
+  std::unordered_map<long long, std::size_t> index;
+  add_frame_indexed(points, hits, frame_points, voxel, &index);
 }
 
 namespace {
@@ -341,9 +361,9 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
     target->label = label;
   }
   if (object.truncated) {
-    add_frame_to_voxels(&target->partial_points, &target->partial_hits, cluster, config_.voxel_m);
+    add_frame_indexed(&target->partial_points, &target->partial_hits, cluster, config_.voxel_m, &partial_index_[target->id]);
   } else {
-    add_frame_to_voxels(&target->points, &target->point_hits, cluster, config_.voxel_m);
+    add_frame_indexed(&target->points, &target->point_hits, cluster, config_.voxel_m, &complete_index_[target->id]);
   }
   if (frame && camera && T_wc && !object.pixels.empty() && !object.truncated) {
     if (!target->sdf) {
@@ -373,8 +393,12 @@ void ObjectMap::merge_overlapping() {
         if (!overlap) continue;
         MapObject& keep = a.n_observations >= b.n_observations ? a : b;
         MapObject& gone = &keep == &a ? b : a;
-        merge_voxels(&keep.points, &keep.point_hits, gone.points, gone.point_hits, config_.voxel_m);
-        merge_voxels(&keep.partial_points, &keep.partial_hits, gone.partial_points, gone.partial_hits, config_.voxel_m);
+        merge_indexed(&keep.points, &keep.point_hits, gone.points, gone.point_hits, config_.voxel_m,
+                      &complete_index_[keep.id]);
+        merge_indexed(&keep.partial_points, &keep.partial_hits, gone.partial_points, gone.partial_hits, config_.voxel_m,
+                      &partial_index_[keep.id]);
+        complete_index_.erase(gone.id);
+        partial_index_.erase(gone.id);
         if (!keep.sdf && gone.sdf) keep.sdf = gone.sdf;
         keep.n_observations += gone.n_observations;
         if (keep.sdf && !keep.points.empty())

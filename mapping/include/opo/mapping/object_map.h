@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <unordered_map>
 #include <vector>
 
 #include "opo/core/box.h"
@@ -135,6 +136,9 @@ class ObjectMap {
   ObjectMapConfig config_;
   std::vector<MapObject> objects_;
   int next_id_ = 0;
+  // Per object id: voxel key -> index into its points / partial_points, kept between frames
+  // (rebuilding it every frame cost more than the merge itself for large objects).
+  std::unordered_map<int, std::unordered_map<long long, std::size_t>> complete_index_, partial_index_;
 };
 
 }  // namespace opo
