@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the bundled data: closed-loop active object mapping in the simulated bedroom
 # (bed, desk + chair, two nightstands) with the optimised whole-body method and with the paper's
-# orbiting baseline, run side by side, then the paper's Tables 1 and 2 for this run.
+# orbiting baseline, run side by side, then the paper's Tables 1-3 for this run.
 set -euo pipefail
 BUILD_DIR=${1:-build}
 OPO="$BUILD_DIR/bin/opo"
@@ -12,6 +12,6 @@ start=$(date +%s)
 "$OPO" sim --scene bedroom --method both --out "$OUT"
 echo
 echo "demo: finished in $(( $(date +%s) - start )) s."
-echo "  $OUT/report.md         Tables 1-2 (ours vs orbiting, the paper's numbers beside them), per object"
+echo "  $OUT/report.md         Tables 1-3 (objects, travel and time, localisation: ours vs orbiting, the paper's numbers beside them)"
 echo "  $OUT/bedroom_top.png   top view: true boxes, both methods' boxes and paths"
-echo "  $OUT/opo/, $OUT/orbit/ metrics.json, objects.json, trajectory.tum, ground_truth.tum, map.png, octomap.bt"
+echo "  $OUT/opo/, $OUT/orbit/ metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, map.png, octomap.bt"
