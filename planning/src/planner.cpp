@@ -858,25 +858,27 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       const Trajectory before = traj;
       ceres::Solver::Summary more;
       ceres::Solve(opts, &problem, &more);
-      if (more.termination_type == ceres::FAILURE) {
-        std::copy(before.states.begin(), before.states.end(), traj.states.begin());  // the blocks stay put
+      bool better = false;
+      Trajectory next;
+      std::pair<double, int> vn;
+      if (more.termination_type != ceres::FAILURE) {
+        next = clamped(traj);
+        vn = violations(next);
+        log::info(log::cat("the plan saw the robot in ", v.first, " of its samples and collided in ", v.second,
+                           "; ", more.iterations.size() - 1, " more LM iterations: ", vn.first, ", ", vn.second));
+        better = vn.first < v.first || (vn.first == v.first && vn.second < v.second);
+      }
+      if (!better) {  // keep the result before the round; the blocks stay put
+        std::copy(before.states.begin(), before.states.end(), traj.states.begin());
         break;
       }
-      const Trajectory next = clamped(traj);
-      const auto vn = violations(next);
-      log::info(log::cat("the plan saw the robot in ", v.first, " of its samples and collided in ", v.second,
-                         "; ", more.iterations.size() - 1, " more LM iterations: ", vn.first, ", ", vn.second));
-      if (vn.first > v.first || (vn.first == v.first && vn.second >= v.second)) {  // no better: keep
-        std::copy(before.states.begin(), before.states.end(), traj.states.begin());  // the blocks stay put
-        break;
-      }
-      result = next;
+      result = std::move(next);
       v = vn;
       plan.solver.iterations += static_cast<int>(more.iterations.size()) - 1;
       plan.solver.final_cost = more.final_cost;
       plan.solver.termination = ceres::TerminationTypeToString(more.termination_type);
+      plan.solver.final_factor_cost = factor_costs();
     }
-    plan.solver.final_factor_cost = factor_costs();
   }
   for (const auto& st : result.states)
     if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
