@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <unordered_map>
 
 #include "opo/core/geometry.h"
+#include "opo/mapping/object_sdf.h"
 
 namespace opo {
 
@@ -206,6 +208,96 @@ double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return rotation_angle_between(a.linear(), b.linear()) * 180.0 / M_PI;
 }
 
+// Structural yaw from a frame's vertical surfaces. The normals alone are too noisy (a few degrees
+// each at 3-5 m; a mean gated around the prediction then stays biased towards it), so the
+// points decide: those whose world normal (at R) lies within max_tilt_rad of horizontal and
+// within normal_gate_rad of one of the reference's two horizontal axes are grouped by that axis
+// and their offset along it (bins of plane_bin_m: one wall, one cabinet face), and each group's
+// horizontal line - its principal direction, total least squares - measures the rotation
+// against the axis. Groups are combined weighted by points x spread^2 / noise^2 (the slope's
+// information), those disagreeing with the weighted median by more than outlier_rad dropped.
+struct StructuralYaw {
+  double offset_rad = 0.0;  // rotation of the frame's structure against the reference, at R
+  int points = 0;           // in the groups used
+};
+StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask, double ref,
+                             const TrackerConfig& cfg) {
+  constexpr double kNormalGate = 0.26;  // 15 deg: the normals' noise
+  constexpr double kPlaneBin = 0.15;    // m
+  constexpr int kMinGroup = 40;
+  constexpr double kMinSpread = 0.2;    // m, standard deviation along the line
+  constexpr double kOutlier = 0.0175;   // 1 deg
+  constexpr double kMaxScatter = 1.5;   // x the depth noise model's sigma
+  const Eigen::Matrix3d Rz = so3_exp({0, 0, -ref});  // world -> reference axes
+  const Eigen::Matrix3f A = (Rz * T.linear()).cast<float>();
+  const Eigen::Vector3f t = (Rz * T.translation()).cast<float>();
+  const float max_z = static_cast<float>(std::sin(cfg.manhattan_max_tilt_rad));
+  const float axis_cos = static_cast<float>(std::cos(kNormalGate));
+  struct Group {
+    double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0;
+  };
+  std::unordered_map<std::int64_t, Group> groups;
+  for (const SourcePoint& s : src) {
+    if (!(s.level_mask & mask)) continue;
+    const Eigen::Vector3f n = A * s.n;
+    if (std::abs(n.z()) > max_z) continue;
+    const int axis = std::abs(n.x()) >= axis_cos ? 0 : std::abs(n.y()) >= axis_cos ? 1 : -1;
+    if (axis < 0) continue;
+    const Eigen::Vector3f p = A * s.p + t;
+    const double across = p(axis), along = p(1 - axis);
+    const std::int64_t bin = static_cast<std::int64_t>(std::floor(across / kPlaneBin));
+    Group& g = groups[bin * 2 + axis];
+    const double sigma = cfg.noise_floor_m + cfg.noise_coeff_per_m * s.p.z() * s.p.z();
+    g.n += 1;
+    g.sa += along;
+    g.sc += across;
+    g.saa += along * along;
+    g.scc += across * across;
+    g.sac += along * across;
+    g.s2 += sigma * sigma;
+  }
+  std::vector<std::array<double, 3>> est;  // offset, weight, points
+  for (const auto& [key, g] : groups) {
+    if (g.n < kMinGroup) continue;
+    const double ma = g.sa / g.n, mc = g.sc / g.n;
+    const double caa = g.saa / g.n - ma * ma, ccc = g.scc / g.n - mc * mc, cac = g.sac / g.n - ma * mc;
+    if (caa < kMinSpread * kMinSpread) continue;
+    // Principal direction's angle against the "along" axis.
+    const double theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
+    const bool axis_x = (key & 1) == 0;
+    // A wall facing x (a line along y) turned by d has x = -tan(d) y; one facing y has y = tan(d) x.
+    const double d = axis_x ? -theta : theta;
+    // Scatter across the line: a plane's is within the depth noise; a curved or cluttered surface
+    // (a chair's back, a bin straddling two faces) is no line.
+    const double perp2 = std::max(0.0, 0.5 * (caa + ccc) - std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac));
+    const double noise2 = g.s2 / g.n;
+    if (perp2 > kMaxScatter * kMaxScatter * noise2) continue;
+    const double w = g.n * caa / std::max(perp2, 1e-6);
+    est.push_back({d, w, g.n});
+  }
+  StructuralYaw out;
+  if (est.empty()) return out;
+  std::sort(est.begin(), est.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
+  double wsum = 0.0, half = 0.0, median = est.front()[0];
+  for (const auto& e : est) wsum += e[1];
+  for (const auto& e : est) {
+    half += e[1];
+    if (half >= 0.5 * wsum) {
+      median = e[0];
+      break;
+    }
+  }
+  double num = 0.0, den = 0.0;
+  for (const auto& e : est) {
+    if (std::abs(e[0] - median) > kOutlier) continue;
+    num += e[1] * e[0];
+    den += e[1];
+    out.points += static_cast<int>(e[2]);
+  }
+  out.offset_rad = num / den;
+  return out;
+}
+
 }  // namespace
 
 struct Tracker::Impl {
@@ -220,7 +312,8 @@ struct Tracker::Impl {
   };
   std::unordered_map<std::uint64_t, Block> blocks;
   static constexpr int kBlockVoxels = 16;
-  int frames = 0, fallbacks = 0, odometry_only = 0;
+  int frames = 0, fallbacks = 0, odometry_only = 0, manhattan_frames = 0;
+  std::optional<double> manhattan_ref;  // world yaw of the structure's axes, modulo 90 degrees
   std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
   double last_t = 0, prev_t = 0;
 
@@ -232,6 +325,26 @@ struct Tracker::Impl {
     std::vector<Eigen::Vector3f> p, n;  // world
     std::vector<float> intensity;
   };
+
+  // The structural yaw reference from a frame at T: the peak of its vertical normals' directions
+  // (modulo 90 degrees), when enough of them agree.
+  void set_manhattan_reference(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask) {
+    if (cfg.manhattan_sigma_rad <= 0 || manhattan_ref) return;
+    std::vector<Eigen::Vector3f> n;
+    const Eigen::Matrix3f R = T.linear().cast<float>();
+    for (const SourcePoint& s : src)
+      if (s.level_mask & mask) n.push_back(R * s.n);
+    const NormalYaw peak = dominant_normal_yaw(n, cfg.manhattan_max_tilt_rad, cfg.manhattan_gate_rad);
+    if (peak.normals == 0) return;
+    double ref = peak.yaw_rad;
+    StructuralYaw y;
+    for (int it = 0; it < 3; ++it) {  // re-centre the axes' gates on the lines found
+      y = structural_yaw(src, T, mask, ref, cfg);
+      if (y.points < cfg.manhattan_min_normals) return;
+      ref += y.offset_rad;
+    }
+    manhattan_ref = ref;
+  }
 
   void fuse(const std::vector<SourcePoint>& pts, const Eigen::Isometry3d& T) {
     const float inv = static_cast<float>(1.0 / cfg.model_voxel_m);
@@ -417,7 +530,8 @@ struct Tracker::Impl {
 
   IcpOutcome icp(const std::vector<SourcePoint>& src, const Reference& ref, const Eigen::Isometry3d& T_ref,
                  const Eigen::Isometry3d& T0, const GreyImage& grey, const PinholeCamera& K,
-                 const DepthImage& frame_depth, const Eigen::Isometry3d* prior) const {
+                 const DepthImage& frame_depth, const Eigen::Isometry3d* prior,
+                 const double* manhattan_offset_at_ref = nullptr) const {
     IcpOutcome o;
     // Photometric points: every k-th visible model surfel with an intensity.
     std::vector<int> photo;
@@ -566,6 +680,15 @@ struct Tracker::Impl {
           lam << kr * kr, kr * kr, kr * kr, kt * kt, kt * kt, kt * kt;
           H_solve.diagonal() += lam;
           g_solve -= lam.cwiseProduct(dp);
+          if (manhattan_offset_at_ref) {
+            // Structural yaw: the offset measured at T_ref moves with the yaw turned since; the
+            // update about the world's vertical (index 2) should cancel it.
+            const Eigen::Matrix3d M = o.T.linear() * T_ref.linear().transpose();
+            const double offset = *manhattan_offset_at_ref + std::atan2(M(1, 0), M(0, 0));
+            const double km = s_geo / cfg.manhattan_sigma_rad;
+            H_solve(2, 2) += km * km;
+            g_solve(2) += km * km * offset;
+          }
           if (P_deg.squaredNorm() > 0) {
             const Eigen::Matrix<double, 6, 6> P_ok = Eigen::Matrix<double, 6, 6>::Identity() - P_deg;
             const double big = 1e3 * std::max(1.0, H.diagonal().maxCoeff());
@@ -607,6 +730,7 @@ std::size_t Tracker::model_size() const { return impl_->model.size(); }
 int Tracker::frames() const { return impl_->frames; }
 int Tracker::fallbacks() const { return impl_->fallbacks; }
 int Tracker::odometry_only() const { return impl_->odometry_only; }
+int Tracker::manhattan_frames() const { return impl_->manhattan_frames; }
 const TrackerConfig& Tracker::config() const { return impl_->cfg; }
 void Tracker::correct_last_pose(const Eigen::Isometry3d& T) { impl_->last_T = T; }
 
@@ -641,6 +765,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     }
     res.status = TrackStatus::kInitialised;
     m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), T0);
+    m.set_manhattan_reference(src, T0, finest_mask);
     commit(T0);
     return res;
   }
@@ -669,6 +794,15 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     return res;
   }
 
+  // Structural yaw of the prediction against the reference.
+  const bool manhattan = c.manhattan_sigma_rad > 0 && odom && m.last_odom && m.manhattan_ref;
+  if (manhattan) {
+    const StructuralYaw y = structural_yaw(src, pred, finest_mask, *m.manhattan_ref, c);
+    if (y.points >= c.manhattan_min_normals && std::abs(y.offset_rad) <= c.manhattan_gate_rad) {
+      res.manhattan_offset_rad = y.offset_rad;
+      res.manhattan_normals = y.points;
+    }
+  }
   const Impl::Reference ref = m.render(K, pred);
   const GreyImage grey = c.photometric_weight > 0 ? grey_image(frame, c.photometric_blur_px) : GreyImage();
   std::vector<Eigen::Isometry3d> starts = {pred};
@@ -676,7 +810,8 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   std::string failure;
   bool low_overlap_only = false;  // the first attempt failed only the inlier test
   for (const Eigen::Isometry3d& start : starts) {
-    const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth, odom && m.last_odom ? &pred : nullptr);
+    const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth, odom && m.last_odom ? &pred : nullptr,
+                                     res.manhattan_normals > 0 ? &res.manhattan_offset_rad : nullptr);
     res.iterations += o.iterations;
     const double frac = static_cast<double>(o.inliers) / std::max(1, res.valid_points);
     const double jump_m = (o.T.translation() - pred.translation()).norm();
@@ -727,7 +862,9 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
       return res;
     }
   }
+  if (res.status == TrackStatus::kTracked && res.manhattan_normals > 0) ++m.manhattan_frames;
   m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
+  if (!m.manhattan_ref) m.set_manhattan_reference(src, res.T_world_camera, finest_mask);
   commit(res.T_world_camera);
   return res;
 }

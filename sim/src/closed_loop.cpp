@@ -297,6 +297,7 @@ class LoopRunner {
         T_used = tr.T_world_camera;
         fallback = !tr.ok();
         if (tr.status == TrackStatus::kOdometryOnly) ++run_.tracking_odometry_only;
+        if (tr.status == TrackStatus::kTracked && tr.manhattan_normals > 0) ++run_.tracking_structural_yaw;
         if (!fallback && cfg_.mapping.object_landmarks && st.robot_pixels == 0) {
           // Object landmarks: the unoccluded instance-mask boxes against the map objects'
           // ellipsoids (objects seen often enough), in the sliding window with the tracker's motion.

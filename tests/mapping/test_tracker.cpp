@@ -32,6 +32,8 @@ constexpr double kPriorTransTol = 0.025;  // m, after a 40 cm jump with a drifte
 constexpr double kPlanarExactTol = 1e-6;  // m / unit-vector difference: planar correction
 constexpr double kTurnDriftTransTol = 0.001;  // m after a 12 s turn in place, exact odometry
 constexpr double kTurnDriftRotTol = 0.1;       // deg
+constexpr double kStructuralYawTol = 0.25;   // deg after a 12 s turn with odometry 2 deg off in yaw
+constexpr double kDriftedYawMin = 1.0;       // deg: without the structural yaw the estimate keeps most of it
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
@@ -190,6 +192,49 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   }
   EXPECT_LT((est.translation() - T.translation()).norm(), kTurnDriftTransTol);
   EXPECT_LT(rot_deg(est, T), kTurnDriftRotTol);
+}
+
+// The look-around's turn with odometry whose yaw creeps 0.017 deg per frame about the chassis'
+// centre (2 deg after 12 s; the simulator's odometry drifts about 1 deg per minute): returns the
+// final yaw error (deg) and the frames the structural yaw measured.
+std::pair<double, int> turn_with_yaw_drift(double manhattan_sigma_rad) {
+  const double w = 2 * M_PI / 30.0, drift_per_frame = 0.0003;
+  TrackerConfig cfg = tracker_config_with_odometry();
+  cfg.manhattan_sigma_rad = manhattan_sigma_rad;
+  Tracker tracker(cfg);
+  const Eigen::Vector2d c0 = room().scene.start.head<2>();
+  Eigen::Isometry3d T, est;
+  for (int i = 0; i < 120; ++i) {
+    const double yaw = w * 0.1 * i;
+    const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
+    T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
+    CameraTwist tw;
+    tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
+    tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+    const Eigen::Vector3d centre(c0.x(), c0.y(), 0.0);
+    const Eigen::Matrix3d Rd = so3_exp({0, 0, drift_per_frame * i});
+    const Eigen::Isometry3d drift = make_pose(centre - Rd * centre, Rd);
+    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+                                     static_cast<std::uint64_t>(i), 0.1 * i);
+    const TrackResult r = tracker.track(f, kinect(), drift * T, T);
+    EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
+    est = r.T_world_camera;
+  }
+  return {rot_deg(est, T), tracker.manhattan_frames()};
+}
+
+TEST(Tracker, StructuralYawRemovesTheOdometrysYawDrift) {
+  // The bedroom's walls and furniture share the room's axes. Without the structural yaw the
+  // preset follows the odometry's increments (information capped at one point's) and keeps most
+  // of the drift; with it the walls' directions, measured in the first frame, hold the yaw.
+  const auto [off_err, off_frames] = turn_with_yaw_drift(0.0);
+  const auto [on_err, on_frames] = turn_with_yaw_drift(0.005);
+  std::printf("turn with 2 deg of yaw drift: %.3f deg off without structural yaw, %.3f deg with (%d frames measured)\n",
+              off_err, on_err, on_frames);
+  EXPECT_EQ(off_frames, 0);
+  EXPECT_GT(off_err, kDriftedYawMin);
+  EXPECT_GT(on_frames, 60);
+  EXPECT_LT(on_err, kStructuralYawTol);
 }
 
 // The look-around's camera path in the bedroom at yaw (chassis turning in place), with its twist.

@@ -83,6 +83,18 @@ struct TrackerConfig {
   // yaw about the world's vertical axis and x, y; height, roll and pitch keep the prediction's.
   // Requires the world's z axis vertical and the first pose exact in those three.
   bool planar_correction = false;
+  // Structural yaw (with an odometry prior only; > 0 enables): indoors the walls and most
+  // furniture faces share one set of horizontal axes (a Manhattan world). Their directions, taken
+  // from the first frame with enough vertical surfaces, are an absolute yaw reference; every later
+  // frame's vertical normals within manhattan_gate_rad of it (in the world, at the prediction)
+  // measure the yaw's drift, and the estimate is pulled back with this sigma per frame. Drift-free
+  // where the ICP against a model fused from drifting poses is not (after Kim et al., ICRA 2018,
+  // "Low-drift visual odometry in structured environments by decoupling rotational and
+  // translational motion").
+  double manhattan_sigma_rad = 0.0;
+  double manhattan_gate_rad = 0.035;      // ~2 deg: drift beyond this is not corrected
+  double manhattan_max_tilt_rad = 0.17;   // normals within ~10 deg of horizontal
+  int manhattan_min_normals = 300;        // inside the gate, at the finest stride
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same
@@ -116,6 +128,10 @@ struct TrackResult {
   double rmse_m = 0.0;        // point-to-plane, inliers, finest level
   int iterations = 0;
   double min_eigenvalue = 0.0;  // see TrackerConfig::min_hessian_eigen
+  // Structural yaw: the prediction's yaw offset against the reference (rad) and the normals that
+  // measured it; 0 normals when the frame had too few (or the option is off).
+  double manhattan_offset_rad = 0.0;
+  int manhattan_normals = 0;
   // J^T J / sigma^2 of the twist [w, v] applied on the left, rotating about the camera centre.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
   bool ok() const { return status != TrackStatus::kFallback; }
@@ -143,6 +159,7 @@ class Tracker {
   int frames() const;
   int fallbacks() const;
   int odometry_only() const;
+  int manhattan_frames() const;  // frames whose yaw the structural reference measured
   const TrackerConfig& config() const;
 
  private:

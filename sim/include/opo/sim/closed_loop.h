@@ -53,6 +53,8 @@ struct SimConfig {
   TrackerConfig tracking = [] {
     TrackerConfig t = tracker_config_with_odometry();
     t.max_range_m = 5.0;
+    // The scenes are rooms whose walls and furniture share the room's axes: structural yaw on.
+    t.manhattan_sigma_rad = 0.005;
     return t;
   }();
   // Self-filter (as robot_self_filter does on a real robot): depth pixels of the robot's own body,
@@ -109,6 +111,7 @@ struct SimRun {
   bool true_poses = true;              // mapping used the true camera poses
   int tracking_fallbacks = 0;          // frames the tracker fell back on (not mapped)
   int tracking_odometry_only = 0;      // frames of new ground placed by the odometry alone (mapped)
+  int tracking_structural_yaw = 0;     // tracked frames whose yaw the walls' directions measured
   int landmark_boxes = 0;              // object box factors used by the landmark window
   std::vector<SimFrameRecord> frames;
   std::vector<SimTargetRecord> targets;
