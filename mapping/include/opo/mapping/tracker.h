@@ -94,7 +94,11 @@ struct TrackerConfig {
   double manhattan_sigma_rad = 0.0;
   double manhattan_gate_rad = 0.035;      // ~2 deg: drift beyond this is not corrected
   double manhattan_max_tilt_rad = 0.17;   // normals within ~10 deg of horizontal
-  int manhattan_min_normals = 300;        // inside the gate, at the finest stride
+  int manhattan_min_normals = 300;        // points of the planes used, at the finest stride
+  // Plane landmarks: every vertical plane near the axes gets its own yaw, averaged over its first
+  // 10 sightings at the estimated poses; one within this of the axes is snapped onto them (the
+  // absolute reference), others (a face a little askew) are references relative to that.
+  double manhattan_snap_rad = 0.006;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same
