@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 
 struct SimOptions {
   std::string scene, method = "both", out, planner_config;
-  bool save_frames = false, describe = false, true_poses = false, landmarks = false, no_structural_yaw = false;
+  bool save_frames = false, describe = false, true_poses = false, landmarks = false, structural_yaw = false;
   double frame_rate_hz = 10.0;
   std::uint64_t seed = 1;
 };
@@ -99,7 +99,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   base.executor.frame_rate_hz = o.frame_rate_hz;
   base.use_true_poses = o.true_poses;
   base.mapping.object_landmarks = o.landmarks;
-  if (o.no_structural_yaw) base.tracking.manhattan_sigma_rad = 0.0;
+  if (o.structural_yaw) base.tracking.manhattan_sigma_rad = 0.005;
   base.sensor.seed = o.seed;
   base.executor.seed = o.seed + 6;
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
@@ -184,8 +184,8 @@ Command make_sim_command() {
     sub->add_flag("--true-poses", o->true_poses, "map with the true camera poses instead of the tracker's estimates");
     sub->add_flag("--object-landmarks", o->landmarks,
                   "add the object landmarks (instance-mask boxes against the map objects' ellipsoids) to the tracking");
-    sub->add_flag("--no-structural-yaw", o->no_structural_yaw,
-                  "track without the walls' directions as the yaw reference (the odometry and ICP alone)");
+    sub->add_flag("--structural-yaw", o->structural_yaw,
+                  "add the walls' and faces' directions as a yaw reference to the tracking (off by default, see README)");
     sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");
     return sub;
   };

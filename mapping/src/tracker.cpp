@@ -210,25 +210,23 @@ double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 
 // Structural yaw from a frame's vertical surfaces. The normals alone are too noisy (a few degrees
 // each at 3-5 m; a mean gated around the prediction then stays biased towards it), so the
-// points decide: those whose world normal (at T) lies within max_tilt_rad of horizontal and
-// within 15 degrees of one of the reference's two horizontal axes are grouped by that axis and
-// their offset along it (15 cm bins: one wall, one cabinet face), and each group's horizontal
-// line - its principal direction, total least squares - measures the structure's rotation
-// against the axis. A group scattered across its line by more than 1.5x the depth noise is no
-// plane (a chair's back, a bin across two faces). Weight: the slope's information,
-// points x spread^2 / scatter^2.
-struct PlaneYaw {
-  std::int64_t key = 0;  // 2 x offset bin + axis
-  double yaw_rad = 0.0;  // rotation against the reference's axis, at T
-  double weight = 0.0;
-  int points = 0;
+// points decide: those whose world normal (at R) lies within max_tilt_rad of horizontal and
+// within normal_gate_rad of one of the reference's two horizontal axes are grouped by that axis
+// and their offset along it (bins of plane_bin_m: one wall, one cabinet face), and each group's
+// horizontal line - its principal direction, total least squares - measures the rotation
+// against the axis. Groups are combined weighted by points x spread^2 / noise^2 (the slope's
+// information), those disagreeing with the weighted median by more than outlier_rad dropped.
+struct StructuralYaw {
+  double offset_rad = 0.0;  // rotation of the frame's structure against the reference, at R
+  int points = 0;           // in the groups used
 };
-constexpr double kPlaneBinM = 0.15;
-std::vector<PlaneYaw> plane_yaws(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask, double ref,
-                                 const TrackerConfig& cfg) {
+StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask, double ref,
+                             const TrackerConfig& cfg) {
   constexpr double kNormalGate = 0.26;  // 15 deg: the normals' noise
+  constexpr double kPlaneBin = 0.15;    // m
   constexpr int kMinGroup = 40;
   constexpr double kMinSpread = 0.2;    // m, standard deviation along the line
+  constexpr double kOutlier = 0.0087;   // 0.5 deg
   constexpr double kMaxScatter = 1.5;   // x the depth noise model's sigma
   const Eigen::Matrix3d Rz = so3_exp({0, 0, -ref});  // world -> reference axes
   const Eigen::Matrix3f A = (Rz * T.linear()).cast<float>();
@@ -247,7 +245,7 @@ std::vector<PlaneYaw> plane_yaws(const std::vector<SourcePoint>& src, const Eige
     if (axis < 0) continue;
     const Eigen::Vector3f p = A * s.p + t;
     const double across = p(axis), along = p(1 - axis);
-    const std::int64_t bin = static_cast<std::int64_t>(std::floor(across / kPlaneBinM));
+    const std::int64_t bin = static_cast<std::int64_t>(std::floor(across / kPlaneBin));
     Group& g = groups[bin * 2 + axis];
     const double sigma = cfg.noise_floor_m + cfg.noise_coeff_per_m * s.p.z() * s.p.z();
     g.n += 1;
@@ -258,32 +256,30 @@ std::vector<PlaneYaw> plane_yaws(const std::vector<SourcePoint>& src, const Eige
     g.sac += along * across;
     g.s2 += sigma * sigma;
   }
-  std::vector<PlaneYaw> out;
+  std::vector<std::array<double, 3>> est;  // offset, weight, points
   for (const auto& [key, g] : groups) {
     if (g.n < kMinGroup) continue;
     const double ma = g.sa / g.n, mc = g.sc / g.n;
     const double caa = g.saa / g.n - ma * ma, ccc = g.scc / g.n - mc * mc, cac = g.sac / g.n - ma * mc;
     if (caa < kMinSpread * kMinSpread) continue;
-    const double perp2 = std::max(0.0, 0.5 * (caa + ccc) - std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac));
-    if (perp2 > kMaxScatter * kMaxScatter * (g.s2 / g.n)) continue;
-    // Principal direction's angle against the "along" axis. A wall facing x (a line along y)
-    // turned by d has x = -tan(d) y; one facing y has y = tan(d) x.
+    // Principal direction's angle against the "along" axis.
     const double theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
-    PlaneYaw y;
-    y.key = key;
-    y.yaw_rad = (key & 1) == 0 ? -theta : theta;
-    y.weight = g.n * caa / std::max(perp2, 1e-6);
-    y.points = static_cast<int>(g.n);
-    out.push_back(y);
+    const bool axis_x = (key & 1) == 0;
+    // A wall facing x (a line along y) turned by d has x = -tan(d) y; one facing y has y = tan(d) x.
+    const double d = axis_x ? -theta : theta;
+    // Scatter across the line: a plane's is within the depth noise; a curved or cluttered surface
+    // (a chair's back, a bin straddling two faces) is no line.
+    const double perp2 = std::max(0.0, 0.5 * (caa + ccc) - std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac));
+    const double noise2 = g.s2 / g.n;
+    if (perp2 > kMaxScatter * kMaxScatter * noise2) continue;
+    // A face off the axes by more than twice the gate (a slanted armrest, a table askew) is no
+    // measurement of the drift.
+    if (std::abs(d) > 2.0 * cfg.manhattan_gate_rad) continue;
+    const double w = g.n * caa / std::max(perp2, 1e-6);
+    est.push_back({d, w, g.n});
   }
-  return out;
-}
-
-// Weighted mean of (value, weight, points) after dropping those more than 1 degree from the
-// weighted median; the points kept.
-std::pair<double, int> robust_yaw_mean(std::vector<std::array<double, 3>> est) {
-  constexpr double kOutlier = 0.0175;
-  if (est.empty()) return {0.0, 0};
+  StructuralYaw out;
+  if (est.empty()) return out;
   std::sort(est.begin(), est.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
   double wsum = 0.0, half = 0.0, median = est.front()[0];
   for (const auto& e : est) wsum += e[1];
@@ -295,14 +291,14 @@ std::pair<double, int> robust_yaw_mean(std::vector<std::array<double, 3>> est) {
     }
   }
   double num = 0.0, den = 0.0;
-  int points = 0;
   for (const auto& e : est) {
     if (std::abs(e[0] - median) > kOutlier) continue;
     num += e[1] * e[0];
     den += e[1];
-    points += static_cast<int>(e[2]);
+    out.points += static_cast<int>(e[2]);
   }
-  return {num / den, points};
+  out.offset_rad = num / den;
+  return out;
 }
 
 }  // namespace
@@ -321,30 +317,6 @@ struct Tracker::Impl {
   static constexpr int kBlockVoxels = 16;
   int frames = 0, fallbacks = 0, odometry_only = 0, manhattan_frames = 0;
   std::optional<double> manhattan_ref;  // world yaw of the structure's axes, modulo 90 degrees
-  // Plane landmarks of the structural yaw: each vertical plane's own rotation against the axes,
-  // averaged over its first sightings at the estimated poses and then fixed, so a face that is
-  // not exactly on the axes (a slanted armrest, a table a little askew) is its own reference.
-  struct PlaneLandmark {
-    double yaw_rad = 0.0;
-    int sightings = 0;
-  };
-  std::unordered_map<std::int64_t, PlaneLandmark> planes;
-  static constexpr int kPlaneSightings = 10;
-  const PlaneLandmark* find_plane(const PlaneYaw& y) const {
-    for (std::int64_t k : {y.key, y.key - 2, y.key + 2}) {  // the plane's bin, then its neighbours
-      const auto it = planes.find(k);
-      if (it != planes.end() && it->second.sightings >= kPlaneSightings) return &it->second;
-    }
-    return nullptr;
-  }
-  void update_plane(const PlaneYaw& y, double yaw_at_estimate) {
-    PlaneLandmark& l = planes[y.key];
-    if (l.sightings >= kPlaneSightings) return;
-    ++l.sightings;
-    l.yaw_rad += (yaw_at_estimate - l.yaw_rad) / l.sightings;
-    // A plane on the axes (within the snap) is the structure itself: the absolute reference.
-    if (l.sightings == kPlaneSightings && std::abs(l.yaw_rad) <= cfg.manhattan_snap_rad) l.yaw_rad = 0.0;
-  }
   std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
   double last_t = 0, prev_t = 0;
 
@@ -365,15 +337,14 @@ struct Tracker::Impl {
     const Eigen::Matrix3f R = T.linear().cast<float>();
     for (const SourcePoint& s : src)
       if (s.level_mask & mask) n.push_back(R * s.n);
-    const NormalYaw peak = dominant_normal_yaw(n, cfg.manhattan_max_tilt_rad, cfg.manhattan_gate_rad);
+    const NormalYaw peak = dominant_normal_yaw(n, cfg.manhattan_max_tilt_rad, 0.035);
     if (peak.normals == 0) return;
     double ref = peak.yaw_rad;
+    StructuralYaw y;
     for (int it = 0; it < 3; ++it) {  // re-centre the axes' gates on the lines found
-      std::vector<std::array<double, 3>> est;
-      for (const PlaneYaw& y : plane_yaws(src, T, mask, ref, cfg)) est.push_back({y.yaw_rad, y.weight, double(y.points)});
-      const auto [offset, points] = robust_yaw_mean(est);
-      if (points < cfg.manhattan_min_normals) return;
-      ref += offset;
+      y = structural_yaw(src, T, mask, ref, cfg);
+      if (y.points < cfg.manhattan_min_normals) return;
+      ref += y.offset_rad;
     }
     manhattan_ref = ref;
   }
@@ -798,8 +769,6 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     res.status = TrackStatus::kInitialised;
     m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), T0);
     m.set_manhattan_reference(src, T0, finest_mask);
-    if (m.manhattan_ref)
-      for (const PlaneYaw& y : plane_yaws(src, T0, finest_mask, *m.manhattan_ref, c)) m.update_plane(y, y.yaw_rad);
     commit(T0);
     return res;
   }
@@ -830,16 +799,11 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
 
   // Structural yaw of the prediction against the reference.
   const bool manhattan = c.manhattan_sigma_rad > 0 && odom && m.last_odom && m.manhattan_ref;
-  std::vector<PlaneYaw> planes;
   if (manhattan) {
-    planes = plane_yaws(src, pred, finest_mask, *m.manhattan_ref, c);
-    std::vector<std::array<double, 3>> est;
-    for (const PlaneYaw& y : planes)
-      if (const Impl::PlaneLandmark* l = m.find_plane(y)) est.push_back({y.yaw_rad - l->yaw_rad, y.weight, double(y.points)});
-    const auto [offset, points] = robust_yaw_mean(est);
-    if (points >= c.manhattan_min_normals && std::abs(offset) <= c.manhattan_gate_rad) {
-      res.manhattan_offset_rad = offset;
-      res.manhattan_normals = points;
+    const StructuralYaw y = structural_yaw(src, pred, finest_mask, *m.manhattan_ref, c);
+    if (y.points >= c.manhattan_min_normals && std::abs(y.offset_rad) <= c.manhattan_gate_rad) {
+      res.manhattan_offset_rad = y.offset_rad;
+      res.manhattan_normals = y.points;
     }
   }
   const Impl::Reference ref = m.render(K, pred);
@@ -904,11 +868,6 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   if (res.status == TrackStatus::kTracked && res.manhattan_normals > 0) ++m.manhattan_frames;
   m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
   if (!m.manhattan_ref) m.set_manhattan_reference(src, res.T_world_camera, finest_mask);
-  if (manhattan) {  // the planes' yaws at the estimate: new landmarks, young ones averaged
-    const Eigen::Matrix3d M = res.T_world_camera.linear() * pred.linear().transpose();
-    const double turn = std::atan2(M(1, 0), M(0, 0));
-    for (const PlaneYaw& y : planes) m.update_plane(y, y.yaw_rad + turn);
-  }
   commit(res.T_world_camera);
   return res;
 }

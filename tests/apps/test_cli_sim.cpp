@@ -57,9 +57,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_LT((*m)["ate_rmse_m"].get<double>(), kMaxAteM);
   EXPECT_EQ((*m)["tracking_fallback_frames"].get<int>(), 0);
   EXPECT_EQ((*m)["landmark_box_factors"].get<int>(), 0);  // object landmarks are off unless asked for
-  // The walls' directions measure the yaw in most frames (the nightstand, 23 deg off the walls'
-  // axes, stays out of the structural yaw's gate).
-  EXPECT_GT((*m)["tracking_structural_yaw_frames"].get<int>(), (*m)["frames"].get<int>() / 4);
+  EXPECT_EQ((*m)["tracking_structural_yaw_frames"].get<int>(), 0);  // off unless asked for
   ASSERT_EQ((*m)["objects"].size(), 1u);
   EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
   EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);

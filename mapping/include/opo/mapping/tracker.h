@@ -84,21 +84,19 @@ struct TrackerConfig {
   // Requires the world's z axis vertical and the first pose exact in those three.
   bool planar_correction = false;
   // Structural yaw (with an odometry prior only; > 0 enables): indoors the walls and most
-  // furniture faces share one set of horizontal axes (a Manhattan world). Their directions, taken
-  // from the first frame with enough vertical surfaces, are an absolute yaw reference; every later
-  // frame's vertical normals within manhattan_gate_rad of it (in the world, at the prediction)
-  // measure the yaw's drift, and the estimate is pulled back with this sigma per frame. Drift-free
-  // where the ICP against a model fused from drifting poses is not (after Kim et al., ICRA 2018,
-  // "Low-drift visual odometry in structured environments by decoupling rotational and
-  // translational motion").
+  // furniture faces share one set of horizontal axes (a Manhattan world). The axes come from the
+  // first frame with enough vertical surfaces; in each later frame the vertical planes near them
+  // (lines fitted to the points, per axis and 15 cm offset bin) measure the prediction's yaw
+  // offset, which pulls the estimate with this sigma per frame, outside the points' information
+  // cap. A yaw reference that does not drift where the ICP against a model fused from drifting
+  // poses does (after Kim et al., ICRA 2018, "Low-drift visual odometry in structured
+  // environments by decoupling rotational and translational motion").
   double manhattan_sigma_rad = 0.0;
-  double manhattan_gate_rad = 0.035;      // ~2 deg: drift beyond this is not corrected
+  // Planes off the axes by more than twice this are ignored, and a frame's offset larger than
+  // this is taken for a bad measurement (faces a little askew: the living room's furniture).
+  double manhattan_gate_rad = 0.013;      // 0.75 deg
   double manhattan_max_tilt_rad = 0.17;   // normals within ~10 deg of horizontal
   int manhattan_min_normals = 300;        // points of the planes used, at the finest stride
-  // Plane landmarks: every vertical plane near the axes gets its own yaw, averaged over its first
-  // 10 sightings at the estimated poses; one within this of the axes is snapped onto them (the
-  // absolute reference), others (a face a little askew) are references relative to that.
-  double manhattan_snap_rad = 0.006;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same

@@ -53,8 +53,8 @@ struct SimConfig {
   TrackerConfig tracking = [] {
     TrackerConfig t = tracker_config_with_odometry();
     t.max_range_m = 5.0;
-    // The scenes are rooms whose walls and furniture share the room's axes: structural yaw on.
-    t.manhattan_sigma_rad = 0.005;
+    // Structural yaw: off by default (measured: better in the bedroom, worse in the living room;
+    // README "Tracking"); `opo sim --structural-yaw` sets 0.005 rad.
     return t;
   }();
   // Self-filter (as robot_self_filter does on a real robot): depth pixels of the robot's own body,
