@@ -210,12 +210,14 @@ double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 
 // Structural yaw from a frame's vertical surfaces. The normals alone are too noisy (a few degrees
 // each at 3-5 m; a mean gated around the prediction then stays biased towards it), so the
-// points decide: those whose world normal (at R) lies within max_tilt_rad of horizontal and
-// within normal_gate_rad of one of the reference's two horizontal axes are grouped by that axis
-// and their offset along it (bins of plane_bin_m: one wall, one cabinet face), and each group's
-// horizontal line - its principal direction, total least squares - measures the rotation
-// against the axis. Groups are combined weighted by points x spread^2 / noise^2 (the slope's
-// information), those disagreeing with the weighted median by more than outlier_rad dropped.
+// points decide: those whose world normal (at T) lies within max_tilt_rad of horizontal and
+// within 15 degrees of one of the reference's two horizontal axes are grouped by that axis and
+// their offset along it (15 cm bins: one wall, one cabinet face), and each group's horizontal
+// line - its principal direction, total least squares - measures its rotation against the
+// axis. Groups scattered across their line by more than 1.5x the depth noise (no plane) or
+// turned by more than twice manhattan_gate_rad (a face askew) are dropped; the rest are
+// combined weighted by points x spread^2 / scatter^2 (the slope's information), those more than
+// 0.5 degrees from the weighted median left out.
 struct StructuralYaw {
   double offset_rad = 0.0;  // rotation of the frame's structure against the reference, at R
   int points = 0;           // in the groups used
