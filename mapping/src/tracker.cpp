@@ -747,6 +747,12 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   ++m.frames;
   int finest = c.pixel_stride;
   const std::vector<SourcePoint> src = sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m, c.max_range_m, c.level_stride);
+  // The structural yaw's points reach further than the ICP's (the walls of a large room).
+  const bool far_structure = c.manhattan_sigma_rad > 0 && c.manhattan_max_range_m > c.max_range_m;
+  const std::vector<SourcePoint> structure_far =
+      far_structure ? sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m, c.manhattan_max_range_m, c.level_stride)
+                    : std::vector<SourcePoint>();
+  const std::vector<SourcePoint>& structure = far_structure ? structure_far : src;
   const int finest_mask = 1 << (static_cast<int>(c.gate_m.size()) - 1);
   for (const auto& s : src) res.valid_points += (s.level_mask & finest_mask) ? 1 : 0;
 
@@ -770,7 +776,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     }
     res.status = TrackStatus::kInitialised;
     m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), T0);
-    m.set_manhattan_reference(src, T0, finest_mask);
+    m.set_manhattan_reference(structure, T0, finest_mask);
     commit(T0);
     return res;
   }
@@ -802,7 +808,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   // Structural yaw of the prediction against the reference.
   const bool manhattan = c.manhattan_sigma_rad > 0 && odom && m.last_odom && m.manhattan_ref;
   if (manhattan) {
-    const StructuralYaw y = structural_yaw(src, pred, finest_mask, *m.manhattan_ref, c);
+    const StructuralYaw y = structural_yaw(structure, pred, finest_mask, *m.manhattan_ref, c);
     if (y.points >= c.manhattan_min_normals && std::abs(y.offset_rad) <= c.manhattan_gate_rad) {
       res.manhattan_offset_rad = y.offset_rad;
       res.manhattan_normals = y.points;
@@ -869,7 +875,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   }
   if (res.status == TrackStatus::kTracked && res.manhattan_normals > 0) ++m.manhattan_frames;
   m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
-  if (!m.manhattan_ref) m.set_manhattan_reference(src, res.T_world_camera, finest_mask);
+  if (!m.manhattan_ref) m.set_manhattan_reference(structure, res.T_world_camera, finest_mask);
   commit(res.T_world_camera);
   return res;
 }

@@ -97,6 +97,10 @@ struct TrackerConfig {
   double manhattan_gate_rad = 0.013;      // 0.75 deg
   double manhattan_max_tilt_rad = 0.17;   // normals within ~10 deg of horizontal
   int manhattan_min_normals = 300;        // points of the planes used, at the finest stride
+  // > max_range_m: the structural yaw's points reach this far (the walls of a large room); else
+  // they are the ICP's. Measured with 8 m in the living room (README "Simulator"): better than the
+  // ICP's 5 m there, still worse than no structural yaw - left at 0.
+  double manhattan_max_range_m = 0.0;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same
