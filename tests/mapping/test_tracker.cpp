@@ -168,6 +168,17 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   std::printf("planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
 }
 
+// The look-around's camera path in the bedroom at yaw (chassis turning in place), with its twist.
+std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w) {
+  const Eigen::Vector2d c0 = room().scene.start.head<2>();
+  const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
+  const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
+  CameraTwist tw;
+  tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
+  tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+  return {T, tw};
+}
+
 TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   // The simulator's look-around: the chassis turns in place (camera 0.3 m off its centre, 1.1 m
   // up) at 0.21 rad/s through the bedroom, the sensor model's motion blur on, exact odometry.
@@ -175,15 +186,10 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   // (3.3 cm with a larger information cap); the preset's blur-aware noise keeps it put.
   const double w = 2 * M_PI / 30.0;
   Tracker tracker(tracker_config_with_odometry());
-  const Eigen::Vector2d c0 = room().scene.start.head<2>();  // the bedroom's start pose
   Eigen::Isometry3d T, est;
   for (int i = 0; i < 120; ++i) {
-    const double yaw = w * 0.1 * i;
-    const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
-    T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
-    CameraTwist tw;
-    tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
-    tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+    const auto [Ti, tw] = turning_camera(w * 0.1 * i, w);
+    T = Ti;
     RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
                                      static_cast<std::uint64_t>(i), 0.1 * i);
     const TrackResult r = tracker.track(f, kinect(), T, T);
@@ -205,12 +211,8 @@ std::pair<double, int> turn_with_yaw_drift(double manhattan_sigma_rad) {
   const Eigen::Vector2d c0 = room().scene.start.head<2>();
   Eigen::Isometry3d T, est;
   for (int i = 0; i < 120; ++i) {
-    const double yaw = w * 0.1 * i;
-    const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
-    T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
-    CameraTwist tw;
-    tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
-    tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+    const auto [Ti, tw] = turning_camera(w * 0.1 * i, w);
+    T = Ti;
     const Eigen::Vector3d centre(c0.x(), c0.y(), 0.0);
     const Eigen::Matrix3d Rd = so3_exp({0, 0, drift_per_frame * i});
     const Eigen::Isometry3d drift = make_pose(centre - Rd * centre, Rd);
@@ -235,17 +237,6 @@ TEST(Tracker, StructuralYawRemovesTheOdometrysYawDrift) {
   EXPECT_GT(off_err, kDriftedYawMin);
   EXPECT_GT(on_frames, 60);
   EXPECT_LT(on_err, kStructuralYawTol);
-}
-
-// The look-around's camera path in the bedroom at yaw (chassis turning in place), with its twist.
-std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w) {
-  const Eigen::Vector2d c0 = room().scene.start.head<2>();
-  const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
-  const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
-  CameraTwist tw;
-  tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
-  tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
-  return {T, tw};
 }
 
 // Turns 40 frames one way with exact odometry (the model is built), then back with odometry
