@@ -367,13 +367,19 @@ void ObjectMap::integrate(const FrameObject& object, const RgbdFrame* frame, con
   }
   if (frame && camera && T_wc && !object.pixels.empty() && !object.truncated) {
     if (!target->sdf) {
-      target->sdf = std::make_shared<ObjectSdf>(cb, config_.sdf_voxel_m, config_.sdf_truncation_m, config_.sdf_margin_m);
+      // Voxels for the object's size (its first complete view's box), truncation in proportion.
+      const double vox = config_.sdf_voxels_across > 0
+                             ? std::clamp(cb.extent.head<2>().maxCoeff() / config_.sdf_voxels_across,
+                                          std::min(config_.sdf_min_voxel_m, config_.sdf_voxel_m), config_.sdf_voxel_m)
+                             : config_.sdf_voxel_m;
+      target->sdf = std::make_shared<ObjectSdf>(cb, vox, config_.sdf_truncation_m * vox / config_.sdf_voxel_m,
+                                                config_.sdf_margin_m);
     } else {
       target->sdf->cover(cb, config_.sdf_margin_m);  // a part not seen before
     }
     std::vector<std::uint8_t> mask(static_cast<std::size_t>(frame->depth.width) * frame->depth.height, 0);
     for (int px : object.pixels) mask[px] = 1;
-    target->sdf->integrate(frame->depth, mask, *camera, *T_wc);
+    target->sdf->integrate(frame->depth, mask, *camera, *T_wc, config_.sdf_depth_noise_per_m);
   }
   ++target->n_observations;
   refit(target);

@@ -10,7 +10,8 @@
 
 namespace opo {
 
-NormalYaw dominant_normal_yaw(const std::vector<Eigen::Vector3f>& normals, double max_tilt_rad, double window_rad) {
+NormalYaw dominant_normal_yaw(const std::vector<Eigen::Vector3f>& normals, double max_tilt_rad, double window_rad,
+                              double mode_bandwidth_rad) {
   // Angles of the horizontal normal directions times four: a quarter turn maps to a full turn,
   // so the four faces of a box fall on one direction.
   std::vector<double> psi;
@@ -61,6 +62,24 @@ NormalYaw dominant_normal_yaw(const std::vector<Eigen::Vector3f>& normals, doubl
     if (inside == 0) break;
     centre += std::atan2(s, c);
   }
+  if (mode_bandwidth_rad > 0) {
+    // Mean shift with a Gaussian kernel from there: the mode, not the window's mean, which a
+    // lopsided scatter of normals (small parts, edges, the far side of a thin part) drags off.
+    const double h = 4.0 * mode_bandwidth_rad;
+    for (int it = 0; it < 30; ++it) {
+      double c = 0.0, s = 0.0;
+      for (double a : psi) {
+        const double d = std::remainder(a - centre, 2.0 * kPi);
+        if (std::abs(d) > 3.0 * h) continue;
+        const double w = std::exp(-0.5 * d * d / (h * h));
+        c += w * std::cos(d);
+        s += w * std::sin(d);
+      }
+      const double step = std::atan2(s, c);
+      centre += step;
+      if (std::abs(step) < 1e-6) break;
+    }
+  }
   double yaw = 0.25 * centre;
   yaw -= std::floor(yaw / (0.5 * kPi)) * 0.5 * kPi;
   if (yaw >= 0.5 * kPi) yaw -= 0.5 * kPi;
@@ -88,6 +107,7 @@ ObjectSdf::ObjectSdf(const GravityBox& box, double voxel, double trunc, double m
   weight_.assign(n, 0.0f);
   free_hits_.assign(n, 0);
   surface_hits_.assign(n, 0);
+  measured_.assign(n, 0);
 }
 
 void ObjectSdf::cover(const GravityBox& box, double margin) {
@@ -108,7 +128,7 @@ void ObjectSdf::cover(const GravityBox& box, double margin) {
   const Eigen::Vector3i m = h - l;
   const std::size_t total = static_cast<std::size_t>(m.x()) * m.y() * m.z();
   std::vector<float> sdf(total, static_cast<float>(trunc_)), weight(total, 0.0f);
-  std::vector<std::uint16_t> fh(total, 0), sh(total, 0);
+  std::vector<std::uint16_t> fh(total, 0), sh(total, 0), ms(total, 0);
   for (int z = 0; z < nz_; ++z)
     for (int y = 0; y < ny_; ++y)
       for (int x = 0; x < nx_; ++x) {
@@ -118,6 +138,7 @@ void ObjectSdf::cover(const GravityBox& box, double margin) {
         weight[j] = weight_[i];
         fh[j] = free_hits_[i];
         sh[j] = surface_hits_[i];
+        ms[j] = measured_[i];
       }
   origin_ += voxel_ * l.cast<double>();
   nx_ = m.x();
@@ -127,6 +148,7 @@ void ObjectSdf::cover(const GravityBox& box, double margin) {
   weight_.swap(weight);
   free_hits_.swap(fh);
   surface_hits_.swap(sh);
+  measured_.swap(ms);
 }
 
 bool ObjectSdf::cell_of(const Eigen::Vector3d& p, int* x, int* y, int* z) const {
@@ -138,11 +160,12 @@ bool ObjectSdf::cell_of(const Eigen::Vector3d& p, int* x, int* y, int* z) const 
 }
 
 void ObjectSdf::integrate(const DepthImage& depth, const std::vector<std::uint8_t>& mask, const PinholeCamera& K,
-                          const Eigen::Isometry3d& T_wc) {
+                          const Eigen::Isometry3d& T_wc, double depth_noise_per_m) {
   const Eigen::Isometry3d T_cw = T_wc.inverse();
   const Eigen::Matrix3d R = T_cw.linear();
   const Eigen::Vector3d t = T_cw.translation();
   const float tr = static_cast<float>(trunc_);
+  const double s0_sq = voxel_ * voxel_ / 12.0;  // a voxel's quantisation variance
   // Summed-area table of the mask: a ray through a voxel's centre that misses the object may
   // still cross the object inside the voxel (a thin part, a silhouette, a top edge); the voxel
   // counts as observed free only when no masked pixel lies within its image footprint.
@@ -174,22 +197,26 @@ void ObjectSdf::integrate(const DepthImage& depth, const std::vector<std::uint8_
         if (!(zm > 0.0f) || !std::isfinite(zm)) continue;
         const float d = zm - static_cast<float>(pc.z());  // > 0: voxel in front of the surface
         const int i = index(x, y, z);
-        if (d > tr) {  // the ray passed through this voxel: observed free
+        const double sigma = depth_noise_per_m * zm * zm;
+        if (d > tr) {  // the ray passed through this voxel: observed free (when beyond the noise)
+          if (d <= 3.0 * sigma) continue;
           const int r = static_cast<int>(std::ceil(0.5 * voxel_ * K.fx / pc.z()));
           if (!masked_near(u, v, r) && free_hits_[i] < 65535) ++free_hits_[i];
           continue;
         }
         if (!mask[pix] || d < -tr) continue;  // another surface, or hidden behind this one
         const float w = weight_[i];
-        sdf_[i] = (sdf_[i] * w + d) / (w + 1.0f);
-        weight_[i] = std::min(w + 1.0f, 100.0f);
+        const float wm = static_cast<float>(s0_sq / (s0_sq + sigma * sigma));
+        sdf_[i] = (sdf_[i] * w + d * wm) / (w + wm);
+        weight_[i] = std::min(w + wm, 100.0f);
+        if (measured_[i] < 65535) ++measured_[i];
         if (std::abs(d) < 0.5f * voxel_ && surface_hits_[i] < 65535) ++surface_hits_[i];
       }
     }
 }
 
 bool ObjectSdf::is_surface(int i) const {
-  return weight_[i] >= 2.0f && std::abs(sdf_[i]) < 0.5 * voxel_ && free_hits_[i] <= surface_hits_[i];
+  return measured_[i] >= 2 && std::abs(sdf_[i]) < 0.5 * voxel_ && free_hits_[i] <= surface_hits_[i];
 }
 
 std::vector<Eigen::Vector3i> ObjectSdf::surface_voxels() const {

@@ -46,7 +46,8 @@ Result<OfflineMappingConfig> load_mapping_config(const std::string& path) {
       const yaml::Reader o = r.child("objects");
       o.expect_map({"voxel_m", "association_distance_m", "min_cluster_points", "min_object_height_m",
                     "min_observations", "min_detection_score", "cluster_gap_m", "crop_pixel_stride", "sdf_voxel_m",
-                    "sdf_truncation_m", "sdf_margin_m", "min_normal_support"});
+                    "sdf_truncation_m", "sdf_margin_m", "sdf_depth_noise_per_m", "sdf_voxels_across", "sdf_min_voxel_m",
+                    "min_normal_support"});
       auto& b = c.objects;
       b.voxel_m = o.get_double("voxel_m", b.voxel_m);
       b.association_distance_m = o.get_double("association_distance_m", b.association_distance_m);
@@ -59,6 +60,12 @@ Result<OfflineMappingConfig> load_mapping_config(const std::string& path) {
       b.sdf_voxel_m = o.get_double("sdf_voxel_m", b.sdf_voxel_m);
       b.sdf_truncation_m = o.get_double("sdf_truncation_m", b.sdf_truncation_m);
       b.sdf_margin_m = o.get_double("sdf_margin_m", b.sdf_margin_m);
+      b.sdf_depth_noise_per_m = o.get_double("sdf_depth_noise_per_m", b.sdf_depth_noise_per_m);
+      b.sdf_voxels_across = o.get_double("sdf_voxels_across", b.sdf_voxels_across);
+      b.sdf_min_voxel_m = o.get_double("sdf_min_voxel_m", b.sdf_min_voxel_m);
+      if (!(b.sdf_voxels_across >= 0)) o.fail("sdf_voxels_across must be >= 0 (0: always sdf_voxel_m)");
+      if (!(b.sdf_min_voxel_m > 0)) o.fail("sdf_min_voxel_m must be positive");
+      if (!(b.sdf_depth_noise_per_m >= 0)) o.fail("sdf_depth_noise_per_m must be >= 0 (0: every measurement weighs the same)");
       b.min_normal_support = o.get_double("min_normal_support", b.min_normal_support);
       if (!(b.min_normal_support >= 0)) o.fail("min_normal_support must be >= 0 (above 1: always the smallest footprint)");
       if (!(b.voxel_m > 0 && b.sdf_voxel_m > 0 && b.sdf_truncation_m > 0)) o.fail("voxel sizes and truncation must be positive");
@@ -85,6 +92,9 @@ std::string mapping_config_to_yaml(const OfflineMappingConfig& c) {
      << "\n  cluster_gap_m: " << format_double(b.cluster_gap_m) << "\n  crop_pixel_stride: " << b.crop_pixel_stride
      << "\n  sdf_voxel_m: " << format_double(b.sdf_voxel_m) << "\n  sdf_truncation_m: " << format_double(b.sdf_truncation_m)
      << "\n  sdf_margin_m: " << format_double(b.sdf_margin_m)
+     << "\n  sdf_depth_noise_per_m: " << format_double(b.sdf_depth_noise_per_m)
+     << "\n  sdf_voxels_across: " << format_double(b.sdf_voxels_across)
+     << "\n  sdf_min_voxel_m: " << format_double(b.sdf_min_voxel_m)
      << "\n  min_normal_support: " << format_double(b.min_normal_support)
      << "\ntracking:\n  object_landmarks: " << (c.object_landmarks ? "true" : "false")
      << "\n  landmark_min_observations: " << c.landmark_min_observations

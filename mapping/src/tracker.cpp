@@ -339,7 +339,7 @@ struct Tracker::Impl {
     const Eigen::Matrix3f R = T.linear().cast<float>();
     for (const SourcePoint& s : src)
       if (s.level_mask & mask) n.push_back(R * s.n);
-    const NormalYaw peak = dominant_normal_yaw(n, cfg.manhattan_max_tilt_rad, 0.035);
+    const NormalYaw peak = dominant_normal_yaw(n, cfg.manhattan_max_tilt_rad, 0.035, 0.0);
     if (peak.normals == 0) return;
     double ref = peak.yaw_rad;
     StructuralYaw y;

@@ -18,6 +18,15 @@ constexpr double kDeg = kPi / 180.0;
 // view below, where the smallest footprint of the same points is 0.38 degrees off (and the
 // field's gradient, taken as the normal, 4 degrees).
 constexpr double kFaceYawTolRad = 0.3 * kDeg;
+// Lopsided scatter beside a face's normals: the mode stays on the face, the window's mean does
+// not (measured: 0.00 against 0.58 degrees off).
+constexpr double kModeTolRad = 0.1 * kDeg;
+constexpr double kMeanDraggedRad = 0.4 * kDeg;
+// A face seen once at 1 m and ten times at 5 m (Kinect noise 1.4e-3 z^2: 3.5 cm): RMS error of
+// the fused distances next to the face. Measured 2.3 mm fused by inverse variance, 9.6 mm with
+// equal weights.
+constexpr double kFusedFaceRmsM = 0.004;
+constexpr double kEqualWeightsRmsM = 0.008;
 // A thin object keeps enough surface voxels to be fitted from its SDF (ObjectMapConfig's
 // min_surface_points). Measured: 236; 8 with the centre ray alone as the free-space test.
 constexpr std::size_t kMinThinSurfaceVoxels = 200;
@@ -211,6 +220,83 @@ TEST(ObjectSdf, TakesTheYawOfTheFacesFromAPartialView) {
               quarter_turn_diff(footprint_box.yaw_rad, truth.yaw_rad) / kDeg);
   EXPECT_LT(quarter_turn_diff(faces_box.yaw_rad, truth.yaw_rad), kFaceYawTolRad);
   EXPECT_NEAR(faces_box.extent.z(), truth.extent.z(), kExtentTolM);
+}
+
+TEST(DominantNormalYaw, TheModeIsNotDraggedOffTheFaceByALopsidedScatter) {
+  const double yaw = 10.0 * kDeg;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.2 * kDeg);
+  std::uniform_real_distribution<double> side(0.5 * kDeg, 2.9 * kDeg);
+  std::vector<Eigen::Vector3f> normals;
+  for (int i = 0; i < 300; ++i) {  // the face
+    const double a = yaw + noise(rng);
+    normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
+  }
+  for (int i = 0; i < 150; ++i) {  // small parts and edges on one side of it, inside the window
+    const double a = yaw + side(rng);
+    normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
+  }
+  const NormalYaw mode = dominant_normal_yaw(normals);
+  const NormalYaw mean = dominant_normal_yaw(normals, 0.5236, 0.0524, 0.0);
+  std::printf("mode %.2f deg off, window mean %.2f deg off\n", quarter_turn_diff(mode.yaw_rad, yaw) / kDeg,
+              quarter_turn_diff(mean.yaw_rad, yaw) / kDeg);
+  EXPECT_LT(quarter_turn_diff(mode.yaw_rad, yaw), kModeTolRad);
+  EXPECT_GT(quarter_turn_diff(mean.yaw_rad, yaw), kMeanDraggedRad);
+  EXPECT_DOUBLE_EQ(mode.support, mean.support);  // the support is the window's either way
+}
+
+// RMS error of the fused distance of the voxels next to a face (x = face_x, seen along +x) whose
+// centres lie within the face's central patch.
+double face_rms_error(const ObjectSdf& sdf, double face_x, const GravityBox& box) {
+  double sum = 0.0;
+  int n = 0;
+  const double v = sdf.voxel_m();
+  for (double y = box.center.y() - 0.2; y <= box.center.y() + 0.2; y += v)
+    for (double z = box.center.z() - 0.15; z <= box.center.z() + 0.15; z += v)
+      for (double x = face_x - 1.5 * v; x <= face_x + 1.5 * v; x += v) {
+        // The centre of the voxel containing (x, y, z): its true axial distance to the face.
+        const Eigen::Vector3d p(x, y, z);
+        const double d = sdf.sdf(p);
+        if (!(std::abs(d) < 0.03)) continue;  // unobserved or truncated
+        const double cx = face_x + v * (std::floor((x - face_x) / v) + 0.5);
+        sum += std::pow(d - (face_x - cx), 2);
+        ++n;
+      }
+  return n > 0 ? std::sqrt(sum / n) : 1e9;
+}
+
+TEST(ObjectSdf, FarNoisyViewsDoNotWashOutANearOne) {
+  GravityBox truth;
+  truth.center = {2.0, 0.0, 0.25};
+  truth.extent = {0.6, 0.6, 0.5};
+  const double face_x = 1.7;
+  const PinholeCamera K{262.5, 262.5, 160, 120, 320, 240};
+  const Eigen::Vector3d face_centre(face_x, 0.0, 0.25);
+  const Eigen::Isometry3d near = look_at(face_centre - Eigen::Vector3d(1.0, 0, 0), face_centre);
+  const Eigen::Isometry3d far = look_at(face_centre - Eigen::Vector3d(5.0, 0, 0), face_centre);
+  constexpr double kKinect = 1.4e-3;  // sigma = 1.4e-3 z^2
+  double rms[2];
+  for (int weighted = 0; weighted < 2; ++weighted) {
+    // The face's voxel lattice: centres 1 cm either side of it.
+    ObjectSdf sdf(truth, 0.02, 0.06, 0.4);
+    const double noise_model = weighted ? kKinect : 0.0;
+    DepthImage depth;
+    std::vector<std::uint8_t> mask;
+    render(truth, K, near, &depth, &mask);
+    sdf.integrate(depth, mask, K, near, noise_model);
+    std::mt19937 rng(11);
+    for (int k = 0; k < 10; ++k) {
+      render(truth, K, far, &depth, &mask);
+      for (float& d : depth.depth_m)
+        if (d > 0) d += static_cast<float>(std::normal_distribution<double>(0.0, kKinect * d * d)(rng));
+      sdf.integrate(depth, mask, K, far, noise_model);
+    }
+    rms[weighted] = face_rms_error(sdf, face_x, truth);
+  }
+  std::printf("face RMS error: %.1f mm fused by inverse variance, %.1f mm with equal weights\n", 1e3 * rms[1],
+              1e3 * rms[0]);
+  EXPECT_LT(rms[1], kFusedFaceRmsM);
+  EXPECT_GT(rms[0], kEqualWeightsRmsM);
 }
 
 }  // namespace

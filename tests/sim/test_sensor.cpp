@@ -190,5 +190,35 @@ TEST(Sensor, MappedBoxMatchesTheTruth) {
   EXPECT_GT(iou_3d(b, s.truth), 0.8);
 }
 
+TEST(Sensor, TheObjectsVoxelsFollowItsSize) {
+  // The simulator's mapping (4 cm voxels at most, 30 across an object, 2 cm at least): the
+  // 0.6 m box gets 2 cm voxels; with sdf_voxels_across 0 it keeps the 4 cm.
+  BoxScene s;
+  const PinholeCamera K = kinect();
+  for (const double across : {30.0, 0.0}) {
+    ObjectMapConfig oc;
+    oc.sdf_voxel_m = 0.04;
+    oc.sdf_truncation_m = 0.1;
+    oc.sdf_voxels_across = across;
+    oc.sdf_min_voxel_m = 0.02;
+    ObjectMap map(oc);
+    for (int k = 0; k < 8; ++k) {
+      const double a = 2 * M_PI * k / 8;
+      const Eigen::Isometry3d T = look_at(s.truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.95),
+                                          s.truth.center);
+      RgbdFrame f = apply_sensor_model(s.renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, k, 0.1 * k);
+      for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map.integrate(fo, &f, &K, &T);
+    }
+    map.finalize();
+    ASSERT_EQ(map.objects().size(), 1u);
+    const MapObject& o = map.objects()[0];
+    ASSERT_TRUE(o.sdf);
+    // The first view's box is the longest horizontal extent seen then: 0.6 m or a little less.
+    EXPECT_NEAR(o.sdf->voxel_m(), across > 0 ? 0.02 : 0.04, 1e-9) << across;
+    EXPECT_LT(translation_error_m(o.box, s.truth), kBoxTol);
+    EXPECT_LT(rotation_error_rad(o.box, s.truth), 0.05);
+  }
+}
+
 }  // namespace
 }  // namespace opo

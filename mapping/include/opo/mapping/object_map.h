@@ -36,6 +36,14 @@ struct ObjectMapConfig {
   double min_normal_support = 0.3;
   double sdf_voxel_m = 0.02;            // per-object TSDF
   double sdf_truncation_m = 0.06;
+  // Smaller objects get finer voxels: longest horizontal extent / sdf_voxels_across, between
+  // sdf_min_voxel_m and sdf_voxel_m (the truncation scaled alike); 0: always sdf_voxel_m.
+  double sdf_voxels_across = 30.0;
+  double sdf_min_voxel_m = 0.02;
+  // The depth's axial noise sigma = sdf_depth_noise_per_m * z^2 (Kinect v1, Khoshelham and
+  // Elberink 2012: 1.4e-3): the SDF fuses measurements by their inverse variance
+  // (ObjectSdf::integrate); 0 weighs them all the same.
+  double sdf_depth_noise_per_m = 1.4e-3;
   double sdf_margin_m = 0.4;            // grid = first box inflated by this much
   int min_surface_points = 200;         // below: fit to the fused points instead of the SDF
   // Detection crops are segmented at half resolution (every other pixel and row): 4x fewer

@@ -21,14 +21,16 @@ namespace opo {
 // mean inside that window. A partial view of a box (two faces, part of a third) gives the
 // faces' yaw where the smallest footprint of the points seen need not. `support`: the share of
 // those normals inside the window around the yaw (2 window / 90 degrees for normals in every
-// direction, 1 for a box's exact faces); `normals`: how many were horizontal enough.
+// direction, 1 for a box's exact faces); `normals`: how many were horizontal enough. With
+// mode_bandwidth_rad > 0 the yaw is then moved to the mode of the normals' yaws (mean shift,
+// Gaussian kernel of that bandwidth); 0 keeps the window's mean.
 struct NormalYaw {
   double yaw_rad = 0.0;  // in [0, 90) degrees
   double support = 0.0;
   int normals = 0;
 };
 NormalYaw dominant_normal_yaw(const std::vector<Eigen::Vector3f>& normals, double max_tilt_rad = 0.5236,
-                              double window_rad = 0.0524);
+                              double window_rad = 0.0524, double mode_bandwidth_rad = 0.0087);
 
 class ObjectSdf {
  public:
@@ -40,10 +42,16 @@ class ObjectSdf {
   // inflated by margin_m: objects first seen in part grow as more of them comes into view.
   void cover(const GravityBox& box, double margin_m);
   // mask: width*height, non-zero where the pixel belongs to this object.
+  // depth_noise_per_m: the sensor's axial noise model sigma(z) = depth_noise_per_m * z^2 (Kinect
+  // v1: about 1.4e-3). Each measurement then weighs s0^2 / (s0^2 + sigma^2), s0 = voxel / sqrt(12)
+  // (a voxel's own quantisation): inverse-variance fusion, so a far, noisy view cannot wash out
+  // what near views measured; and a ray counts as passing through a voxel only when it ends more
+  // than max(truncation, 3 sigma) behind it (noise is not free space). 0: every measurement
+  // weighs 1 and the truncation alone decides.
   void integrate(const DepthImage& depth, const std::vector<std::uint8_t>& mask, const PinholeCamera& camera,
-                 const Eigen::Isometry3d& T_world_camera);
+                 const Eigen::Isometry3d& T_world_camera, double depth_noise_per_m = 0.0);
 
-  // Voxel centres on the zero level set (|sdf| < half a voxel, seen at least twice).
+  // Voxel centres on the zero level set (|sdf| < half a voxel, measured at least twice).
   std::vector<Eigen::Vector3f> surface_points() const;
   // Unit normals of every stride-th surface voxel (in surface_points' order): the plane through
   // the zero crossings of the surface voxels within 2 voxels (each voxel centre moved along the
@@ -56,6 +64,7 @@ class ObjectSdf {
   bool observed_free(const Eigen::Vector3d& p) const;
   // Signed distance at p (truncated; +truncation where unobserved).
   double sdf(const Eigen::Vector3d& p) const;
+  double voxel_m() const { return voxel_; }
 
   // Box from the zero level set, robust extents, with the yaw of the object's vertical faces
   // (dominant_normal_yaw of the surface normals) when at least `min_normal_support` of the
@@ -81,7 +90,7 @@ class ObjectSdf {
   double voxel_, trunc_;
   int nx_ = 0, ny_ = 0, nz_ = 0;
   std::vector<float> sdf_, weight_;
-  std::vector<std::uint16_t> free_hits_, surface_hits_;
+  std::vector<std::uint16_t> free_hits_, surface_hits_, measured_;  // measured_: fused measurements
 };
 
 }  // namespace opo
