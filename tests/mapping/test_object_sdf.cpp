@@ -19,11 +19,11 @@ constexpr double kDeg = kPi / 180.0;
 // field's gradient, taken as the normal, 4 degrees).
 constexpr double kFaceYawTolRad = 0.3 * kDeg;
 // Lopsided scatter beside a face's normals: the mode stays on the face, the window's mean does
-// not (measured: 0.00 against 0.58 degrees off).
+// not (measured: 0.06 against 0.58 degrees off).
 constexpr double kModeTolRad = 0.1 * kDeg;
 constexpr double kMeanDraggedRad = 0.4 * kDeg;
 // A face seen once at 1 m and ten times at 5 m (Kinect noise 1.4e-3 z^2: 3.5 cm): RMS error of
-// the fused distances next to the face. Measured 2.3 mm fused by inverse variance, 9.6 mm with
+// the fused distances next to the face. Measured 2.4 mm fused by inverse variance, 11.2 mm with
 // equal weights.
 constexpr double kFusedFaceRmsM = 0.004;
 constexpr double kEqualWeightsRmsM = 0.008;
