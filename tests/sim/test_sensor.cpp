@@ -42,6 +42,17 @@ struct BoxScene {
     renderer.add_mesh(TriangleMesh::box({-10, -10, -0.1f}, {10, 10, 0}), 0);
     renderer.commit();
   }
+  // Eight views around the box at 1.8 m, camera 1.2 m high, sensed and mapped; finalized.
+  void map_views_around(const PinholeCamera& K, const ObjectMapConfig& oc, ObjectMap* map) const {
+    for (int k = 0; k < 8; ++k) {
+      const double a = 2 * M_PI * k / 8;
+      const Eigen::Isometry3d T =
+          look_at(truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.95), truth.center);
+      RgbdFrame f = apply_sensor_model(renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, k, 0.1 * k);
+      for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map->integrate(fo, &f, &K, &T);
+    }
+    map->finalize();
+  }
 };
 
 TEST(Sensor, NoiseFreeDepthAndMaskOfAKnownBox) {
@@ -168,15 +179,7 @@ TEST(Sensor, MappedBoxMatchesTheTruth) {
   ObjectMapConfig oc;
   oc.sdf_voxel_m = 0.02;
   ObjectMap map(oc);
-  // Eight views around the box at 1.8 m, camera 1.2 m high.
-  for (int k = 0; k < 8; ++k) {
-    const double a = 2 * M_PI * k / 8;
-    const Eigen::Isometry3d T = look_at(s.truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.95),
-                                        s.truth.center);
-    RgbdFrame f = apply_sensor_model(s.renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, k, 0.1 * k);
-    for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map.integrate(fo, &f, &K, &T);
-  }
-  map.finalize();
+  s.map_views_around(K, oc, &map);
   for (const auto& o : map.objects())
     std::printf("object %s: centre %.3f %.3f %.3f extent %.3f %.3f %.3f yaw %.3f, %d observations\n", o.label.c_str(),
                 o.box.center.x(), o.box.center.y(), o.box.center.z(), o.box.extent.x(), o.box.extent.y(),
@@ -202,14 +205,7 @@ TEST(Sensor, TheObjectsVoxelsFollowItsSize) {
     oc.sdf_voxels_across = across;
     oc.sdf_min_voxel_m = 0.02;
     ObjectMap map(oc);
-    for (int k = 0; k < 8; ++k) {
-      const double a = 2 * M_PI * k / 8;
-      const Eigen::Isometry3d T = look_at(s.truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.95),
-                                          s.truth.center);
-      RgbdFrame f = apply_sensor_model(s.renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, k, 0.1 * k);
-      for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map.integrate(fo, &f, &K, &T);
-    }
-    map.finalize();
+    s.map_views_around(K, oc, &map);
     ASSERT_EQ(map.objects().size(), 1u);
     const MapObject& o = map.objects()[0];
     ASSERT_TRUE(o.sdf);
