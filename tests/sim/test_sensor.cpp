@@ -216,5 +216,43 @@ TEST(Sensor, TheObjectsVoxelsFollowItsSize) {
   }
 }
 
+TEST(Sensor, TheFittedYawFollowsASmallYawOffTheGridsAxes) {
+  // The SDF's voxel grid is aligned with the world's axes, and so are most objects of a room:
+  // a desk-sized box turned by a fraction of a degree must come out turned, not snapped onto
+  // the grid's axis (which would flatter every method whose pose error is small). 24 true-pose
+  // views at 1.5-2.9 m, the simulator's 4 cm voxels. Measured: 0.024 deg off at 0.3 deg, 0.049
+  // deg off at 1.5 deg (and 0.01-0.35 deg from 0.1 to 5 deg; 0.01-0.2 deg with 2 cm voxels).
+  constexpr double kYawTolDeg = 0.1;
+  const PinholeCamera K = kinect();
+  for (const double deg : {0.3, 1.5}) {
+    const double yaw = deg * M_PI / 180;
+    Renderer renderer;
+    const TriangleMesh local = TriangleMesh::box({-0.6f, -0.3f, 0.0f}, {0.6f, 0.3f, 0.75f});
+    renderer.add_mesh(local.transformed(make_pose({2.0, 0.5, 0.0}, so3_exp({0, 0, yaw}))), 1);
+    renderer.add_mesh(TriangleMesh::box({-10, -10, -0.1f}, {10, 10, 0}), 0);
+    renderer.commit();
+    GravityBox truth;
+    truth.center = {2.0, 0.5, 0.375};
+    truth.extent = {1.2, 0.6, 0.75};
+    truth.yaw_rad = yaw;
+    ObjectMapConfig oc;
+    oc.sdf_voxel_m = 0.04;
+    oc.sdf_truncation_m = 0.1;
+    oc.sdf_voxels_across = 0;
+    ObjectMap map(oc);
+    for (int v = 0; v < 24; ++v) {
+      const double a = 2 * M_PI * v / 24 + 0.37, r = 1.5 + 0.7 * (v % 3);
+      const Eigen::Isometry3d T =
+          look_at(truth.center + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.9), truth.center);
+      RgbdFrame f =
+          apply_sensor_model(renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, v, 0.1 * v);
+      for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map.integrate(fo, &f, &K, &T);
+    }
+    map.finalize();
+    ASSERT_EQ(map.objects().size(), 1u) << deg;
+    EXPECT_LT(rotation_error_rad(map.objects()[0].box, truth) * 180 / M_PI, kYawTolDeg) << deg;
+  }
+}
+
 }  // namespace
 }  // namespace opo
