@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "opo/core/geometry.h"
 #include "opo/eval/box_metrics.h"
@@ -29,25 +30,40 @@ SensorModelConfig noise_free() {
   return c;
 }
 
-// A 0.6 x 0.4 x 0.5 box standing on the floor at (2, 0.5), yawed by 0.3 rad.
+// Camera views evenly around an object (from phase_rad), distances cycling through radii,
+// height_m above its centre, all looking at the centre.
+struct ViewRing {
+  int count = 8;
+  double phase_rad = 0.0;
+  std::vector<double> radii = {1.8};
+  double height_m = 0.95;
+};
+
+// A box standing on the floor at (x, y) with the given extent and yaw; by default 0.6 x 0.4 x
+// 0.5 m at (2, 0.5), yawed by 0.3 rad.
 struct BoxScene {
   GravityBox truth;
   Renderer renderer;
-  BoxScene() {
-    truth.center = {2.0, 0.5, 0.25};
-    truth.extent = {0.6, 0.4, 0.5};
-    truth.yaw_rad = 0.3;
-    const TriangleMesh local = TriangleMesh::box({-0.3f, -0.2f, 0.0f}, {0.3f, 0.2f, 0.5f});
-    renderer.add_mesh(local.transformed(make_pose({2.0, 0.5, 0.0}, so3_exp({0, 0, 0.3}))), 1);
+  explicit BoxScene(const Eigen::Vector2d& xy = {2.0, 0.5}, const Eigen::Vector3d& extent = {0.6, 0.4, 0.5},
+                    double yaw_rad = 0.3) {
+    truth.center = {xy.x(), xy.y(), 0.5 * extent.z()};
+    truth.extent = extent;
+    truth.yaw_rad = yaw_rad;
+    const Eigen::Vector3f half = (0.5 * extent).cast<float>();
+    const TriangleMesh local =
+        TriangleMesh::box({-half.x(), -half.y(), 0.0f}, {half.x(), half.y(), 2 * half.z()});
+    renderer.add_mesh(local.transformed(make_pose({xy.x(), xy.y(), 0.0}, so3_exp({0, 0, yaw_rad}))), 1);
     renderer.add_mesh(TriangleMesh::box({-10, -10, -0.1f}, {10, 10, 0}), 0);
     renderer.commit();
   }
-  // Eight views around the box at 1.8 m, camera 1.2 m high, sensed and mapped; finalized.
-  void map_views_around(const PinholeCamera& K, const ObjectMapConfig& oc, ObjectMap* map) const {
-    for (int k = 0; k < 8; ++k) {
-      const double a = 2 * M_PI * k / 8;
+  // The views sensed and mapped; finalized. By default eight at 1.8 m, camera 1.2 m high.
+  void map_views_around(const PinholeCamera& K, const ObjectMapConfig& oc, ObjectMap* map,
+                        const ViewRing& views = {}) const {
+    for (int k = 0; k < views.count; ++k) {
+      const double a = 2 * M_PI * k / views.count + views.phase_rad;
+      const double r = views.radii[static_cast<std::size_t>(k) % views.radii.size()];
       const Eigen::Isometry3d T =
-          look_at(truth.center + Eigen::Vector3d(1.8 * std::cos(a), 1.8 * std::sin(a), 0.95), truth.center);
+          look_at(truth.center + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), views.height_m), truth.center);
       RgbdFrame f = apply_sensor_model(renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, k, 0.1 * k);
       for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map->integrate(fo, &f, &K, &T);
     }
@@ -225,32 +241,15 @@ TEST(Sensor, TheFittedYawFollowsASmallYawOffTheGridsAxes) {
   constexpr double kYawTolDeg = 0.1;
   const PinholeCamera K = kinect();
   for (const double deg : {0.3, 1.5}) {
-    const double yaw = deg * M_PI / 180;
-    Renderer renderer;
-    const TriangleMesh local = TriangleMesh::box({-0.6f, -0.3f, 0.0f}, {0.6f, 0.3f, 0.75f});
-    renderer.add_mesh(local.transformed(make_pose({2.0, 0.5, 0.0}, so3_exp({0, 0, yaw}))), 1);
-    renderer.add_mesh(TriangleMesh::box({-10, -10, -0.1f}, {10, 10, 0}), 0);
-    renderer.commit();
-    GravityBox truth;
-    truth.center = {2.0, 0.5, 0.375};
-    truth.extent = {1.2, 0.6, 0.75};
-    truth.yaw_rad = yaw;
+    const BoxScene s({2.0, 0.5}, {1.2, 0.6, 0.75}, deg * M_PI / 180);
     ObjectMapConfig oc;
     oc.sdf_voxel_m = 0.04;
     oc.sdf_truncation_m = 0.1;
     oc.sdf_voxels_across = 0;
     ObjectMap map(oc);
-    for (int v = 0; v < 24; ++v) {
-      const double a = 2 * M_PI * v / 24 + 0.37, r = 1.5 + 0.7 * (v % 3);
-      const Eigen::Isometry3d T =
-          look_at(truth.center + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.9), truth.center);
-      RgbdFrame f =
-          apply_sensor_model(renderer.render(K, T), K, CameraTwist{}, SensorModelConfig{}, v, 0.1 * v);
-      for (const FrameObject& fo : extract_frame_objects(f, K, T, oc)) map.integrate(fo, &f, &K, &T);
-    }
-    map.finalize();
+    s.map_views_around(K, oc, &map, {24, 0.37, {1.5, 2.2, 2.9}, 0.9});
     ASSERT_EQ(map.objects().size(), 1u) << deg;
-    EXPECT_LT(rotation_error_rad(map.objects()[0].box, truth) * 180 / M_PI, kYawTolDeg) << deg;
+    EXPECT_LT(rotation_error_rad(map.objects()[0].box, s.truth) * 180 / M_PI, kYawTolDeg) << deg;
   }
 }
 
