@@ -27,7 +27,8 @@ namespace fs = std::filesystem;
 
 struct SimOptions {
   std::string scene, method = "both", out, planner_config;
-  bool save_frames = false, describe = false, true_poses = false, landmarks = false, structural_yaw = false;
+  bool save_frames = false, describe = false, true_poses = false, landmarks = false;
+  std::string structural_yaw = "walls";
   double frame_rate_hz = 10.0;
   std::uint64_t seed = 1;
 };
@@ -99,7 +100,8 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   base.executor.frame_rate_hz = o.frame_rate_hz;
   base.use_true_poses = o.true_poses;
   base.mapping.object_landmarks = o.landmarks;
-  if (o.structural_yaw) base.tracking.manhattan_sigma_rad = 0.005;
+  if (o.structural_yaw == "off") base.tracking.manhattan_sigma_rad = 0.0;
+  if (o.structural_yaw == "all") base.tracking.manhattan_walls_only = false;
   base.sensor.seed = o.seed;
   base.executor.seed = o.seed + 6;
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
@@ -184,8 +186,10 @@ Command make_sim_command() {
     sub->add_flag("--true-poses", o->true_poses, "map with the true camera poses instead of the tracker's estimates");
     sub->add_flag("--object-landmarks", o->landmarks,
                   "add the object landmarks (instance-mask boxes against the map objects' ellipsoids) to the tracking");
-    sub->add_flag("--structural-yaw", o->structural_yaw,
-                  "add the walls' and faces' directions as a yaw reference to the tracking (off by default, see README)");
+    sub->add_option("--structural-yaw", o->structural_yaw,
+                    "yaw reference for the tracking: walls (default: the planes bounding the space seen), all (every "
+                    "vertical plane on the room's axes) or off (see README \"Tracking\")")
+        ->check(CLI::IsMember({"walls", "all", "off"}));
     sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");
     return sub;
   };

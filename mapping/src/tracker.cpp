@@ -212,33 +212,99 @@ double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 // each at 3-5 m; a mean gated around the prediction then stays biased towards it), so the
 // points decide: those whose world normal (at T) lies within max_tilt_rad of horizontal and
 // within 15 degrees of one of the reference's two horizontal axes are grouped by that axis and
-// their offset along it (15 cm bins: one wall, one cabinet face), and each group's horizontal
-// line - its principal direction, total least squares - measures its rotation against the
-// axis. Groups scattered across their line by more than 1.5x the depth noise (no plane) or
+// their offset along it (15 cm bins: one wall, one cabinet face; bins whose lines coincide are
+// one plane, whose points are then those near its line), and each group's horizontal line - its
+// principal direction, total least squares - measures its rotation against the axis. With
+// `walls`, only planes bounding the space seen count. Groups scattered across their line by more than 1.5x the depth noise (no plane) or
 // turned by more than twice manhattan_gate_rad (a face askew) are dropped; the rest are
 // combined weighted by points x spread^2 / scatter^2 (the slope's information), those more than
 // 0.5 degrees from the weighted median left out.
 struct StructuralYaw {
-  double offset_rad = 0.0;  // rotation of the frame's structure against the reference, at R
-  int points = 0;           // in the groups used
+  double offset_rad = 0.0;   // rotation of the frame's structure against the reference, at R
+  int points = 0;            // in the groups used
+  double information = 0.0;  // 1 / rad^2: the slopes' information (independent points), summed
 };
+// The space seen so far in the reference's axes: per axis the lowest and highest coordinate
+// that more than a few points of a frame reach (robust quantiles per frame, extremes over frames).
+struct SeenExtent {
+  std::array<float, 2> lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+  std::array<float, 2> hi{std::numeric_limits<float>::lowest(), std::numeric_limits<float>::lowest()};
+};
+constexpr double kWallMargin = 0.3;     // m: a wall's points reach at most this beyond the extent
+constexpr double kExtentRange = 7.0;    // m: points further than this are too noisy for the extent
+constexpr double kExtentQuantile = 0.005;
+void update_extent(const RgbdFrame& f, const PinholeCamera& K, const Eigen::Isometry3d& T, double ref, double zmin,
+                   SeenExtent* e) {
+  const Eigen::Matrix3d Rz = so3_exp({0, 0, -ref});
+  const Eigen::Matrix3f A = (Rz * T.linear()).cast<float>();
+  const Eigen::Vector3f t = (Rz * T.translation()).cast<float>();
+  std::array<std::vector<float>, 2> c;
+  const int W = f.depth.width, H = f.depth.height;
+  for (int v = 2; v < H; v += 4)
+    for (int u = 2; u < W; u += 4) {
+      const float z = f.depth.at(u, v);
+      if (!(z >= zmin && z <= kExtentRange)) continue;
+      const Eigen::Vector3f p =
+          A * Eigen::Vector3f(static_cast<float>((u - K.cx) * z / K.fx), static_cast<float>((v - K.cy) * z / K.fy), z) + t;
+      c[0].push_back(p.x());
+      c[1].push_back(p.y());
+    }
+  if (c[0].size() < 200) return;
+  const std::size_t k = static_cast<std::size_t>(kExtentQuantile * c[0].size());
+  for (int a = 0; a < 2; ++a) {
+    std::vector<float>& v = c[a];
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    e->lo[a] = std::min(e->lo[a], v[k]);
+    std::nth_element(v.begin(), v.end() - 1 - k, v.end());
+    e->hi[a] = std::max(e->hi[a], v[v.size() - 1 - k]);
+  }
+}
 StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask, double ref,
-                             const TrackerConfig& cfg) {
+                             const TrackerConfig& cfg, const SeenExtent* walls = nullptr) {
   constexpr double kNormalGate = 0.26;  // 15 deg: the normals' noise
   constexpr double kPlaneBin = 0.15;    // m
   constexpr int kMinGroup = 40;
   constexpr double kMinSpread = 0.2;    // m, standard deviation along the line
   constexpr double kOutlier = 0.0087;   // 0.5 deg
   constexpr double kMaxScatter = 1.5;   // x the depth noise model's sigma
+  constexpr double kMergeGap = 0.08;    // m: lines of two bins closer than this are one plane
+  constexpr double kWindow = 3.0;       // x a point's depth noise sigma: its distance to its line
   const Eigen::Matrix3d Rz = so3_exp({0, 0, -ref});  // world -> reference axes
   const Eigen::Matrix3f A = (Rz * T.linear()).cast<float>();
   const Eigen::Vector3f t = (Rz * T.translation()).cast<float>();
   const float max_z = static_cast<float>(std::sin(cfg.manhattan_max_tilt_rad));
   const float axis_cos = static_cast<float>(std::cos(kNormalGate));
   struct Group {
-    double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0;
+    double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0, sn = 0;
+    void add(double along, double across, double sigma, double normal) {
+      n += 1;
+      sa += along;
+      sc += across;
+      saa += along * along;
+      scc += across * across;
+      sac += along * across;
+      s2 += sigma * sigma;
+      sn += normal;
+    }
+    // Total least squares: centroid, the principal direction's angle against the "along" axis,
+    // the variance along and the variance across the line.
+    void fit(double* ma, double* mc, double* theta, double* along2, double* perp2) const {
+      *ma = sa / n;
+      *mc = sc / n;
+      const double caa = saa / n - *ma * *ma, ccc = scc / n - *mc * *mc, cac = sac / n - *ma * *mc;
+      *theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
+      const double root = std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac);
+      *along2 = 0.5 * (caa + ccc) + root;
+      *perp2 = std::max(0.0, 0.5 * (caa + ccc) - root);
+    }
   };
-  std::unordered_map<std::int64_t, Group> groups;
+  struct Pt {
+    float along, across, sigma, normal;
+    int axis;
+  };
+  // Pass 1: the points near the axes, binned by axis and offset; each bin's line.
+  std::vector<Pt> pts;
+  std::unordered_map<std::int64_t, Group> bins;
   for (const SourcePoint& s : src) {
     if (!(s.level_mask & mask)) continue;
     const Eigen::Vector3f n = A * s.n;
@@ -246,32 +312,67 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
     const int axis = std::abs(n.x()) >= axis_cos ? 0 : std::abs(n.y()) >= axis_cos ? 1 : -1;
     if (axis < 0) continue;
     const Eigen::Vector3f p = A * s.p + t;
-    const double across = p(axis), along = p(1 - axis);
-    const std::int64_t bin = static_cast<std::int64_t>(std::floor(across / kPlaneBin));
-    Group& g = groups[bin * 2 + axis];
-    const double sigma = cfg.noise_floor_m + cfg.noise_coeff_per_m * s.p.z() * s.p.z();
-    g.n += 1;
-    g.sa += along;
-    g.sc += across;
-    g.saa += along * along;
-    g.scc += across * across;
-    g.sac += along * across;
-    g.s2 += sigma * sigma;
+    const float sigma = static_cast<float>(cfg.noise_floor_m + cfg.noise_coeff_per_m * s.p.z() * s.p.z());
+    pts.push_back({p(1 - axis), p(axis), sigma, n(axis), axis});
+    const std::int64_t bin = static_cast<std::int64_t>(std::floor(p(axis) / kPlaneBin));
+    bins[bin * 2 + axis].add(p(1 - axis), p(axis), sigma, n(axis));
+  }
+  struct Line {
+    int axis;
+    double ma, mc, slope, n;
+  };
+  std::vector<Line> lines;
+  for (const auto& [key, g] : bins) {
+    if (g.n < kMinGroup) continue;
+    double ma, mc, theta, along2, perp2;
+    g.fit(&ma, &mc, &theta, &along2, &perp2);
+    lines.push_back({static_cast<int>(key & 1), ma, mc, std::tan(theta), g.n});
+  }
+  // One plane whose points straddle a bin boundary is two bins: merged into the larger one's line
+  // (the cut would truncate the noise of its far end and turn the line towards the axis).
+  std::sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) { return a.n > b.n; });
+  std::vector<Line> planes;
+  for (const Line& l : lines) {
+    bool merged = false;
+    for (const Line& q : planes)
+      merged = merged || (q.axis == l.axis && std::abs(q.mc + q.slope * (l.ma - q.ma) - l.mc) < kMergeGap);
+    if (!merged) planes.push_back(l);
+  }
+  // Pass 2: each plane's points are those within kWindow sigma of its line, whatever their bin.
+  std::vector<Group> groups(planes.size());
+  for (const Pt& q : pts) {
+    int best = -1;
+    double best_d = 0.0;
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      const Line& l = planes[k];
+      if (l.axis != q.axis) continue;
+      const double d = std::abs(q.across - (l.mc + l.slope * (q.along - l.ma)));
+      if (d < kWindow * q.sigma + 0.01 && (best < 0 || d < best_d)) {
+        best = static_cast<int>(k);
+        best_d = d;
+      }
+    }
+    if (best >= 0) groups[best].add(q.along, q.across, q.sigma, q.normal);
   }
   std::vector<std::array<double, 3>> est;  // offset, weight, points
-  for (const auto& [key, g] : groups) {
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const Group& g = groups[k];
     if (g.n < kMinGroup) continue;
-    const double ma = g.sa / g.n, mc = g.sc / g.n;
-    const double caa = g.saa / g.n - ma * ma, ccc = g.scc / g.n - mc * mc, cac = g.sac / g.n - ma * mc;
+    double ma, mc, theta, caa, perp2;
+    g.fit(&ma, &mc, &theta, &caa, &perp2);
     if (caa < kMinSpread * kMinSpread) continue;
-    // Principal direction's angle against the "along" axis.
-    const double theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
-    const bool axis_x = (key & 1) == 0;
+    const bool axis_x = planes[k].axis == 0;
+    if (walls) {
+      // Facing +axis (towards the camera), a wall bounds the space on the low side: nothing seen
+      // lies below it. A face with the floor or the room behind it is no wall.
+      const int a = axis_x ? 0 : 1;
+      const bool bounds = g.sn > 0 ? mc <= walls->lo[a] + kWallMargin : mc >= walls->hi[a] - kWallMargin;
+      if (!bounds) continue;
+    }
     // A wall facing x (a line along y) turned by d has x = -tan(d) y; one facing y has y = tan(d) x.
     const double d = axis_x ? -theta : theta;
     // Scatter across the line: a plane's is within the depth noise; a curved or cluttered surface
     // (a chair's back, a bin straddling two faces) is no line.
-    const double perp2 = std::max(0.0, 0.5 * (caa + ccc) - std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac));
     const double noise2 = g.s2 / g.n;
     if (perp2 > kMaxScatter * kMaxScatter * noise2) continue;
     // A face off the axes by more than twice the gate (a slanted armrest, a table askew) is no
@@ -298,6 +399,7 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
     num += e[1] * e[0];
     den += e[1];
     out.points += static_cast<int>(e[2]);
+    out.information += e[1];
   }
   out.offset_rad = num / den;
   return out;
@@ -319,6 +421,8 @@ struct Tracker::Impl {
   static constexpr int kBlockVoxels = 16;
   int frames = 0, fallbacks = 0, odometry_only = 0, manhattan_frames = 0;
   std::optional<double> manhattan_ref;  // world yaw of the structure's axes, modulo 90 degrees
+  SeenExtent seen;                      // walls only: the space seen, in the axes of manhattan_ref
+  double yaw_var = 0.0;                 // Kalman weighting: the estimate's yaw variance (rad^2)
   std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
   double last_t = 0, prev_t = 0;
 
@@ -333,7 +437,8 @@ struct Tracker::Impl {
 
   // The structural yaw reference from a frame at T: the peak of its vertical normals' directions
   // (modulo 90 degrees), when enough of them agree.
-  void set_manhattan_reference(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask) {
+  void set_manhattan_reference(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask,
+                               const RgbdFrame& frame, const PinholeCamera& K) {
     if (cfg.manhattan_sigma_rad <= 0 || manhattan_ref) return;
     std::vector<Eigen::Vector3f> n;
     const Eigen::Matrix3f R = T.linear().cast<float>();
@@ -344,11 +449,14 @@ struct Tracker::Impl {
     double ref = peak.yaw_rad;
     StructuralYaw y;
     for (int it = 0; it < 3; ++it) {  // re-centre the axes' gates on the lines found
-      y = structural_yaw(src, T, mask, ref, cfg);
+      SeenExtent e;
+      if (cfg.manhattan_walls_only) update_extent(frame, K, T, ref, cfg.min_range_m, &e);
+      y = structural_yaw(src, T, mask, ref, cfg, cfg.manhattan_walls_only ? &e : nullptr);
       if (y.points < cfg.manhattan_min_normals) return;
       ref += y.offset_rad;
     }
     manhattan_ref = ref;
+    if (cfg.manhattan_walls_only) update_extent(frame, K, T, ref, cfg.min_range_m, &seen);
   }
 
   void fuse(const std::vector<SourcePoint>& pts, const Eigen::Isometry3d& T) {
@@ -536,7 +644,7 @@ struct Tracker::Impl {
   IcpOutcome icp(const std::vector<SourcePoint>& src, const Reference& ref, const Eigen::Isometry3d& T_ref,
                  const Eigen::Isometry3d& T0, const GreyImage& grey, const PinholeCamera& K,
                  const DepthImage& frame_depth, const Eigen::Isometry3d* prior,
-                 const double* manhattan_offset_at_ref = nullptr) const {
+                 const double* manhattan_offset_at_ref = nullptr, double manhattan_sigma_rad = 0.0) const {
     IcpOutcome o;
     // Photometric points: every k-th visible model surfel with an intensity.
     std::vector<int> photo;
@@ -690,7 +798,7 @@ struct Tracker::Impl {
             // update about the world's vertical (index 2) should cancel it.
             const Eigen::Matrix3d M = o.T.linear() * T_ref.linear().transpose();
             const double offset = *manhattan_offset_at_ref + std::atan2(M(1, 0), M(0, 0));
-            const double km = s_geo / cfg.manhattan_sigma_rad;
+            const double km = s_geo / (manhattan_sigma_rad > 0 ? manhattan_sigma_rad : cfg.manhattan_sigma_rad);
             H_solve(2, 2) += km * km;
             g_solve(2) += km * km * offset;
           }
@@ -776,7 +884,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     }
     res.status = TrackStatus::kInitialised;
     m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), T0);
-    m.set_manhattan_reference(structure, T0, finest_mask);
+    m.set_manhattan_reference(structure, T0, finest_mask, frame, K);
     commit(T0);
     return res;
   }
@@ -807,11 +915,23 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
 
   // Structural yaw of the prediction against the reference.
   const bool manhattan = c.manhattan_sigma_rad > 0 && odom && m.last_odom && m.manhattan_ref;
+  double manhattan_sigma = 0.0;  // this frame's, with the Kalman weighting
   if (manhattan) {
-    const StructuralYaw y = structural_yaw(structure, pred, finest_mask, *m.manhattan_ref, c);
+    if (c.manhattan_walls_only) update_extent(frame, K, pred, *m.manhattan_ref, c.min_range_m, &m.seen);
+    const StructuralYaw y =
+        structural_yaw(structure, pred, finest_mask, *m.manhattan_ref, c, c.manhattan_walls_only ? &m.seen : nullptr);
+    if (c.manhattan_process_sigma_rad > 0) m.yaw_var += c.manhattan_process_sigma_rad * c.manhattan_process_sigma_rad;
     if (y.points >= c.manhattan_min_normals && std::abs(y.offset_rad) <= c.manhattan_gate_rad) {
       res.manhattan_offset_rad = y.offset_rad;
       res.manhattan_normals = y.points;
+      if (c.manhattan_process_sigma_rad > 0) {
+        // Gain P / (P + R) against the prediction's prior (sigma prior_sigma_rad): the measurement's
+        // sigma in the solve is prior_sigma_rad * sqrt(R / P).
+        const double R = c.manhattan_floor_sigma_rad * c.manhattan_floor_sigma_rad +
+                         c.manhattan_info_inflation / std::max(y.information, 1e-12);
+        manhattan_sigma = std::clamp(c.prior_sigma_rad * std::sqrt(R / std::max(m.yaw_var, 1e-12)), 1e-4, 10.0);
+        m.yaw_var = m.yaw_var * R / (m.yaw_var + R);
+      }
     }
   }
   const Impl::Reference ref = m.render(K, pred);
@@ -822,7 +942,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   bool low_overlap_only = false;  // the first attempt failed only the inlier test
   for (const Eigen::Isometry3d& start : starts) {
     const Impl::IcpOutcome o = m.icp(src, ref, pred, start, grey, K, frame.depth, odom && m.last_odom ? &pred : nullptr,
-                                     res.manhattan_normals > 0 ? &res.manhattan_offset_rad : nullptr);
+                                     res.manhattan_normals > 0 ? &res.manhattan_offset_rad : nullptr, manhattan_sigma);
     res.iterations += o.iterations;
     const double frac = static_cast<double>(o.inliers) / std::max(1, res.valid_points);
     const double jump_m = (o.T.translation() - pred.translation()).norm();
@@ -875,9 +995,10 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   }
   if (res.status == TrackStatus::kTracked && res.manhattan_normals > 0) ++m.manhattan_frames;
   m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
-  if (!m.manhattan_ref) m.set_manhattan_reference(structure, res.T_world_camera, finest_mask);
+  if (!m.manhattan_ref) m.set_manhattan_reference(structure, res.T_world_camera, finest_mask, frame, K);
   commit(res.T_world_camera);
   return res;
 }
 
 }  // namespace opo
+

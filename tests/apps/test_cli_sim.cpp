@@ -57,7 +57,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_LT((*m)["ate_rmse_m"].get<double>(), kMaxAteM);
   EXPECT_EQ((*m)["tracking_fallback_frames"].get<int>(), 0);
   EXPECT_EQ((*m)["landmark_box_factors"].get<int>(), 0);  // object landmarks are off unless asked for
-  EXPECT_EQ((*m)["tracking_structural_yaw_frames"].get<int>(), 0);  // off unless asked for
+  EXPECT_GT((*m)["tracking_structural_yaw_frames"].get<int>(), 0);  // the small room's walls, by default
   ASSERT_EQ((*m)["objects"].size(), 1u);
   EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
   EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);
@@ -114,6 +114,9 @@ TEST(CliSim, BadSceneAndFlagsAreUsageErrors) {
   EXPECT_NE(e2.str().find("colour"), std::string::npos) << e2.str();
   std::ostringstream o3, e3;
   EXPECT_EQ(apps::run_cli({"sim", "--scene", bad.string(), "--method", "spiral", "--out", "/tmp/x"}, o3, e3), 2);
+  std::ostringstream o4, e4;
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", "bedroom", "--structural-yaw", "ceiling", "--out", "/tmp/x"}, o4, e4), 2);
+  EXPECT_NE(e4.str().find("structural-yaw"), std::string::npos) << e4.str();
 }
 
 TEST(CliSim, DescribeListsTrueBoxesOfABundledScene) {

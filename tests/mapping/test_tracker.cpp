@@ -34,6 +34,7 @@ constexpr double kTurnDriftTransTol = 0.001;  // m after a 12 s turn in place, e
 constexpr double kTurnDriftRotTol = 0.1;       // deg
 constexpr double kStructuralYawTol = 0.25;   // deg after a 12 s turn with odometry 2 deg off in yaw
 constexpr double kDriftedYawMin = 1.0;       // deg: without the structural yaw the estimate keeps most of it
+constexpr double kKalmanDriftShare = 0.25;   // of the drift left without: walls + Kalman against 10x the sim's drift
 constexpr double kCabinetAteTol = 0.05;   // m, the issue's bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
@@ -41,8 +42,8 @@ constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs cl
 struct Room {
   Scene scene;
   Renderer renderer;
-  Room() {
-    auto s = load_scene(std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml");
+  explicit Room(const std::string& path = std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml") {
+    auto s = load_scene(path);
     if (!s) throw std::runtime_error(s.status().message());
     scene = *s;
     renderer.add_mesh(scene.room_mesh(), 0);
@@ -203,11 +204,15 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
 // The look-around's turn with odometry whose yaw creeps 0.017 deg per frame about the chassis'
 // centre (2 deg after 12 s; the simulator's odometry drifts about 1 deg per minute): returns the
 // final yaw error (deg) and the frames the structural yaw measured.
-std::pair<double, int> turn_with_yaw_drift(double manhattan_sigma_rad) {
+struct TurnResult {
+  double final_deg = 0, rms_deg = 0;
+  int frames_measured = 0;
+};
+TurnResult turn_with_yaw_drift(const TrackerConfig& cfg) {
   const double w = 2 * M_PI / 30.0, drift_per_frame = 0.0003;
-  TrackerConfig cfg = tracker_config_with_odometry();
-  cfg.manhattan_sigma_rad = manhattan_sigma_rad;
+  const Room& rm = room();
   Tracker tracker(cfg);
+  double sq = 0.0;
   const Eigen::Vector2d c0 = room().scene.start.head<2>();
   Eigen::Isometry3d T, est;
   for (int i = 0; i < 120; ++i) {
@@ -216,27 +221,70 @@ std::pair<double, int> turn_with_yaw_drift(double manhattan_sigma_rad) {
     const Eigen::Vector3d centre(c0.x(), c0.y(), 0.0);
     const Eigen::Matrix3d Rd = so3_exp({0, 0, drift_per_frame * i});
     const Eigen::Isometry3d drift = make_pose(centre - Rd * centre, Rd);
-    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+    RgbdFrame f = apply_sensor_model(rm.renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
                                      static_cast<std::uint64_t>(i), 0.1 * i);
     const TrackResult r = tracker.track(f, kinect(), drift * T, T);
     EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
     est = r.T_world_camera;
+    sq += rot_deg(est, T) * rot_deg(est, T);
   }
-  return {rot_deg(est, T), tracker.manhattan_frames()};
+  return {rot_deg(est, T), std::sqrt(sq / 120.0), tracker.manhattan_frames()};
+}
+// The preset with the structural yaw: fixed sigma and every plane, or the simulator's (walls
+// only, Kalman-weighted).
+TrackerConfig structural(bool on, bool walls_kalman) {
+  TrackerConfig cfg = tracker_config_with_odometry();
+  cfg.manhattan_sigma_rad = on ? 0.005 : 0.0;
+  cfg.manhattan_walls_only = walls_kalman;
+  cfg.manhattan_process_sigma_rad = walls_kalman ? 4e-4 : 0.0;
+  return cfg;
+}
+
+TEST(Tracker, WallsOnlyStructuralYawDoesNotTakeAFaceWithFloorBeyondIt) {
+  // The SUV in its large hall, its rear seen from 3 m with the floor beyond it on both sides and
+  // the hall's walls out of view: its flat rear is a plane on the axes, but no wall.
+  const Room suv(std::string(OPO_DATASETS_DIR) + "/scenes/suv.yaml");
+  auto frames_measured = [&](bool walls_only) {
+    TrackerConfig cfg = tracker_config_with_odometry();
+    cfg.manhattan_sigma_rad = 0.005;
+    cfg.manhattan_walls_only = walls_only;
+    Tracker tracker(cfg);
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Vector3d eye(0.1 + 0.02 * i, -5.5, 1.1);
+      const double a = M_PI / 2 + 0.01 * (i - 10);
+      const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(a), std::sin(a), -0.3));
+      const RgbdFrame f = apply_sensor_model(suv.renderer.render(kinect(), T), kinect(), CameraTwist{}, SensorModelConfig{},
+                                             static_cast<std::uint64_t>(i), 0.1 * i);
+      EXPECT_TRUE(tracker.track(f, kinect(), T, T).ok()) << i;
+    }
+    return tracker.manhattan_frames();
+  };
+  const int all_frames = frames_measured(false), walls_frames = frames_measured(true);
+  std::printf("SUV rear from 3 m: %d frames measured with every plane, %d with walls only\n", all_frames, walls_frames);
+  EXPECT_GT(all_frames, 10);
+  EXPECT_EQ(walls_frames, 0);
 }
 
 TEST(Tracker, StructuralYawRemovesTheOdometrysYawDrift) {
   // The bedroom's walls and furniture share the room's axes. Without the structural yaw the
   // preset follows the odometry's increments (information capped at one point's) and keeps most
   // of the drift; with it the walls' directions, measured in the first frame, hold the yaw.
-  const auto [off_err, off_frames] = turn_with_yaw_drift(0.0);
-  const auto [on_err, on_frames] = turn_with_yaw_drift(0.005);
-  std::printf("turn with 2 deg of yaw drift: %.3f deg off without structural yaw, %.3f deg with (%d frames measured)\n",
-              off_err, on_err, on_frames);
-  EXPECT_EQ(off_frames, 0);
-  EXPECT_GT(off_err, kDriftedYawMin);
-  EXPECT_GT(on_frames, 60);
-  EXPECT_LT(on_err, kStructuralYawTol);
+  const TurnResult off = turn_with_yaw_drift(structural(false, false));
+  const TurnResult all = turn_with_yaw_drift(structural(true, false));
+  const TurnResult walls = turn_with_yaw_drift(structural(true, true));
+  std::printf("turn with 2 deg of yaw drift, final / rms deg (frames measured): off %.3f / %.3f, every plane %.3f / %.3f (%d), walls + Kalman %.3f / %.3f (%d)\n",
+              off.final_deg, off.rms_deg, all.final_deg, all.rms_deg, all.frames_measured, walls.final_deg, walls.rms_deg, walls.frames_measured);
+  EXPECT_EQ(off.frames_measured, 0);
+  EXPECT_GT(off.final_deg, kDriftedYawMin);
+  EXPECT_GT(all.frames_measured, 60);
+  EXPECT_LT(all.final_deg, kStructuralYawTol);
+  // The simulator's setting (walls only, Kalman gain with 4e-4 rad of yaw noise per frame) is
+  // tuned for its odometry's ~0.02 deg per frame of random drift; against this steady 0.017 deg
+  // per frame the gain lags, and the last wall leaving the view (a short piece, a poor
+  // measurement) is not trusted: measured 0.34 deg final, 0.12 deg rms.
+  EXPECT_GT(walls.frames_measured, 60);
+  EXPECT_LT(walls.final_deg, kKalmanDriftShare * off.final_deg);
+  EXPECT_LT(walls.rms_deg, kKalmanDriftShare * off.rms_deg);
 }
 
 // Turns 40 frames one way with exact odometry (the model is built), then back with odometry
@@ -411,3 +459,4 @@ TEST(Tracker, TracksTheRealCabinetKeyframesWithinTheIssuesBound) {
 
 }  // namespace
 }  // namespace opo
+

@@ -101,6 +101,21 @@ struct TrackerConfig {
   // they are the ICP's. Measured with 8 m in the living room (README "Simulator"): better than the
   // ICP's 5 m there, still worse than no structural yaw - left at 0.
   double manhattan_max_range_m = 0.0;
+  // Walls only: a plane measures the yaw only when it bounds the space seen so far - no more than
+  // a few of the points of all frames (any surface, at the sensor's whole range) lie beyond it
+  // along its normal. A cabinet face, a sofa's back or a car's side has the floor or the room
+  // behind it; a wall has nothing. The axes are then taken from walls too.
+  bool manhattan_walls_only = false;
+  // > 0: the structural yaw is weighed like a scalar Kalman filter instead of with the fixed
+  // manhattan_sigma_rad: the estimate's yaw variance grows by this squared per frame (the
+  // odometry's yaw noise), a measurement's variance is manhattan_floor_sigma_rad^2 plus
+  // manhattan_info_inflation over its lines' slope information (few points or a short piece of
+  // wall - one leaving the view - measure a few tenths of a degree off), and the measurement
+  // pulls by the gain. A good estimate is not pulled around by a poor measurement, and after a
+  // long stretch without walls the first good one takes the yaw back at once.
+  double manhattan_process_sigma_rad = 0.0;
+  double manhattan_floor_sigma_rad = 0.001;
+  double manhattan_info_inflation = 4.0;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same

@@ -53,8 +53,11 @@ struct SimConfig {
   TrackerConfig tracking = [] {
     TrackerConfig t = tracker_config_with_odometry();
     t.max_range_m = 5.0;
-    // Structural yaw: off by default (measured: better in the bedroom, worse in the living room;
-    // README "Tracking"); `opo sim --structural-yaw` sets 0.005 rad.
+    // Structural yaw from the walls (the vertical planes that bound the space seen), weighed by
+    // the Kalman gain (README "Tracking"); `opo sim --structural-yaw all|off` changes it.
+    t.manhattan_sigma_rad = 0.005;
+    t.manhattan_walls_only = true;
+    t.manhattan_process_sigma_rad = 4e-4;  // the simulator odometry's yaw noise, ~0.02 deg per frame
     return t;
   }();
   // Self-filter (as robot_self_filter does on a real robot): depth pixels of the robot's own body,
