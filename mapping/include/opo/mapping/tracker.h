@@ -102,7 +102,7 @@ struct TrackerConfig {
   // ICP's 5 m there, still worse than no structural yaw - left at 0.
   double manhattan_max_range_m = 0.0;
   // Walls only: a plane measures the yaw only when it bounds the space seen so far - no more than
-  // a few of the points of all frames (any surface, at the sensor's whole range) lie beyond it
+  // a few of the points of all frames (any surface, up to 7 m) lie beyond it
   // along its normal. A cabinet face, a sofa's back or a car's side has the floor or the room
   // behind it; a wall has nothing. The axes are then taken from walls too.
   bool manhattan_walls_only = false;
