@@ -244,8 +244,7 @@ void update_extent(const RgbdFrame& f, const PinholeCamera& K, const Eigen::Isom
     for (int u = 2; u < W; u += 4) {
       const float z = f.depth.at(u, v);
       if (!(z >= zmin && z <= kExtentRange)) continue;
-      const Eigen::Vector3f p =
-          A * Eigen::Vector3f(static_cast<float>((u - K.cx) * z / K.fx), static_cast<float>((v - K.cy) * z / K.fy), z) + t;
+      const Eigen::Vector3f p = A * K.backproject(Eigen::Vector2d(u, v), z).cast<float>() + t;
       c[0].push_back(p.x());
       c[1].push_back(p.y());
     }
@@ -645,6 +644,7 @@ struct Tracker::Impl {
                  const Eigen::Isometry3d& T0, const GreyImage& grey, const PinholeCamera& K,
                  const DepthImage& frame_depth, const Eigen::Isometry3d* prior,
                  const double* manhattan_offset_at_ref = nullptr, double manhattan_sigma_rad = 0.0) const {
+    // manhattan_sigma_rad: the structural yaw's sigma this frame (used with manhattan_offset_at_ref).
     IcpOutcome o;
     // Photometric points: every k-th visible model surfel with an intensity.
     std::vector<int> photo;
@@ -798,7 +798,7 @@ struct Tracker::Impl {
             // update about the world's vertical (index 2) should cancel it.
             const Eigen::Matrix3d M = o.T.linear() * T_ref.linear().transpose();
             const double offset = *manhattan_offset_at_ref + std::atan2(M(1, 0), M(0, 0));
-            const double km = s_geo / (manhattan_sigma_rad > 0 ? manhattan_sigma_rad : cfg.manhattan_sigma_rad);
+            const double km = s_geo / manhattan_sigma_rad;
             H_solve(2, 2) += km * km;
             g_solve(2) += km * km * offset;
           }
@@ -915,7 +915,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
 
   // Structural yaw of the prediction against the reference.
   const bool manhattan = c.manhattan_sigma_rad > 0 && odom && m.last_odom && m.manhattan_ref;
-  double manhattan_sigma = 0.0;  // this frame's, with the Kalman weighting
+  double manhattan_sigma = c.manhattan_sigma_rad;  // this frame's: fixed, or from the Kalman gain
   if (manhattan) {
     if (c.manhattan_walls_only) update_extent(frame, K, pred, *m.manhattan_ref, c.min_range_m, &m.seen);
     const StructuralYaw y =

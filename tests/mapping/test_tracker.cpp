@@ -14,6 +14,7 @@
 #include "opo/datasets/tum.h"
 #include "opo/eval/trajectory_metrics.h"
 #include "opo/mapping/offline_mapper.h"
+#include "opo/sim/closed_loop.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/scene.h"
 #include "opo/sim/sensor.h"
@@ -210,7 +211,6 @@ struct TurnResult {
 };
 TurnResult turn_with_yaw_drift(const TrackerConfig& cfg) {
   const double w = 2 * M_PI / 30.0, drift_per_frame = 0.0003;
-  const Room& rm = room();
   Tracker tracker(cfg);
   double sq = 0.0;
   const Eigen::Vector2d c0 = room().scene.start.head<2>();
@@ -221,7 +221,7 @@ TurnResult turn_with_yaw_drift(const TrackerConfig& cfg) {
     const Eigen::Vector3d centre(c0.x(), c0.y(), 0.0);
     const Eigen::Matrix3d Rd = so3_exp({0, 0, drift_per_frame * i});
     const Eigen::Isometry3d drift = make_pose(centre - Rd * centre, Rd);
-    RgbdFrame f = apply_sensor_model(rm.renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
                                      static_cast<std::uint64_t>(i), 0.1 * i);
     const TrackResult r = tracker.track(f, kinect(), drift * T, T);
     EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
@@ -230,13 +230,12 @@ TurnResult turn_with_yaw_drift(const TrackerConfig& cfg) {
   }
   return {rot_deg(est, T), std::sqrt(sq / 120.0), tracker.manhattan_frames()};
 }
-// The preset with the structural yaw: fixed sigma and every plane, or the simulator's (walls
-// only, Kalman-weighted).
+// The preset with the structural yaw: fixed sigma and every plane, or the simulator's own
+// setting (walls only, Kalman-weighted).
 TrackerConfig structural(bool on, bool walls_kalman) {
+  if (walls_kalman) return SimConfig().tracking;
   TrackerConfig cfg = tracker_config_with_odometry();
   cfg.manhattan_sigma_rad = on ? 0.005 : 0.0;
-  cfg.manhattan_walls_only = walls_kalman;
-  cfg.manhattan_process_sigma_rad = walls_kalman ? 4e-4 : 0.0;
   return cfg;
 }
 
