@@ -29,6 +29,7 @@ struct SimOptions {
   std::string scene, method = "both", out, planner_config;
   bool save_frames = false, describe = false, true_poses = false, landmarks = false;
   std::string structural_yaw = "walls";
+  std::string structural_position;  // empty: on with the walls' structural yaw, else off
   double frame_rate_hz = 10.0;
   std::uint64_t seed = 1;
 };
@@ -102,6 +103,10 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   base.mapping.object_landmarks = o.landmarks;
   if (o.structural_yaw == "off") base.tracking.manhattan_sigma_rad = 0.0;
   if (o.structural_yaw == "all") base.tracking.manhattan_walls_only = false;
+  if (o.structural_position == "on" && o.structural_yaw != "walls")
+    return report_error(err, cmd, Status::invalid_argument("--structural-position on needs --structural-yaw walls (the walls' "
+                                                           "offsets are measured along their axes), not '" + o.structural_yaw + "'"));
+  if (o.structural_position == "off" || o.structural_yaw != "walls") base.tracking.wall_position = false;
   base.sensor.seed = o.seed;
   base.executor.seed = o.seed + 6;
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
@@ -190,6 +195,10 @@ Command make_sim_command() {
                     "yaw reference for the tracking: walls (default: the planes bounding the space seen), all (every "
                     "vertical plane on the room's axes) or off (see README \"Tracking\")")
         ->check(CLI::IsMember({"walls", "all", "off"}));
+    sub->add_option("--structural-position", o->structural_position,
+                    "x, y reference for the tracking from the walls' offsets: on (the default with --structural-yaw "
+                    "walls, which it needs) or off (see README \"Tracking\")")
+        ->check(CLI::IsMember({"on", "off"}));
     sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");
     return sub;
   };

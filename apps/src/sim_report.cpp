@@ -108,6 +108,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.tracking_fallbacks = run.tracking_fallbacks;
   m.tracking_odometry_only = run.tracking_odometry_only;
   m.tracking_structural_yaw = run.tracking_structural_yaw;
+  m.tracking_wall_position = run.tracking_wall_position;
   m.landmark_boxes = run.landmark_boxes;
   if (m.observation_frames > 0) {
     m.self_observation_frame_rate = double(self) / m.observation_frames;
@@ -159,6 +160,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["tracking_fallback_frames"] = m.tracking_fallbacks;
   j["tracking_odometry_only_frames"] = m.tracking_odometry_only;
   j["tracking_structural_yaw_frames"] = m.tracking_structural_yaw;
+  j["tracking_wall_position_frames"] = m.tracking_wall_position;
   j["landmark_box_factors"] = m.landmark_boxes;
   j["odometry_ate_rmse_m"] = m.odometry_ate_rmse_m;
   j["odometry_rpe_1s_trans_m"] = m.odometry_rpe_1s_trans_m;
@@ -315,6 +317,8 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
        << orbit->tracking_odometry_only << " | | | | |\n";
     os << "| frames with the structural yaw (walls' directions) | " << ours->tracking_structural_yaw << " | "
        << orbit->tracking_structural_yaw << " | | | | |\n";
+    os << "| frames with the structural position (walls' offsets) | " << ours->tracking_wall_position << " | "
+       << orbit->tracking_wall_position << " | | | | |\n";
     os << "| object-landmark box factors | " << ours->landmark_boxes << " | " << orbit->landmark_boxes << " | | | | |\n\n";
   }
   os << "Both runs share the initial look-around (" << (ms.empty() ? 0.0 : ms.front().look_around_time_s)

@@ -24,7 +24,8 @@ struct SimMetrics {
   double odometry_ate_rmse_m = 0, odometry_rpe_1s_trans_m = 0;
   // The mapping poses (the tracker's, or the truth) against the truth: paper Table 3.
   double ate_rmse_m = 0, ate_mean_m = 0, ate_median_m = 0, ate_max_m = 0, rpe_1s_trans_m = 0, rpe_1s_rot_deg = 0;
-  int tracking_fallbacks = 0, tracking_odometry_only = 0, tracking_structural_yaw = 0, landmark_boxes = 0;
+  int tracking_fallbacks = 0, tracking_odometry_only = 0, tracking_structural_yaw = 0, tracking_wall_position = 0,
+      landmark_boxes = 0;
 };
 
 std::vector<LabelledBox> truth_boxes(const Scene& scene);

@@ -215,14 +215,22 @@ double rotation_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 // their offset along it (15 cm bins: one wall, one cabinet face; bins whose lines coincide are
 // one plane, whose points are then those near its line), and each group's horizontal line - its
 // principal direction, total least squares - measures its rotation against the axis. With
-// `walls`, only planes bounding the space seen count. Groups scattered across their line by more than 1.5x the depth noise (no plane) or
+// `walls`, only planes bounding the space seen count. LineFits scattered across their line by more than 1.5x the depth noise (no plane) or
 // turned by more than twice manhattan_gate_rad (a face askew) are dropped; the rest are
 // combined weighted by points x spread^2 / scatter^2 (the slope's information), those more than
 // 0.5 degrees from the weighted median left out.
+// A wall's horizontal line in the reference's axes: across = mc + slope (along - ma), where
+// "across" is the coordinate along `axis` (0: x, 1: y); side +1: the wall faces +axis (it bounds the
+// space on the low side), -1: it faces -axis.
+struct WallLine {
+  int axis = 0, side = 1;
+  double ma = 0, mc = 0, slope = 0;
+};
 struct StructuralYaw {
   double offset_rad = 0.0;   // rotation of the frame's structure against the reference, at R
   int points = 0;            // in the groups used
   double information = 0.0;  // 1 / rad^2: the slopes' information (independent points), summed
+  std::vector<WallLine> walls;  // with the extent: every wall that passed the plane tests
 };
 // The space seen so far in the reference's axes: per axis the lowest and highest coordinate
 // that more than a few points of a frame reach (robust quantiles per frame, extremes over frames).
@@ -258,11 +266,37 @@ void update_extent(const RgbdFrame& f, const PinholeCamera& K, const Eigen::Isom
     e->hi[a] = std::max(e->hi[a], v[v.size() - 1 - k]);
   }
 }
+// Points along a horizontal line, accumulated for a total least-squares fit.
+struct LineFit {
+  double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0, sn = 0;
+  void add(double along, double across, double sigma, double normal) {
+    n += 1;
+    sa += along;
+    sc += across;
+    saa += along * along;
+    scc += across * across;
+    sac += along * across;
+    s2 += sigma * sigma;
+    sn += normal;
+  }
+  // Total least squares: centroid, the principal direction's angle against the "along" axis,
+  // the variance along and the variance across the line.
+  void fit(double* ma, double* mc, double* theta, double* along2, double* perp2) const {
+    *ma = sa / n;
+    *mc = sc / n;
+    const double caa = saa / n - *ma * *ma, ccc = scc / n - *mc * *mc, cac = sac / n - *ma * *mc;
+    *theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
+    const double root = std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac);
+    *along2 = 0.5 * (caa + ccc) + root;
+    *perp2 = std::max(0.0, 0.5 * (caa + ccc) - root);
+  }
+};
+
 StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask, double ref,
                              const TrackerConfig& cfg, const SeenExtent* walls = nullptr) {
   constexpr double kNormalGate = 0.26;  // 15 deg: the normals' noise
   constexpr double kPlaneBin = 0.15;    // m
-  constexpr int kMinGroup = 40;
+  constexpr int kMinLineFit = 40;
   constexpr double kMinSpread = 0.2;    // m, standard deviation along the line
   constexpr double kOutlier = 0.0087;   // 0.5 deg
   constexpr double kMaxScatter = 1.5;   // x the depth noise model's sigma
@@ -273,37 +307,13 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
   const Eigen::Vector3f t = (Rz * T.translation()).cast<float>();
   const float max_z = static_cast<float>(std::sin(cfg.manhattan_max_tilt_rad));
   const float axis_cos = static_cast<float>(std::cos(kNormalGate));
-  struct Group {
-    double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0, sn = 0;
-    void add(double along, double across, double sigma, double normal) {
-      n += 1;
-      sa += along;
-      sc += across;
-      saa += along * along;
-      scc += across * across;
-      sac += along * across;
-      s2 += sigma * sigma;
-      sn += normal;
-    }
-    // Total least squares: centroid, the principal direction's angle against the "along" axis,
-    // the variance along and the variance across the line.
-    void fit(double* ma, double* mc, double* theta, double* along2, double* perp2) const {
-      *ma = sa / n;
-      *mc = sc / n;
-      const double caa = saa / n - *ma * *ma, ccc = scc / n - *mc * *mc, cac = sac / n - *ma * *mc;
-      *theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
-      const double root = std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac);
-      *along2 = 0.5 * (caa + ccc) + root;
-      *perp2 = std::max(0.0, 0.5 * (caa + ccc) - root);
-    }
-  };
   struct Pt {
     float along, across, sigma, normal;
     int axis;
   };
   // Pass 1: the points near the axes, binned by axis and offset; each bin's line.
   std::vector<Pt> pts;
-  std::unordered_map<std::int64_t, Group> bins;
+  std::unordered_map<std::int64_t, LineFit> bins;
   for (const SourcePoint& s : src) {
     if (!(s.level_mask & mask)) continue;
     const Eigen::Vector3f n = A * s.n;
@@ -322,7 +332,7 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
   };
   std::vector<Line> lines;
   for (const auto& [key, g] : bins) {
-    if (g.n < kMinGroup) continue;
+    if (g.n < kMinLineFit) continue;
     double ma, mc, theta, along2, perp2;
     g.fit(&ma, &mc, &theta, &along2, &perp2);
     lines.push_back({static_cast<int>(key & 1), ma, mc, std::tan(theta), g.n});
@@ -338,7 +348,7 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
     if (!merged) planes.push_back(l);
   }
   // Pass 2: each plane's points are those within kWindow sigma of its line, whatever their bin.
-  std::vector<Group> groups(planes.size());
+  std::vector<LineFit> groups(planes.size());
   for (const Pt& q : pts) {
     int best = -1;
     double best_d = 0.0;
@@ -354,9 +364,10 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
     if (best >= 0) groups[best].add(q.along, q.across, q.sigma, q.normal);
   }
   std::vector<std::array<double, 3>> est;  // offset, weight, points
+  std::vector<WallLine> walls_found;
   for (std::size_t k = 0; k < groups.size(); ++k) {
-    const Group& g = groups[k];
-    if (g.n < kMinGroup) continue;
+    const LineFit& g = groups[k];
+    if (g.n < kMinLineFit) continue;
     double ma, mc, theta, caa, perp2;
     g.fit(&ma, &mc, &theta, &caa, &perp2);
     if (caa < kMinSpread * kMinSpread) continue;
@@ -379,8 +390,10 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
     if (std::abs(d) > 2.0 * cfg.manhattan_gate_rad) continue;
     const double w = g.n * caa / std::max(perp2, 1e-6);
     est.push_back({d, w, g.n});
+    if (walls) walls_found.push_back({planes[k].axis, g.sn > 0 ? 1 : -1, ma, mc, std::tan(theta)});
   }
   StructuralYaw out;
+  out.walls = std::move(walls_found);
   if (est.empty()) return out;
   std::sort(est.begin(), est.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
   double wsum = 0.0, half = 0.0, median = est.front()[0];
@@ -404,6 +417,84 @@ StructuralYaw structural_yaw(const std::vector<SourcePoint>& src, const Eigen::I
   return out;
 }
 
+// A wall's offset along its axis at the camera, from the points near its line whose depth *on
+// the line* is at most max_depth, with the line's direction given: the room's axis turned by the
+// prediction's yaw error (its estimate yaw_err_rad, variance yaw_var). A short or oblique piece
+// of wall fits its own direction badly (the depth noise runs along the rays, not across the
+// line), and extrapolated to the camera that error is centimetres; the axis is known to a tenth
+// of a degree. Selecting by the line's depth rather than the measured one keeps the noise
+// untruncated (a cut on the measured depth drops the far points' positive errors); the points must
+// be sampled to beyond max_depth. The window is re-centred on the fitted offset twice. nullopt
+// when too few points or too short a piece of wall remain.
+struct WallOffset {
+  double offset = 0.0;  // m, reference axes, at the camera's along-coordinate
+  double var = 0.0;     // m^2: the points' (independent) + the direction's over the lever
+  int points = 0;
+};
+std::optional<WallOffset> wall_offset(const std::vector<SourcePoint>& src, const Eigen::Isometry3d& T, int mask,
+                                      double ref, const TrackerConfig& cfg, const WallLine& w, double max_depth,
+                                      double yaw_err_rad, double yaw_var) {
+  constexpr double kNormalGate = 0.26;  // 15 deg, as the structural yaw's
+  constexpr double kWindow = 3.0;       // x the depth noise's sigma at the line's depth
+  constexpr int kMinPoints = 60;
+  constexpr double kMinSpread = 0.3;    // m, standard deviation along the line
+  constexpr int kPasses = 3;
+  const Eigen::Matrix3d Rz = so3_exp({0, 0, -ref});
+  const Eigen::Matrix3f A = (Rz * T.linear()).cast<float>();
+  const Eigen::Vector3f t = (Rz * T.translation()).cast<float>();
+  const float max_z = static_cast<float>(std::sin(cfg.manhattan_max_tilt_rad));
+  const float axis_cos = static_cast<float>(std::cos(kNormalGate));
+  const int a = w.axis, b = 1 - w.axis;
+  // A wall facing x (a line along y) turned by d has x = -tan(d) y; one facing y has y = tan(d) x.
+  const double slope = a == 0 ? -std::tan(yaw_err_rad) : std::tan(yaw_err_rad);
+  struct Pt {
+    double along, across, sigma;
+  };
+  std::vector<Pt> pts;
+  for (const SourcePoint& s : src) {
+    if (!(s.level_mask & mask)) continue;
+    const Eigen::Vector3f n = A * s.n;
+    if (std::abs(n.z()) > max_z || n(a) * w.side < axis_cos) continue;
+    const Eigen::Vector3f p = A * s.p + t;
+    const double dc = p(a) - t(a), da = p(b) - t(b);
+    const double denom = dc - slope * da;
+    if (std::abs(denom) < 1e-6) continue;
+    const double mc0 = w.mc + w.slope * (t(b) - w.ma);   // the search line at the camera
+    const double k = (mc0 - t(a)) / denom;              // the ray's scale to the line
+    const double z_line = k * s.p.z();
+    if (!(k > 0) || z_line > max_depth) continue;
+    const double d = p(a) - (w.mc + w.slope * (p(b) - w.ma));
+    const double sigma = cfg.noise_floor_m + cfg.noise_coeff_per_m * z_line * z_line;
+    if (std::abs(d) > 2.0 * kWindow * sigma + 0.05) continue;  // loose first window
+    pts.push_back({p(b) - t(b), p(a) - slope * (p(b) - t(b)), sigma});
+  }
+  // The offset at the camera is each point's across-coordinate moved along the known direction.
+  double offset = w.mc + w.slope * (t(b) - w.ma);
+  double n = 0, sa = 0, saa = 0, sr = 0, srr = 0;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    n = sa = saa = sr = srr = 0;
+    for (const Pt& q : pts) {
+      const double r = q.across - offset;
+      if (std::abs(r) > kWindow * q.sigma + 0.01) continue;
+      n += 1;
+      sa += q.along;
+      saa += q.along * q.along;
+      sr += r;
+      srr += r * r;
+    }
+    if (n < kMinPoints) return std::nullopt;
+    offset += sr / n;
+  }
+  const double ma = sa / n, along2 = saa / n - ma * ma;
+  if (along2 < kMinSpread * kMinSpread) return std::nullopt;
+  WallOffset o;
+  o.offset = offset;
+  const double scatter2 = std::max(0.0, srr / n - (sr / n) * (sr / n));
+  o.var = scatter2 / n + ma * ma * yaw_var;
+  o.points = static_cast<int>(n);
+  return o;
+}
+
 }  // namespace
 
 struct Tracker::Impl {
@@ -422,6 +513,17 @@ struct Tracker::Impl {
   std::optional<double> manhattan_ref;  // world yaw of the structure's axes, modulo 90 degrees
   SeenExtent seen;                      // walls only: the space seen, in the axes of manhattan_ref
   double yaw_var = 0.0;                 // Kalman weighting: the estimate's yaw variance (rad^2)
+  // Structural position (walls' offsets).
+  // Per axis of the reference a small Kalman filter over the camera's coordinate and the two
+  // walls' (low side, high side) with their covariance: a wall first seen after the estimate
+  // drifted is correlated with it, so later measurements do not pull the wall after the camera.
+  struct WallFilter {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();  // camera, wall facing +axis, wall facing -axis
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    std::array<bool, 3> has{true, false, false};
+  };
+  std::array<WallFilter, 2> wall_filter;
+  int wall_position_frames = 0;
   std::optional<Eigen::Isometry3d> last_T, prev_T, last_odom;
   double last_t = 0, prev_t = 0;
 
@@ -844,6 +946,7 @@ int Tracker::frames() const { return impl_->frames; }
 int Tracker::fallbacks() const { return impl_->fallbacks; }
 int Tracker::odometry_only() const { return impl_->odometry_only; }
 int Tracker::manhattan_frames() const { return impl_->manhattan_frames; }
+int Tracker::wall_position_frames() const { return impl_->wall_position_frames; }
 const TrackerConfig& Tracker::config() const { return impl_->cfg; }
 void Tracker::correct_last_pose(const Eigen::Isometry3d& T) { impl_->last_T = T; }
 
@@ -916,6 +1019,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   // Structural yaw of the prediction against the reference.
   const bool manhattan = c.manhattan_sigma_rad > 0 && odom && m.last_odom && m.manhattan_ref;
   double manhattan_sigma = c.manhattan_sigma_rad;  // this frame's: fixed, or from the Kalman gain
+  double yaw_err = 0.0;  // the Kalman estimate of the prediction's yaw error (for the walls' offsets)
   if (manhattan) {
     if (c.manhattan_walls_only) update_extent(frame, K, pred, *m.manhattan_ref, c.min_range_m, &m.seen);
     const StructuralYaw y =
@@ -930,8 +1034,71 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
         const double R = c.manhattan_floor_sigma_rad * c.manhattan_floor_sigma_rad +
                          c.manhattan_info_inflation / std::max(y.information, 1e-12);
         manhattan_sigma = std::clamp(c.prior_sigma_rad * std::sqrt(R / std::max(m.yaw_var, 1e-12)), 1e-4, 10.0);
+        yaw_err = y.offset_rad * m.yaw_var / (m.yaw_var + R);
         m.yaw_var = m.yaw_var * R / (m.yaw_var + R);
       }
+    }
+  }
+  // Structural position of the prediction: per axis the walls' offsets against the stored ones.
+  struct AxisTerm {
+    Eigen::Vector3d u;   // world direction of the axis
+    double shift = 0;    // the walls' correction of the prediction along u (m)
+    double gain = 0;     // its total gain: an error the ICP adds along u is taken back by this share
+  };
+  std::vector<AxisTerm> wall_terms;
+  if (manhattan && c.manhattan_walls_only && c.manhattan_process_sigma_rad > 0 && c.wall_position) {
+    const std::vector<SourcePoint> far = sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m,
+                                                       c.wall_position_range_m + 0.5, c.level_stride);
+    const StructuralYaw lines = structural_yaw(far, pred, finest_mask, *m.manhattan_ref, c, &m.seen);
+    std::array<double, 2> shift{0.0, 0.0}, keep{1.0, 1.0};
+    std::array<int, 2> count{0, 0};
+    const Eigen::Vector3d t_ref = so3_exp({0, 0, -*m.manhattan_ref}) * pred.translation();
+    // The odometry's position noise grows with the camera's horizontal travel (turning in place,
+    // the look-around, adds almost none).
+    const double travel = (odom->translation() - m.last_odom->translation()).head<2>().norm();
+    const double q2 = c.wall_position_process_floor_m * c.wall_position_process_floor_m +
+                      c.wall_position_process_per_m * c.wall_position_process_per_m * travel * travel;
+    for (int a = 0; a < 2; ++a) {
+      m.wall_filter[a].x(0) = t_ref(a);
+      m.wall_filter[a].P(0, 0) += q2;
+    }
+    for (const WallLine& w : lines.walls) {
+      const std::optional<WallOffset> o =
+          wall_offset(far, pred, finest_mask, *m.manhattan_ref, c, w, c.wall_position_range_m, yaw_err, m.yaw_var);
+      if (!o) continue;
+      const int a = w.axis, k = w.side > 0 ? 1 : 2;
+      Impl::WallFilter& F = m.wall_filter[a];
+      const double R = c.wall_position_floor_sigma_m * c.wall_position_floor_sigma_m + c.manhattan_info_inflation * o->var;
+      const double z = o->offset - t_ref(a);  // the wall's offset from the camera
+      const double nu = F.has[k] ? z - (F.x(k) - F.x(0)) : 0.0;
+      if (!F.has[k] || (std::abs(nu) > c.wall_position_gate_m && nu * w.side < 0)) {
+        // First seen, or a measurement beyond the stored wall (that was a face the space seen had
+        // not yet passed): the wall at the camera's estimate plus the offset, correlated with it.
+        F.x(k) = F.x(0) + z;
+        F.P.row(k) = F.P.row(0);
+        F.P.col(k) = F.P.col(0);
+        F.P(k, k) = F.P(0, 0) + R;
+        F.has[k] = true;
+        continue;
+      }
+      if (std::abs(nu) > c.wall_position_gate_m) continue;
+      Eigen::RowVector3d H = Eigen::RowVector3d::Zero();
+      H(0) = -1.0;
+      H(k) = 1.0;
+      const double S = (H * F.P * H.transpose())(0, 0) + R;
+      const Eigen::Vector3d K = F.P * H.transpose() / S;
+      F.x += K * nu;
+      F.P = (Eigen::Matrix3d::Identity() - K * H) * F.P;
+      F.P = 0.5 * (F.P + F.P.transpose()).eval();
+      keep[a] *= 1.0 + K(0);
+      ++count[a];
+    }
+    for (int a = 0; a < 2; ++a) shift[a] = m.wall_filter[a].x(0) - t_ref(a);
+    const Eigen::Matrix3d Rw = so3_exp({0, 0, *m.manhattan_ref});
+    for (int a = 0; a < 2; ++a) {
+      if (count[a] == 0) continue;
+      wall_terms.push_back({Rw.col(a), shift[a], 1.0 - keep[a]});
+      res.wall_position_walls += count[a];
     }
   }
   const Impl::Reference ref = m.render(K, pred);
@@ -994,6 +1161,16 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     }
   }
   if (res.status == TrackStatus::kTracked && res.manhattan_normals > 0) ++m.manhattan_frames;
+  if (!wall_terms.empty()) {
+    // The walls' correction after the ICP: the error measured at the prediction moved with the
+    // estimate's translation since.
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    for (const AxisTerm& w : wall_terms)
+      shift += (w.shift - w.gain * w.u.dot(res.T_world_camera.translation() - pred.translation())) * w.u;
+    res.T_world_camera.translation() += shift;
+    res.wall_position_correction_m = shift.head<2>();
+    ++m.wall_position_frames;
+  }
   m.fuse(sample_points(frame, K, c.fusion_stride, c.normal_baseline_px, c.min_range_m, c.max_range_m, {}), res.T_world_camera);
   if (!m.manhattan_ref) m.set_manhattan_reference(structure, res.T_world_camera, finest_mask, frame, K);
   commit(res.T_world_camera);

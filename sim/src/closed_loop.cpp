@@ -298,6 +298,7 @@ class LoopRunner {
         fallback = !tr.ok();
         if (tr.status == TrackStatus::kOdometryOnly) ++run_.tracking_odometry_only;
         if (tr.status == TrackStatus::kTracked && tr.manhattan_normals > 0) ++run_.tracking_structural_yaw;
+        if (tr.ok() && tr.wall_position_walls > 0) ++run_.tracking_wall_position;
         if (!fallback && cfg_.mapping.object_landmarks && st.robot_pixels == 0) {
           // Object landmarks: the unoccluded instance-mask boxes against the map objects'
           // ellipsoids (objects seen often enough), in the sliding window with the tracker's motion.

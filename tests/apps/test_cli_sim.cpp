@@ -58,6 +58,7 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_EQ((*m)["tracking_fallback_frames"].get<int>(), 0);
   EXPECT_EQ((*m)["landmark_box_factors"].get<int>(), 0);  // object landmarks are off unless asked for
   EXPECT_GT((*m)["tracking_structural_yaw_frames"].get<int>(), 0);  // the small room's walls, by default
+  EXPECT_GT((*m)["tracking_wall_position_frames"].get<int>(), 0);    // and their offsets
   ASSERT_EQ((*m)["objects"].size(), 1u);
   EXPECT_GT((*m)["objects"][0]["size_iou"].get<double>(), kMinSizeIou);
   EXPECT_LT((*m)["objects"][0]["trans_err_m"].get<double>(), kMaxTransErrM);
@@ -117,6 +118,10 @@ TEST(CliSim, BadSceneAndFlagsAreUsageErrors) {
   std::ostringstream o4, e4;
   EXPECT_EQ(apps::run_cli({"sim", "--scene", "bedroom", "--structural-yaw", "ceiling", "--out", "/tmp/x"}, o4, e4), 2);
   EXPECT_NE(e4.str().find("structural-yaw"), std::string::npos) << e4.str();
+  std::ostringstream o5, e5;  // the walls' offsets are measured along the walls' axes
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", "bedroom", "--structural-yaw", "off", "--structural-position", "on", "--out",
+                           "/tmp/x"}, o5, e5), 2);
+  EXPECT_NE(e5.str().find("--structural-position on needs --structural-yaw walls"), std::string::npos) << e5.str();
 }
 
 TEST(CliSim, DescribeListsTrueBoxesOfABundledScene) {

@@ -36,6 +36,9 @@ constexpr double kTurnDriftRotTol = 0.1;       // deg
 constexpr double kStructuralYawTol = 0.25;   // deg after a 12 s turn with odometry 2 deg off in yaw
 constexpr double kDriftedYawMin = 1.0;       // deg: without the structural yaw the estimate keeps most of it
 constexpr double kKalmanDriftShare = 0.25;   // of the drift left without: walls + Kalman against 10x the sim's drift
+constexpr double kSidewaysDrift = 0.025;     // of the travel: the odometry's error in the drive
+constexpr double kWallDriftShare = 0.25;     // of the position drift left without the walls' offsets
+constexpr double kWallExactTol = 0.004;      // m: exact odometry (the ICP alone ends 4.7 mm off)
 constexpr double kCabinetAteTol = 0.05;   // m, the bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
@@ -284,6 +287,62 @@ TEST(Tracker, StructuralYawRemovesTheOdometrysYawDrift) {
   EXPECT_GT(walls.frames_measured, 60);
   EXPECT_LT(walls.final_deg, kKalmanDriftShare * off.final_deg);
   EXPECT_LT(walls.rms_deg, kKalmanDriftShare * off.rms_deg);
+}
+
+// The camera (1.1 m up, as in the look-around) driving 3 m across the bedroom at 0.375 m/s
+// towards its corner at x = 5.5, y = -4.5 m, facing it (both walls in view throughout), with
+// odometry creeping sideways by drift_share of the travel (the simulator's odometry: 2 % of the
+// chassis' travel as noise): the final and rms position errors and the frames the walls' offsets
+// corrected.
+struct PositionResult {
+  double final_m = 0, rms_m = 0;
+  int frames_corrected = 0;
+};
+PositionResult drive_with_position_drift(const TrackerConfig& cfg, double drift_share) {
+  const Eigen::Vector3d start(1.0, 0.2, 1.1), corner(5.5, -4.5, 0.6), dir(0.8, -0.6, 0.0), side(0.6, 0.8, 0.0);
+  constexpr double kStep = 0.0375;  // m per frame at 10 Hz
+  constexpr int kFrames = 80;
+  Tracker tracker(cfg);
+  double sq = 0.0;
+  Eigen::Isometry3d T, est;
+  for (int i = 0; i < kFrames; ++i) {
+    const Eigen::Vector3d eye = start + kStep * i * dir;
+    T = look_at(eye, corner);
+    CameraTwist tw;
+    tw.linear_mps = T.linear().transpose() * (10.0 * kStep * dir);
+    const Eigen::Isometry3d drift = make_pose(drift_share * kStep * i * side, Eigen::Matrix3d::Identity());
+    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+                                     static_cast<std::uint64_t>(i), 0.1 * i);
+    const TrackResult r = tracker.track(f, kinect(), drift * T, T);
+    EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
+    est = r.T_world_camera;
+    const double e = (est.translation() - T.translation()).norm();
+    sq += e * e;
+  }
+  return {(est.translation() - T.translation()).norm(), std::sqrt(sq / kFrames), tracker.wall_position_frames()};
+}
+
+TEST(Tracker, WallOffsetsRemoveTheOdometrysPositionDrift) {
+  // The bedroom's walls are stored in the first frames at the known start pose; later frames'
+  // offsets against them measure the prediction's x, y error. Without them the preset follows
+  // the odometry's increments (information capped at one point's) and keeps most of the drift.
+  TrackerConfig off = SimConfig().tracking;
+  off.wall_position = false;
+  const TrackerConfig on = SimConfig().tracking;
+  const PositionResult drift_off = drive_with_position_drift(off, kSidewaysDrift);
+  const PositionResult drift_on = drive_with_position_drift(on, kSidewaysDrift);
+  const PositionResult exact_on = drive_with_position_drift(on, 0.0);
+  std::printf("3 m drive with 7.5 cm of sideways drift, final / rms m (frames corrected): off %.4f / %.4f, walls' offsets %.4f / %.4f (%d); exact odometry with them %.4f / %.4f\n",
+              drift_off.final_m, drift_off.rms_m, drift_on.final_m, drift_on.rms_m, drift_on.frames_corrected,
+              exact_on.final_m, exact_on.rms_m);
+  EXPECT_EQ(drift_off.frames_corrected, 0);
+  EXPECT_GT(drift_on.frames_corrected, 60);
+  EXPECT_LT(drift_on.final_m, kWallDriftShare * drift_off.final_m);
+  EXPECT_LT(drift_on.rms_m, kWallDriftShare * drift_off.rms_m);
+  // Exact odometry: the measured offsets carry no bias that would pull the estimate away
+  // (measured 0.0027 / 0.0026 m; the ICP alone, walls off, 0.0047 / 0.0023 m).
+  EXPECT_LT(exact_on.final_m, kWallExactTol);
+  EXPECT_LT(exact_on.rms_m, kWallExactTol);
 }
 
 // Turns 40 frames one way with exact odometry (the model is built), then back with odometry

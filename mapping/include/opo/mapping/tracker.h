@@ -116,6 +116,25 @@ struct TrackerConfig {
   double manhattan_process_sigma_rad = 0.0;
   double manhattan_floor_sigma_rad = 0.001;
   double manhattan_info_inflation = 4.0;
+  // Structural position (with the structural yaw on, walls only and Kalman-weighted):
+  // the walls' offsets are an x, y reference as their directions are the yaw's. Per axis of the
+  // room a Kalman filter holds the camera's coordinate and the two walls' (low and high side)
+  // with their covariance; a wall enters at the estimate plus its measured offset when first seen
+  // (in the look-around at the known start pose for most), and every later measurement updates
+  // camera and wall. The camera's variance grows per frame by (process_per_m x its horizontal
+  // odometry travel)^2 + floor^2; a measurement's variance is manhattan_info_inflation x the
+  // offset's (points' scatter / n + lever^2 x the yaw's variance) + wall_position_floor_sigma_m^2.
+  // Walls are fitted from points sampled to wall_position_range_m + 0.5 m and kept where their
+  // depth on the wall's line is at most wall_position_range_m (no truncated noise), with the line's
+  // direction given by the room's axis and the yaw's estimate. The correction is applied after the
+  // ICP. A measurement more than the gate from its stored wall is dropped, or replaces the wall
+  // when it lies beyond it (the "wall" was a face the space seen had not yet passed).
+  bool wall_position = false;
+  double wall_position_process_per_m = 0.0;
+  double wall_position_process_floor_m = 0.001;
+  double wall_position_floor_sigma_m = 0.003;
+  double wall_position_range_m = 7.0;
+  double wall_position_gate_m = 0.15;
   // Model upkeep
   int max_surfel_weight = 30;  // observations after which a surfel is frozen
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same
@@ -153,6 +172,10 @@ struct TrackResult {
   // measured it; 0 normals when the frame had too few (or the option is off).
   double manhattan_offset_rad = 0.0;
   int manhattan_normals = 0;
+  // Structural position: walls that measured the prediction's position this frame, and the
+  // correction applied (world x, y, m).
+  int wall_position_walls = 0;
+  Eigen::Vector2d wall_position_correction_m = Eigen::Vector2d::Zero();
   // J^T J / sigma^2 of the twist [w, v] applied on the left, rotating about the camera centre.
   Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
   bool ok() const { return status != TrackStatus::kFallback; }
@@ -181,6 +204,7 @@ class Tracker {
   int fallbacks() const;
   int odometry_only() const;
   int manhattan_frames() const;  // frames whose yaw the structural reference measured
+  int wall_position_frames() const;  // frames whose position the walls' offsets corrected
   const TrackerConfig& config() const;
 
  private:

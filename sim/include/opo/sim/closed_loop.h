@@ -58,6 +58,9 @@ struct SimConfig {
     t.manhattan_sigma_rad = 0.005;
     t.manhattan_walls_only = true;
     t.manhattan_process_sigma_rad = 4e-4;  // the simulator odometry's yaw noise, ~0.02 deg per frame
+    // Structural position from the walls' offsets (README "Tracking"); `--structural-position off`.
+    t.wall_position = true;
+    t.wall_position_process_floor_m = 1e-3;  // per frame: the odometry's 2 % of a step of up to 5 cm
     return t;
   }();
   // Self-filter (as robot_self_filter does on a real robot): depth pixels of the robot's own body,
@@ -115,6 +118,7 @@ struct SimRun {
   int tracking_fallbacks = 0;          // frames the tracker fell back on (not mapped)
   int tracking_odometry_only = 0;      // frames of new ground placed by the odometry alone (mapped)
   int tracking_structural_yaw = 0;     // tracked frames whose yaw the walls' directions measured
+  int tracking_wall_position = 0;      // frames whose x, y the walls' offsets corrected
   int landmark_boxes = 0;              // object box factors used by the landmark window
   std::vector<SimFrameRecord> frames;
   std::vector<SimTargetRecord> targets;
