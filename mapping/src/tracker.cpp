@@ -450,6 +450,7 @@ std::optional<WallOffset> wall_offset(const std::vector<SourcePoint>& src, const
   struct Pt {
     double along, across, sigma;
   };
+  const double mc0 = w.mc + w.slope * (t(b) - w.ma);  // the search line at the camera
   std::vector<Pt> pts;
   for (const SourcePoint& s : src) {
     if (!(s.level_mask & mask)) continue;
@@ -459,7 +460,6 @@ std::optional<WallOffset> wall_offset(const std::vector<SourcePoint>& src, const
     const double dc = p(a) - t(a), da = p(b) - t(b);
     const double denom = dc - slope * da;
     if (std::abs(denom) < 1e-6) continue;
-    const double mc0 = w.mc + w.slope * (t(b) - w.ma);   // the search line at the camera
     const double k = (mc0 - t(a)) / denom;              // the ray's scale to the line
     const double z_line = k * s.p.z();
     if (!(k > 0) || z_line > max_depth) continue;
@@ -469,7 +469,7 @@ std::optional<WallOffset> wall_offset(const std::vector<SourcePoint>& src, const
     pts.push_back({p(b) - t(b), p(a) - slope * (p(b) - t(b)), sigma});
   }
   // The offset at the camera is each point's across-coordinate moved along the known direction.
-  double offset = w.mc + w.slope * (t(b) - w.ma);
+  double offset = mc0;
   double n = 0, sa = 0, saa = 0, sr = 0, srr = 0;
   for (int pass = 0; pass < kPasses; ++pass) {
     n = sa = saa = sr = srr = 0;
@@ -1050,7 +1050,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     const std::vector<SourcePoint> far = sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m,
                                                        c.wall_position_range_m + 0.5, c.level_stride);
     const StructuralYaw lines = structural_yaw(far, pred, finest_mask, *m.manhattan_ref, c, &m.seen);
-    std::array<double, 2> shift{0.0, 0.0}, keep{1.0, 1.0};
+    std::array<double, 2> keep{1.0, 1.0};
     std::array<int, 2> count{0, 0};
     const Eigen::Vector3d t_ref = so3_exp({0, 0, -*m.manhattan_ref}) * pred.translation();
     // The odometry's position noise grows with the camera's horizontal travel (turning in place,
@@ -1093,11 +1093,10 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
       keep[a] *= 1.0 + K(0);
       ++count[a];
     }
-    for (int a = 0; a < 2; ++a) shift[a] = m.wall_filter[a].x(0) - t_ref(a);
     const Eigen::Matrix3d Rw = so3_exp({0, 0, *m.manhattan_ref});
     for (int a = 0; a < 2; ++a) {
       if (count[a] == 0) continue;
-      wall_terms.push_back({Rw.col(a), shift[a], 1.0 - keep[a]});
+      wall_terms.push_back({Rw.col(a), m.wall_filter[a].x(0) - t_ref(a), 1.0 - keep[a]});
       res.wall_position_walls += count[a];
     }
   }
