@@ -16,16 +16,10 @@ option(OPO_BUILD_BENCH "Build the Google Benchmark programs" ON)
 include(cmake/Dependencies.cmake)
 include(cmake/OpoModule.cmake)
 
-# Module order (DESIGN.md §2): core <- robot <- ... <- apps; eval depends only on core.
-add_subdirectory(core)
-add_subdirectory(eval)
-add_subdirectory(robot)
-add_subdirectory(perception)
-add_subdirectory(datasets)
-add_subdirectory(mapping)
-add_subdirectory(planning)
-add_subdirectory(sim)
-add_subdirectory(apps)
+# Module order (README "Architecture"): each module includes only modules listed before it.
+foreach(module core robot perception datasets tracking mapping slam planning active sim eval apps)
+  add_subdirectory(${module})
+endforeach()
 
 if(OPO_BUILD_TESTS)
   enable_testing()

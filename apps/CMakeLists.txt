@@ -2,8 +2,9 @@ add_library(opo_cli STATIC src/cli.cpp src/commands.cpp src/cmd_fk.cpp src/cmd_p
   src/cmd_plan.cpp src/plan_figure.cpp src/cmd_segment.cpp src/cmd_map.cpp src/map_outputs.cpp src/cmd_sim.cpp src/sim_report.cpp)
 target_include_directories(opo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(opo_cli PUBLIC opo::planning opo::perception opo::mapping opo::datasets opo::sim opo::eval PRIVATE CLI11::CLI11 opencv_core opencv_imgproc opencv_imgcodecs)
-target_compile_definitions(opo_cli PRIVATE OPO_DEFAULT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+target_link_libraries(opo_cli PUBLIC opo::eval PRIVATE CLI11::CLI11 opencv_core opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(opo_cli PRIVATE OPO_DEFAULT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+  OPO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" OPO_VERSION="${PROJECT_VERSION}")
 target_compile_options(opo_cli PRIVATE -Wall -Wextra -Wpedantic)
 
 add_executable(opo src/main.cpp)

@@ -15,5 +15,6 @@ opo_add_bench(bench_mapping mapping_bench.cpp opo::mapping opo::datasets octomap
 target_compile_definitions(bench_mapping PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
 opo_add_bench(bench_renderer renderer_bench.cpp opo::sim)
 target_compile_definitions(bench_renderer PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
-opo_add_bench(bench_tracking tracking_bench.cpp opo::mapping opo::sim opo::datasets opo_bench_main)
-target_compile_definitions(bench_tracking PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")
+opo_add_bench(bench_tracking tracking_bench.cpp opo::sim opo_bench_main)
+target_compile_definitions(bench_tracking PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
+  OPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

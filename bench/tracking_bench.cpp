@@ -18,8 +18,9 @@
 #include "opo/datasets/tum.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
-#include "opo/mapping/offline_mapper.h"
-#include "opo/mapping/tracker.h"
+#include "opo/sim/closed_loop.h"
+#include "opo/slam/object_slam.h"
+#include "opo/tracking/tracker.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/scene.h"
 #include "opo/sim/sensor.h"
@@ -40,7 +41,7 @@ const Sequence& cabinet() {
     Sequence out;
     const opo::TumDataset ds = opo::open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet").value();
     out.K = ds.intrinsics;
-    out.start = opo::initial_tracking_pose(ds);
+    out.start = *ds.frames.front().T_world_camera;
     out.detections = true;
     for (std::size_t i = 0; i < ds.frames.size(); ++i) {
       out.frames.push_back(opo::load_tum_frame(ds, i).value());
@@ -85,7 +86,15 @@ const Sequence& sim_turn() {
 }
 
 void run(benchmark::State& state, const Sequence& seq, bool map) {
-  opo::TrackerConfig tc = seq.odometry.front() ? opo::tracker_config_with_odometry() : opo::TrackerConfig();
+  // With odometry: the simulator's tracking preset without its structural references.
+  opo::TrackerConfig tc;
+  if (seq.odometry.front()) {
+    opo::SimConfig sim;
+    if (!opo::load_config_file(std::string(OPO_SOURCE_DIR) + "/config/sim.yaml", &sim)) std::abort();
+    tc = sim.slam.tracking;
+    tc.manhattan_sigma_rad = 0.0;
+    tc.wall_position = false;
+  }
   auto tracker = std::make_unique<opo::Tracker>(tc);
   double err_sum = 0;
   opo::OccupancyMapConfig occ_cfg;

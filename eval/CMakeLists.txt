@@ -1,4 +1,4 @@
-# eval depends only on core (DESIGN.md §2).
+# Metrics: boxes, object maps and trajectories against ground truth, and simulator runs.
 opo_add_module(eval
-  SOURCES src/box_metrics.cpp src/object_eval.cpp src/trajectory_metrics.cpp
-  PUBLIC_DEPS opo::core)
+  SOURCES src/box_metrics.cpp src/object_eval.cpp src/trajectory_metrics.cpp src/sim_metrics.cpp
+  PUBLIC_DEPS opo::sim)

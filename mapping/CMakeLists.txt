@@ -1,4 +1,5 @@
+# The maps: OctoMap occupancy, object map with per-object SDF models.
 opo_add_module(mapping
-  SOURCES src/occupancy_map.cpp src/object_map.cpp src/object_sdf.cpp src/offline_mapper.cpp src/tracker.cpp src/object_landmarks.cpp
-  PUBLIC_DEPS opo::datasets
-  PRIVATE_DEPS octomap Ceres::ceres)
+  SOURCES src/occupancy_map.cpp src/object_map.cpp src/object_sdf.cpp src/mapping_config.cpp
+  PUBLIC_DEPS opo::perception
+  PRIVATE_DEPS octomap)

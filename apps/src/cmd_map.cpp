@@ -18,7 +18,8 @@
 #include "opo/eval/trajectory_metrics.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
-#include "opo/mapping/offline_mapper.h"
+#include "opo/sim/closed_loop.h"
+#include "opo/slam/recording.h"
 
 namespace opo::apps {
 namespace {
@@ -88,14 +89,18 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
   }
   if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
-  OfflineMappingConfig mcfg;
-  if (!o.config.empty()) {
-    auto c = load_mapping_config(o.config);
-    if (!c) return report_error(err, cmd, c.status());
-    mcfg = *c;
+  // The recordings' preset, then the user's file (the slam section is used), then the flags.
+  SimConfig file_cfg;
+  auto preset = preset_config_path("tum_rgbd.yaml");
+  if (!preset) return report_error(err, cmd, preset.status());
+  for (const std::string& file : {*preset, o.config}) {
+    if (file.empty()) continue;
+    if (Status s = load_config_file(file, &file_cfg); !s) return report_error(err, cmd, s);
   }
-  if (o.resolution > 0) mcfg.occupancy.resolution_m = o.resolution;
-  if (o.stride > 0) mcfg.occupancy.pixel_stride = o.stride;
+  ObjectSlamConfig mcfg = file_cfg.slam;
+  if (o.resolution > 0) mcfg.octomap.resolution_m = o.resolution;
+  if (o.stride > 0) mcfg.octomap.pixel_stride = o.stride;
+  if (o.use_groundtruth) mcfg.track = false;
   auto ds = open_tum_dataset(o.dataset, topt);
   if (!ds) return report_error(err, cmd, ds.status());
   if (o.use_groundtruth && !ds->has_groundtruth) {
@@ -111,19 +116,22 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
                      o.use_groundtruth ? "groundtruth.txt" : ds->has_groundtruth ? "the tracker (first frame at its ground-truth pose)"
                                                                                  : "the tracker (first frame: level camera at the origin)"));
 
-  auto mapped = map_dataset(*ds, mcfg, o.use_groundtruth, [](std::size_t i, std::size_t n, double fps) {
+  auto mapped = map_recording(*ds, mcfg, [](std::size_t i, std::size_t n, double fps) {
     log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));
   });
   if (!mapped) return report_error(err, cmd, mapped.status());
-  const OccupancyMap& occ = *mapped->occupancy;
-  const ObjectMap& objects = *mapped->objects;
-  const std::vector<Eigen::Isometry3d>& path = mapped->trajectory;
-  const std::vector<double>& stamps = mapped->timestamps_s;
-  const int frames_without_pose = mapped->frames_without_pose;
-  const double ms_load = mapped->ms_load, ms_octomap = mapped->ms_octomap, ms_objects = mapped->ms_objects;
+  const ObjectSlam& slam = *mapped->slam;
+  const OccupancyMap& occ = slam.octomap();
+  const ObjectMap& objects = slam.objects();
+  const std::vector<Eigen::Isometry3d>& path = slam.trajectory();
+  const std::vector<double>& stamps = slam.timestamps_s();
+  const SlamCounters& counts = slam.counters();
+  const int frames_without_pose = counts.without_pose;
+  const bool tracked = mcfg.track;
+  const double ms_load = mapped->ms_load + counts.ms_cloud, ms_octomap = counts.ms_octomap, ms_objects = counts.ms_objects;
   // Tracking report: per-frame status, and the accuracy against ground truth when there is one.
   json::Json tracking = nullptr;
-  if (mapped->tracked) {
+  if (tracked) {
     json::Json frames = json::Json::array();
     for (std::size_t i = 0; i < mapped->tracking.size(); ++i) {
       const TrackResult& tr = mapped->tracking[i];
@@ -134,8 +142,8 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
       frames.push_back(f);
     }
     tracking = {{"frames", mapped->tracking.size()},
-                {"fallback_frames", mapped->tracking_fallbacks},
-                {"tracking_ms_per_frame", mapped->ms_tracking / std::max<double>(1, mapped->tracking.size())},
+                {"fallback_frames", counts.fallbacks},
+                {"tracking_ms_per_frame", counts.ms_tracking / std::max<double>(1, mapped->tracking.size())},
                 {"per_frame", frames}};
     for (std::size_t i = 0; i < mapped->tracking.size(); ++i) {
       if (!mapped->tracking[i].ok()) log::warn(log::cat("tracking fell back at t = ", stamps[i], ": ", mapped->tracking[i].failure));
@@ -174,15 +182,17 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   const double n = std::max<double>(1, path.size());
   json::Json timing = {{"frames", path.size()},
                        {"load_and_cloud_ms_per_frame", ms_load / n},
-                       {"tracking_ms_per_frame", mapped->ms_tracking / n},
+                       {"tracking_ms_per_frame", counts.ms_tracking / n},
                        {"octomap_ms_per_frame", ms_octomap / n},
                        {"objects_ms_per_frame", ms_objects / n},
                        {"total_s", mapped->total_s}};
   std::ostringstream cfg_used;
-  cfg_used << "# opo map: effective configuration of this run\n# dataset: " << o.dataset
-           << "\n# poses: " << (o.use_groundtruth ? "groundtruth" : "tracked") << "\n# intrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", "
-           << ds->intrinsics.cx << ", " << ds->intrinsics.cy << "], depth_scale: " << ds->depth_scale << "\n"
-           << mapping_config_to_yaml(mcfg);
+  SimConfig used = file_cfg;
+  used.slam = mcfg;
+  cfg_used << "# opo map " << kOpoVersion << ": the configuration of this run (opo map reads its slam section)\n# dataset: "
+           << o.dataset << "\n# intrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", " << ds->intrinsics.cx
+           << ", " << ds->intrinsics.cy << "], depth_scale: " << ds->depth_scale << "\n"
+           << config_to_yaml(used);
   std::vector<unsigned char> png = render_map_png(occ, objects, path);
   fs::create_directories(dir / "objects");
   for (Status s : {write_file_atomic((dir / "objects.json").string(), json::dump(j)),
@@ -201,16 +211,16 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     if (Status s = write_points_ply(ob.points, (dir / "objects" / (std::to_string(ob.id) + ".ply")).string()); !s)
       return report_error(err, cmd, s);
   }
-  if (mapped->tracked) {
-    out << "tracked " << mapped->tracking.size() << " frames, " << mapped->tracking_fallbacks
+  if (tracked) {
+    out << "tracked " << mapped->tracking.size() << " frames, " << counts.fallbacks
         << " fell back to the motion prediction (not mapped)";
     if (tracking.contains("ate_rmse_m"))
       out << "; ATE RMSE " << std::round(tracking["ate_rmse_m"].get<double>() * 1e4) / 1e4 << " m, max "
           << std::round(tracking["ate_max_m"].get<double>() * 1e4) / 1e4 << " m against groundtruth.txt";
     out << "\n";
   }
-  out << "mapped " << path.size() - mapped->tracking_fallbacks << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
-      << " without a pose) with " << (mapped->tracked ? "tracked" : "ground-truth") << " poses; " << objects.objects().size() << " objects, "
+  out << "mapped " << counts.mapped << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
+      << " without a pose) with " << (tracked ? "tracked" : "ground-truth") << " poses; " << objects.objects().size() << " objects, "
       << occ.num_occupied() << " occupied voxels\nwrote " << o.out
       << "/: objects.json, octomap.bt, octomap.ot, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, timing.json, "
          "config_used.yaml, map.png\n";
@@ -226,7 +236,7 @@ Command make_map_command() {
     CLI::App* sub = app.add_subcommand("map", "Map a TUM RGB-D dataset: OctoMap + object map (boxes, ellipsoids, clusters)");
     sub->add_option("--dataset", o->dataset, "TUM-layout folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml)")->required();
     sub->add_option("--out", o->out, "output folder")->required();
-    sub->add_option("--config", o->config, "mapping YAML (octomap / objects / segmentation sections; see config_used.yaml)");
+    sub->add_option("--config", o->config, "config YAML over the recordings' preset (config/tum_rgbd.yaml): its slam section (octomap, objects, tracking); every run's config_used.yaml is a complete example");
     sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
     sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")
         ->check(CLI::PositiveNumber);

@@ -11,14 +11,11 @@
 #include "opo/core/io.h"
 #include "opo/core/log.h"
 #include "opo/datasets/tum.h"
-#include "opo/planning/planner_config.h"
+#include "opo/eval/sim_metrics.h"
 #include "opo/sim/closed_loop.h"
 #include "opo/sim/scene.h"
 #include "sim_report.h"
 
-#ifndef OPO_DEFAULT_DATASETS_DIR
-#define OPO_DEFAULT_DATASETS_DIR "datasets"
-#endif
 
 namespace opo::apps {
 namespace {
@@ -26,11 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SimOptions {
-  std::string scene, method = "both", out, planner_config;
-  bool save_frames = false, describe = false, true_poses = false, landmarks = false;
-  std::string structural_yaw = "walls";
-  std::string structural_position;  // empty: on with the walls' structural yaw, else off
-  double frame_rate_hz = 10.0;
+  std::string scene, method = "both", out, config;
+  bool save_frames = false, describe = false, true_poses = false;
+  double frame_rate_hz = 0.0;  // 0: the config's
   std::uint64_t seed = 1;
 };
 
@@ -45,7 +40,8 @@ Result<std::string> resolve_scene(const std::string& s) {
   return Status::invalid_argument("--scene: '" + s + "' is neither a file nor a bundled scene (bedroom, living_room, suv)");
 }
 
-Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, const fs::path& dir) {
+Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, const std::string& config_yaml,
+                 const fs::path& dir) {
   const SimTrajectories tr = sim_trajectories(run);
   const std::vector<unsigned char> png = render_sim_png(scene, {&run}, scene.name + " - " + run.method);
   for (Status s : {write_file_atomic((dir / "metrics.json").string(), json::dump(sim_metrics_json(m, run))),
@@ -58,6 +54,7 @@ Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, con
                    write_file_atomic((dir / "odometry.tum").string(),
                                      format_tum_trajectory(tr.t_s, tr.odometry, "odometry camera poses (chassis odometry + arm encoders)")),
                    write_file_atomic((dir / "frames.csv").string(), sim_frames_csv(run)),
+                   write_file_atomic((dir / "config_used.yaml").string(), config_yaml),
                    write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end())),
                    run.occupancy->write((dir / "octomap.bt").string())}) {
     if (!s) return s;
@@ -92,23 +89,18 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<PlanMethod> methods;
   if (o.method == "opo" || o.method == "both") methods.push_back(PlanMethod::kOpo);
   if (o.method == "orbit" || o.method == "both") methods.push_back(PlanMethod::kOrbit);
+  // The simulator's preset, then the user's file, then the flags.
   SimConfig base;
-  if (!o.planner_config.empty()) {
-    auto pc = load_planner_config(o.planner_config);
-    if (!pc) return report_error(err, cmd, pc.status());
-    base.planner = *pc;
+  auto preset = preset_config_path("sim.yaml");
+  if (!preset) return report_error(err, cmd, preset.status());
+  for (const std::string& file : {*preset, o.config}) {
+    if (file.empty()) continue;
+    if (Status s = load_config_file(file, &base); !s) return report_error(err, cmd, s);
   }
-  base.executor.frame_rate_hz = o.frame_rate_hz;
-  base.use_true_poses = o.true_poses;
-  base.mapping.object_landmarks = o.landmarks;
-  if (o.structural_yaw == "off") base.tracking.manhattan_sigma_rad = 0.0;
-  if (o.structural_yaw == "all") base.tracking.manhattan_walls_only = false;
-  if (o.structural_position == "on" && o.structural_yaw != "walls")
-    return report_error(err, cmd, Status::invalid_argument("--structural-position on needs --structural-yaw walls (the walls' "
-                                                           "offsets are measured along their axes), not '" + o.structural_yaw + "'"));
-  if (o.structural_position == "off" || o.structural_yaw != "walls") base.tracking.wall_position = false;
-  base.sensor.seed = o.seed;
-  base.executor.seed = o.seed + 6;
+  if (o.frame_rate_hz > 0) base.sim.executor.frame_rate_hz = o.frame_rate_hz;
+  if (o.true_poses) base.slam.track = false;
+  base.sim.sensor.seed = o.seed;
+  base.sim.executor.seed = o.seed + 6;
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
   for (PlanMethod m : methods) {
     std::error_code ec;
@@ -127,13 +119,13 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   for (PlanMethod m : methods) {
     jobs.push_back(std::async(std::launch::async, [&, m]() -> Result<SimRun> {
       SimConfig cfg = base;
-      cfg.method = m;
+      cfg.active.method = m;
       std::unique_ptr<TumWriter> writer;
       SimFrameSink sink;
       if (o.save_frames) {
         writer = std::make_unique<TumWriter>((fs::path(o.out) / plan_method_name(m) / "frames").string(),
                                              scene->robot.camera.intrinsics);
-        sink = [&writer](const RgbdFrame& f, const SimFrameRecord&) { return writer->add(f); };
+        sink = [&writer](const RgbdFrame& f) { return writer->add(f); };
       }
       auto run = run_closed_loop(*scene, cfg, progress, sink);
       if (run && writer) {
@@ -151,7 +143,11 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<SimMetrics> metrics;
   for (const SimRun& r : runs) {
     metrics.push_back(compute_sim_metrics(*scene, r));
-    if (Status s = write_run(*scene, r, metrics.back(), fs::path(o.out) / r.method); !s) return report_error(err, cmd, s);
+    SimConfig used = base;
+    used.active.method = r.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo;
+    const std::string yaml = "# opo sim " + std::string(kOpoVersion) + ": the configuration of this run (scene " + scene->name +
+                             "; opo sim --config reads it)\n" + config_to_yaml(used);
+    if (Status s = write_run(*scene, r, metrics.back(), yaml, fs::path(o.out) / r.method); !s) return report_error(err, cmd, s);
   }
   out << "scene " << scene->name << " (mapping with " << (runs.front().true_poses ? "true" : "estimated") << " poses)\n"
       << sim_summary_table(metrics);
@@ -168,7 +164,8 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     out << "wrote";
   }
   for (const auto& r : runs) out << " " << o.out << "/" << r.method << "/";
-  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, map.png, octomap.bt"
+  out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, config_used.yaml, map.png, "
+         "octomap.bt"
       << (o.save_frames ? ", frames/" : "") << ")\n";
   return 0;
 }
@@ -184,21 +181,13 @@ Command make_sim_command() {
     sub->add_option("--method", o->method, "opo, orbit or both (default both)")
         ->check(CLI::IsMember({"opo", "orbit", "both"}));
     sub->add_option("--out", o->out, "output folder");
-    sub->add_option("--planner-config", o->planner_config, "planner YAML (as opo plan --config)");
-    sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default 10)")->check(CLI::Range(0.5, 60.0));
+    sub->add_option("--config", o->config,
+                    "config YAML over the simulator's preset (config/sim.yaml): sections slam, planner, active, sim; "
+                    "every run's config_used.yaml is a complete example");
+    sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default: the config's, 10)")->check(CLI::Range(0.5, 60.0));
     sub->add_option("--seed", o->seed, "random seed of the sensor noise and odometry drift (default 1)");
     sub->add_flag("--save-frames", o->save_frames, "also write every frame in the TUM layout (OUT/<method>/frames/)");
-    sub->add_flag("--true-poses", o->true_poses, "map with the true camera poses instead of the tracker's estimates");
-    sub->add_flag("--object-landmarks", o->landmarks,
-                  "add the object landmarks (instance-mask boxes against the map objects' ellipsoids) to the tracking");
-    sub->add_option("--structural-yaw", o->structural_yaw,
-                    "yaw reference for the tracking: walls (default: the planes bounding the space seen), all (every "
-                    "vertical plane on the room's axes) or off (see README \"Tracking\")")
-        ->check(CLI::IsMember({"walls", "all", "off"}));
-    sub->add_option("--structural-position", o->structural_position,
-                    "x, y reference for the tracking from the walls' offsets: on (the default with --structural-yaw "
-                    "walls, which it needs) or off (see README \"Tracking\")")
-        ->check(CLI::IsMember({"on", "off"}));
+    sub->add_flag("--true-poses", o->true_poses, "map with the true camera poses instead of the tracker's (slam.track: false)");
     sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");
     return sub;
   };

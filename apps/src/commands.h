@@ -27,6 +27,12 @@ Command make_sim_command();
 
 std::vector<Command> all_commands();
 
+// opo's version (CMake's project version), written into every config_used.yaml.
+extern const char* const kOpoVersion;
+
+// A named preset in config/: the working directory's config/ first, then the source tree's.
+Result<std::string> preset_config_path(const std::string& name);
+
 // Prints "opo CMD: message" and returns the exit code for the status (2 usage, 1 processing).
 int report_error(std::ostream& err, const std::string& command, const Status& status);
 

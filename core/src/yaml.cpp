@@ -30,15 +30,19 @@ std::string Reader::where() const {
 void Reader::fail(const std::string& what) const { throw ConfigError(where() + ": " + what); }
 
 void Reader::expect_map(std::initializer_list<const char*> allowed) const {
+  expect_keys(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void Reader::expect_keys(const std::vector<std::string>& allowed) const {
   if (!node_.IsMap()) fail("expected a mapping of keys");
   for (const auto& kv : node_) {
     const std::string key = kv.first.as<std::string>();
     bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
+    for (const std::string& a : allowed) ok = ok || key == a;
     if (!ok) {
       std::ostringstream os;
       os << "unknown key '" << key << "' (allowed:";
-      for (const char* a : allowed) os << " " << a;
+      for (const std::string& a : allowed) os << " " << a;
       os << ")";
       Reader(kv.first, file_, path_.empty() ? key : path_ + "." + key).fail(os.str());
     }

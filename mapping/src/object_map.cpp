@@ -9,6 +9,16 @@
 #include "opo/perception/cloud.h"
 
 namespace opo {
+
+SegmentationConfig object_crop_segmentation() {
+  SegmentationConfig s;
+  s.normal_window_px = 2;      // 5 x 5 at half resolution = 10 px at full resolution,
+  s.normal_window_stride = 2;  // sampled 3 x 3
+  s.max_edge_base_m = 0.012;   // neighbours are twice as far apart at half resolution
+  s.max_edge_depth_slope = 0.008;
+  s.min_segment_points = 40;
+  return s;
+}
 namespace {
 
 double percentile(std::vector<double> v, double q) {
@@ -236,7 +246,8 @@ std::vector<FrameObject> extract_frame_objects(const RgbdFrame& frame, const Pin
       auto it = index.find(id);
       if (it == index.end()) {
         it = index.emplace(id, out.size()).first;
-        out.push_back({{}, {}, "instance_" + std::to_string(id)});
+        const bool named = id < static_cast<int>(frame.instance_labels.size()) && !frame.instance_labels[id].empty();
+        out.push_back({{}, {}, named ? frame.instance_labels[id] : "instance_" + std::to_string(id)});
       }
       out[it->second].points_world.push_back(cloud.points[i]);
       out[it->second].pixels.push_back(static_cast<int>(i));

@@ -9,7 +9,7 @@
 #include <unordered_map>
 
 #include "opo/core/io.h"
-#include "opo/core/yaml.h"
+#include "opo/core/config_fields.h"
 
 namespace opo {
 namespace {
@@ -87,89 +87,41 @@ double max_edge(const SegmentationConfig& c, float depth) {
 
 }  // namespace
 
-Status SegmentationConfig::validate() const {
-  std::ostringstream os;
-  if (!(neighbor_radius_m > 0)) os << "neighbor_radius_m must be positive";
-  else if (normal_window_px < 1 || normal_window_px > 10) os << "normal_window_px must be in 1..10";
-  else if (!(max_edge_base_m > 0)) os << "max_edge_base_m must be positive";
-  else if (!(plane_distance_m > 0)) os << "plane_distance_m must be positive";
-  else if (plane_iterations < 1) os << "plane_iterations must be >= 1";
-  else if (min_segment_points < 1) os << "min_segment_points must be >= 1";
-  else return Status::ok();
-  return Status::invalid_argument(os.str());
+template <class C, class V>
+void visit_segmentation(C& c, V& v) {
+  using config::at_least;
+  using config::in;
+  using config::non_negative;
+  using config::positive;
+  v("neighbor_radius_m", c.neighbor_radius_m, positive());
+  v("normal_window_px", c.normal_window_px, in(1, 10));
+  v("normal_window_stride", c.normal_window_stride, at_least(1));
+  v("max_edge_base_m", c.max_edge_base_m, positive());
+  v("max_edge_depth_slope", c.max_edge_depth_slope, non_negative());
+  v("smooth_angle_deg", c.smooth_angle_deg, in(0, 180));
+  v("concavity_tolerance", c.concavity_tolerance, non_negative());
+  v("patch_smooth_angle_deg", c.patch_smooth_angle_deg, in(0, 180));
+  v("patch_concavity_tolerance", c.patch_concavity_tolerance, non_negative());
+  v("min_patch_points", c.min_patch_points, at_least(1));
+  v("min_boundary_edges", c.min_boundary_edges, non_negative());
+  v("use_color", c.use_color);
+  v("color_edge_threshold", c.color_edge_threshold, non_negative());
+  v("patch_color_threshold", c.patch_color_threshold, non_negative());
+  v("remove_support_plane", c.remove_support_plane);
+  v("plane_distance_m", c.plane_distance_m, positive());
+  v("plane_normal_angle_deg", c.plane_normal_angle_deg, in(0, 90));
+  v("plane_iterations", c.plane_iterations, at_least(1));
+  v("min_plane_points", c.min_plane_points, at_least(1));
+  v("min_segment_points", c.min_segment_points, at_least(1));
+  v("seed", c.seed);
 }
 
-void read_segmentation_config(const yaml::Reader& r, SegmentationConfig* cfg) {
-  SegmentationConfig& c = *cfg;
-  if (r.node().IsNull()) return;
-  r.expect_map({"normal_window_stride", "use_color", "color_edge_threshold", "patch_color_threshold",
-                "patch_smooth_angle_deg", "patch_concavity_tolerance", "min_patch_points", "min_boundary_edges",
-                "neighbor_radius_m", "normal_window_px", "max_edge_base_m", "max_edge_depth_slope",
-                "smooth_angle_deg", "concavity_tolerance", "remove_support_plane", "plane_distance_m",
-                "plane_normal_angle_deg", "plane_iterations", "min_plane_points", "min_segment_points", "seed"});
-  c.neighbor_radius_m = r.get_double("neighbor_radius_m", c.neighbor_radius_m);
-  c.normal_window_px = r.get_int("normal_window_px", c.normal_window_px);
-  c.normal_window_stride = r.get_int("normal_window_stride", c.normal_window_stride);
-  c.max_edge_base_m = r.get_double("max_edge_base_m", c.max_edge_base_m);
-  c.max_edge_depth_slope = r.get_double("max_edge_depth_slope", c.max_edge_depth_slope);
-  c.smooth_angle_deg = r.get_double("smooth_angle_deg", c.smooth_angle_deg);
-  c.concavity_tolerance = r.get_double("concavity_tolerance", c.concavity_tolerance);
-  c.patch_smooth_angle_deg = r.get_double("patch_smooth_angle_deg", c.patch_smooth_angle_deg);
-  c.patch_concavity_tolerance = r.get_double("patch_concavity_tolerance", c.patch_concavity_tolerance);
-  c.min_patch_points = r.get_int("min_patch_points", c.min_patch_points);
-  c.min_boundary_edges = r.get_int("min_boundary_edges", c.min_boundary_edges);
-  c.use_color = r.get_bool("use_color", c.use_color);
-  c.color_edge_threshold = r.get_double("color_edge_threshold", c.color_edge_threshold);
-  c.patch_color_threshold = r.get_double("patch_color_threshold", c.patch_color_threshold);
-  c.remove_support_plane = r.get_bool("remove_support_plane", c.remove_support_plane);
-  c.plane_distance_m = r.get_double("plane_distance_m", c.plane_distance_m);
-  c.plane_normal_angle_deg = r.get_double("plane_normal_angle_deg", c.plane_normal_angle_deg);
-  c.plane_iterations = r.get_int("plane_iterations", c.plane_iterations);
-  c.min_plane_points = r.get_int("min_plane_points", c.min_plane_points);
-  c.min_segment_points = r.get_int("min_segment_points", c.min_segment_points);
-  c.seed = static_cast<unsigned>(r.get_int("seed", static_cast<int>(c.seed)));
-  if (Status s = c.validate(); !s) r.fail(s.message());
-}
-
-std::string segmentation_config_to_yaml(const SegmentationConfig& c, const std::string& in) {
-  std::ostringstream os;
-  auto d = [&](const char* k, double v) { os << in << k << ": " << format_double(v) << "\n"; };
-  auto i = [&](const char* k, long v) { os << in << k << ": " << v << "\n"; };
-  auto b = [&](const char* k, bool v) { os << in << k << ": " << (v ? "true" : "false") << "\n"; };
-  d("neighbor_radius_m", c.neighbor_radius_m);
-  i("normal_window_px", c.normal_window_px);
-  i("normal_window_stride", c.normal_window_stride);
-  d("max_edge_base_m", c.max_edge_base_m);
-  d("max_edge_depth_slope", c.max_edge_depth_slope);
-  d("smooth_angle_deg", c.smooth_angle_deg);
-  d("concavity_tolerance", c.concavity_tolerance);
-  d("patch_smooth_angle_deg", c.patch_smooth_angle_deg);
-  d("patch_concavity_tolerance", c.patch_concavity_tolerance);
-  i("min_patch_points", c.min_patch_points);
-  i("min_boundary_edges", c.min_boundary_edges);
-  b("use_color", c.use_color);
-  d("color_edge_threshold", c.color_edge_threshold);
-  d("patch_color_threshold", c.patch_color_threshold);
-  b("remove_support_plane", c.remove_support_plane);
-  d("plane_distance_m", c.plane_distance_m);
-  d("plane_normal_angle_deg", c.plane_normal_angle_deg);
-  i("plane_iterations", c.plane_iterations);
-  i("min_plane_points", c.min_plane_points);
-  i("min_segment_points", c.min_segment_points);
-  i("seed", c.seed);
-  return os.str();
-}
+OPO_CONFIG_IO(SegmentationConfig, visit_segmentation)
 
 Result<SegmentationConfig> load_segmentation_config(const std::string& path) {
-  auto text = read_text_file(path);
-  if (!text) return text.status();
-  try {
-    SegmentationConfig c;
-    read_segmentation_config(yaml::Reader::parse(*text, path), &c);
-    return c;
-  } catch (const yaml::ConfigError& e) {
-    return Status::parse_error(e.what());
-  }
+  SegmentationConfig c;
+  if (Status s = config::read_config_file(path, &c); !s) return s;
+  return c;
 }
 
 std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const SegmentationConfig& cfg) {

@@ -808,8 +808,8 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   opts.minimizer_type = ceres::TRUST_REGION;
   opts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   opts.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  // CXSparse factors this block-banded system fastest here (measured: 4.6 vs 5.2 ms per solve
-  // for SuiteSparse and 5.6 ms for Eigen on the 240-state bed plan).
+  // The fastest available sparse library for this block-banded system: CXSparse, then
+  // SuiteSparse, then Eigen (bench_planner compares them).
   opts.sparse_linear_algebra_library_type =
       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::CX_SPARSE)      ? ceres::CX_SPARSE
       : ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE

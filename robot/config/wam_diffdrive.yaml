@@ -1,5 +1,5 @@
 # The paper's platform: differential-drive chassis + Barrett WAM 7-DOF arm + Kinect v1 on the
-# wrist (DESIGN.md §4). Units: metres, radians, seconds. Schema: README.md "Robot YAML".
+# wrist (docs/design.md "Robot"). Units: metres, radians, seconds. Schema: README.md "Robot YAML".
 name: wam_diffdrive
 chassis:
   type: diff_drive

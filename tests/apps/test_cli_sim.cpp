@@ -14,7 +14,7 @@
 #include "opo/sim/robot_body.h"
 #include "opo/sim/scene.h"
 #include "opo/sim/sensor.h"
-#include "sim_report.h"  // the simulator's evaluator (apps/src)
+#include "opo/eval/sim_metrics.h"
 
 namespace opo {
 namespace {
@@ -47,8 +47,14 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
                           o, e),
             0)
       << e.str();
-  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "frames.csv", "map.png", "octomap.bt"})
+  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "frames.csv",
+                        "config_used.yaml", "map.png", "octomap.bt"})
     EXPECT_TRUE(fs::is_regular_file(out / "opo" / f)) << f;
+  // config_used.yaml is a complete config: read back, it is the run's (the preset at 5 Hz).
+  SimConfig used;
+  ASSERT_TRUE(load_config_file((out / "opo" / "config_used.yaml").string(), &used).is_ok());
+  EXPECT_EQ(used.sim.executor.frame_rate_hz, 5.0);
+  EXPECT_TRUE(used.slam.tracking.wall_position);
   auto m = json::load_file((out / "opo" / "metrics.json").string());
   ASSERT_TRUE(m.is_ok()) << m.status().message();
   EXPECT_EQ((*m)["scene"], "small");
@@ -56,7 +62,6 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_EQ((*m)["poses"], "estimated");  // the tracker's poses by default
   EXPECT_LT((*m)["ate_rmse_m"].get<double>(), kMaxAteM);
   EXPECT_EQ((*m)["tracking_fallback_frames"].get<int>(), 0);
-  EXPECT_EQ((*m)["landmark_box_factors"].get<int>(), 0);  // object landmarks are off unless asked for
   EXPECT_GT((*m)["tracking_structural_yaw_frames"].get<int>(), 0);  // the small room's walls, by default
   EXPECT_GT((*m)["tracking_wall_position_frames"].get<int>(), 0);    // and their offsets
   ASSERT_EQ((*m)["objects"].size(), 1u);
@@ -115,13 +120,18 @@ TEST(CliSim, BadSceneAndFlagsAreUsageErrors) {
   EXPECT_NE(e2.str().find("colour"), std::string::npos) << e2.str();
   std::ostringstream o3, e3;
   EXPECT_EQ(apps::run_cli({"sim", "--scene", bad.string(), "--method", "spiral", "--out", "/tmp/x"}, o3, e3), 2);
-  std::ostringstream o4, e4;
-  EXPECT_EQ(apps::run_cli({"sim", "--scene", "bedroom", "--structural-yaw", "ceiling", "--out", "/tmp/x"}, o4, e4), 2);
-  EXPECT_NE(e4.str().find("structural-yaw"), std::string::npos) << e4.str();
-  std::ostringstream o5, e5;  // the walls' offsets are measured along the walls' axes
-  EXPECT_EQ(apps::run_cli({"sim", "--scene", "bedroom", "--structural-yaw", "off", "--structural-position", "on", "--out",
-                           "/tmp/x"}, o5, e5), 2);
-  EXPECT_NE(e5.str().find("--structural-position on needs --structural-yaw walls"), std::string::npos) << e5.str();
+  // A config file: an unknown key, a wrong type and a value out of range name file:line:key.
+  const fs::path cfg = fs::path(::testing::TempDir()) / ("opo_sim_cfg_" + std::to_string(::getpid()) + ".yaml");
+  for (const auto& [yaml, where] : std::vector<std::pair<std::string, std::string>>{
+           {"active:\n  max_tragets: 3\n", ":2:3: active.max_tragets"},
+           {"planner:\n  num_states: many\n", ":2:15: planner.num_states"},
+           {"sim:\n  executor:\n    frame_rate_hz: 0\n", ":3:20: sim.executor.frame_rate_hz"},
+           {"slam:\n  tracking:\n    wall_position: true\n    manhattan_sigma_rad: 0\n", ":3:20: slam.tracking.wall_position"}}) {
+    std::ofstream(cfg) << yaml;
+    std::ostringstream o4, e4;
+    EXPECT_EQ(apps::run_cli({"sim", "--scene", "bedroom", "--config", cfg.string(), "--out", "/tmp/x"}, o4, e4), 2) << yaml;
+    EXPECT_NE(e4.str().find(cfg.string() + where), std::string::npos) << e4.str();
+  }
 }
 
 TEST(CliSim, DescribeListsTrueBoxesOfABundledScene) {
@@ -173,7 +183,7 @@ TEST(SimMetrics, FramesShowingTheRobotAreCountedAsSelfObservation) {
   }
   EXPECT_EQ(run.frames[0].sensor.robot_pixels, 0);
   EXPECT_GT(run.frames[1].sensor.robot_pixels, 500);
-  const apps::SimMetrics m = apps::compute_sim_metrics(*scene, run);
+  const SimMetrics m = compute_sim_metrics(*scene, run);
   EXPECT_EQ(m.observation_frames, 4);
   EXPECT_DOUBLE_EQ(m.self_observation_frame_rate, 0.25);
 }

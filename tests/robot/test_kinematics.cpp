@@ -36,7 +36,7 @@ TEST(Kinematics, EndFrameAtZeroIsStraightUp) {
 }
 
 TEST(Kinematics, DesignCameraExample) {
-  // DESIGN.md §4: q = (1.59, 0, 0, 0.17, 0, 0, 0) -> camera at about (0.011, 0.093, 1.323),
+  // docs/design.md "Robot": q = (1.59, 0, 0, 0.17, 0, 0, 0) -> camera at about (0.011, 0.093, 1.323),
   // looking along +y, pitched down about 9.7 degrees.
   const Kinematics kin(test::bundled_robot());
   RobotConfig c = RobotConfig::Zero();

@@ -1,4 +1,4 @@
-// Ellipsoids as dual quadrics and their projection to image boxes (paper §4, DESIGN.md §4).
+// Ellipsoids as dual quadrics and their projection to image boxes (paper §4, docs/design.md "Object completeness factor").
 //   Q* = Z diag(a², b², c², −1) Zᵀ,   P = K [I | 0] T_camera_world,   C* = P Q* Pᵀ
 //   x = (C*₁₃ ± sqrt(C*₁₃² − C*₁₁ C*₃₃)) / C*₃₃  (likewise y with C*₂₃, C*₂₂)
 // With C*₃₃ < 0 (ellipsoid entirely in front of the camera) the '+' root is the minimum.

@@ -1,4 +1,4 @@
-// SE(3) / SE(2) / SO(3) helpers. Conventions (DESIGN.md §3): T_a_b maps points in frame b to
+// SE(3) / SE(2) / SO(3) helpers. Conventions (docs/design.md "Conventions"): T_a_b maps points in frame b to
 // frame a; quaternions are written x y z w; rpy = roll about x, pitch about y, yaw about z
 // applied as R = Rz(yaw) * Ry(pitch) * Rx(roll).
 #pragma once

@@ -35,6 +35,6 @@ std::string format_double(double v);
 namespace opo {
 // Process setup for opo's programs: keeps freed large blocks in the heap instead of returning
 // them to the OS, so the solver's per-iteration matrices do not page-fault on every allocation
-// (measured: the 240-state plan 20% faster). Call once from main(); safe to call repeatedly.
+// (bench_planner shows the effect). Call once from main(); safe to call repeatedly.
 void configure_process_allocator();
 }  // namespace opo

@@ -39,6 +39,7 @@ class Reader {
 
   // Requires a mapping whose keys are all in `allowed`.
   void expect_map(std::initializer_list<const char*> allowed) const;
+  void expect_keys(const std::vector<std::string>& allowed) const;
   void expect_sequence(std::size_t min_size = 0) const;
 
   Reader child(const std::string& key) const;  // required key

@@ -13,11 +13,16 @@
 
 #include "opo/core/box.h"
 #include "opo/core/camera.h"
+#include "opo/core/config.h"
 #include "opo/perception/rgbd.h"
 #include "opo/mapping/object_sdf.h"
 #include "opo/perception/segmentation.h"
 
 namespace opo {
+
+// Segmentation of the half-resolution detection crops: the windows and edge lengths of the
+// full-resolution defaults scaled for neighbours twice as far apart.
+SegmentationConfig object_crop_segmentation();
 
 struct ObjectMapConfig {
   double voxel_m = 0.02;                // fused object clouds
@@ -49,16 +54,11 @@ struct ObjectMapConfig {
   // Detection crops are segmented at half resolution (every other pixel and row): 4x fewer
   // pixels; the mask is expanded back to full resolution for the SDF.
   int crop_pixel_stride = 2;
-  SegmentationConfig segmentation = [] {
-    SegmentationConfig s;
-    s.normal_window_px = 2;          // 5 x 5 at half resolution = 10 px at full resolution,
-    s.normal_window_stride = 2;      // sampled 3 x 3
-    s.max_edge_base_m = 0.012;       // neighbours are twice as far apart at half resolution
-    s.max_edge_depth_slope = 0.008;
-    s.min_segment_points = 40;
-    return s;
-  }();
+  SegmentationConfig segmentation = object_crop_segmentation();
+  Status validate() const;
 };
+void read_config(const yaml::Reader& r, ObjectMapConfig* c);
+void write_config(ConfigWriter& w, const ObjectMapConfig& c);
 
 struct MapObject {
   int id = 0;
@@ -144,8 +144,8 @@ class ObjectMap {
   ObjectMapConfig config_;
   std::vector<MapObject> objects_;
   int next_id_ = 0;
-  // Per object id: voxel key -> index into its points / partial_points, kept between frames
-  // (rebuilt for every frame's merge, it was about 6 % of a living-room simulator run's profile).
+  // Per object id: voxel key -> index into its points / partial_points, kept between frames so
+  // a frame's merge does not rebuild it.
   std::unordered_map<int, std::unordered_map<long long, std::size_t>> complete_index_, partial_index_;
 };
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "opo/core/config.h"
 #include "opo/core/status.h"
 #include "opo/perception/cloud.h"
 
@@ -17,7 +18,10 @@ struct OccupancyMapConfig {
   double max_range_m = 5.0;       // rays are truncated here (free space up to it, no endpoint)
   bool discretize = true;         // OctoMap's discretized insertion: one ray per voxel endpoint
   int pixel_stride = 2;           // use every n-th pixel (and row) of organised clouds
+  Status validate() const;
 };
+void read_config(const yaml::Reader& r, OccupancyMapConfig* c);
+void write_config(ConfigWriter& w, const OccupancyMapConfig& c);
 
 class OccupancyMap {
  public:

@@ -37,6 +37,9 @@ struct RgbdFrame {
   std::optional<Eigen::Isometry3d> T_world_camera;  // ground truth / given pose
   std::vector<Detection2d> detections;
   std::vector<std::uint16_t> instance_mask;          // empty, or width*height (0 = none)
+  // The class label of each instance id (index = id) when the detector gives one; objects of an
+  // unnamed id are labelled "instance_<id>".
+  std::vector<std::string> instance_labels;
   // Instance ids whose mask is cut by the image border (a detector's truncated detections):
   // mapping counts them as sightings but does not model the object from them.
   std::vector<std::uint16_t> truncated_ids;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "opo/core/config.h"
 #include "opo/core/status.h"
 #include "opo/perception/cloud.h"
 
@@ -53,13 +54,8 @@ struct SegmentationConfig {
 };
 
 Result<SegmentationConfig> load_segmentation_config(const std::string& path);
-namespace yaml {
-class Reader;
-}
-// Reads the keys of a segmentation mapping into c (unknown keys are errors); throws
-// yaml::ConfigError with file, line and key. Used by loaders that nest it.
-void read_segmentation_config(const yaml::Reader& r, SegmentationConfig* c);
-std::string segmentation_config_to_yaml(const SegmentationConfig& c, const std::string& indent);
+void read_config(const yaml::Reader& r, SegmentationConfig* c);
+void write_config(ConfigWriter& w, const SegmentationConfig& c);
 
 struct SegmentationResult {
   // One label per point: 0 invalid / unlabelled, 1 support plane, 2.. objects (largest first).

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "opo/core/config.h"
 #include "opo/core/status.h"
 
 namespace opo {
@@ -57,8 +58,7 @@ struct PlannerConfig {
   // Also fix the start velocity to zero: the robot plans from standstill (opo plan takes no start
   // velocity; in the simulator every plan starts where the last one stopped). Left free, the
   // optimiser buys a smooth-looking jump of the first states with a start velocity the robot
-  // does not have: the arm flails past the camera (measured: a 2.1 rad joint step, robot pixels
-  // in 17 frames).
+  // does not have, and the arm swings past the camera.
   bool start_at_rest = true;
 
   // Limits.
@@ -76,7 +76,8 @@ struct PlannerConfig {
   // The floor (z = 0; its voxels are not obstacles, above): every arm sphere keeps this margin
   // to it, and the camera - which no sphere covers - stays at least min_camera_height_m above it
   // (a camera looking ~35 degrees down from lower sees the floor nearer than the depth sensor's
-  // 0.5 m minimum range). Without it a plan in the living room took the wrist to the floor.
+  // 0.5 m minimum range); the occupancy map's floor voxels are not obstacles, so nothing else
+  // keeps the arm off the floor.
   double floor_safety_m = 0.1;
   double min_camera_height_m = 0.3;
   double sigma_floor_m = 0.005;
@@ -86,13 +87,11 @@ struct PlannerConfig {
   double sigma_camera_horizontal = 0.05;
 
   // Solver.
-  // The initial loop is already feasible: a few LM steps polish it (measured on the living
-  // room's two first plans: 8 leave one approach state seeing the robot, 12-25 give the same plan).
+  // The initial loop is already feasible: a few LM steps polish it.
   int max_iterations = 16;
   // When the result still sees the robot or collides (PlanMetrics of the plan), LM continues
   // from it for up to this many more iterations (in rounds of max_iterations), keeping the
-  // better of the two (0 = never). Measured: a living-room plan (seed 2, the table-and-chairs
-  // cluster) saw the robot in 1 % of its samples after 16 iterations.
+  // better of the two (0 = never).
   int repair_iterations = 32;
   double function_tolerance = 1e-6;
   JacobianMode jacobians = JacobianMode::kAnalytic;
@@ -100,6 +99,8 @@ struct PlannerConfig {
   Status validate() const;
 };
 
+void read_config(const yaml::Reader& r, PlannerConfig* c);
+void write_config(ConfigWriter& w, const PlannerConfig& c);
 Result<PlannerConfig> load_planner_config(const std::string& path);
 Result<PlannerConfig> parse_planner_config(const std::string& text, const std::string& source);
 std::string planner_config_to_yaml(const PlannerConfig& c);

@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "opo/core/status.h"
 #include "opo/planning/timing.h"
 #include "opo/planning/trajectory.h"
 #include "opo/robot/kinematics.h"
@@ -22,6 +23,7 @@ struct ExecutorConfig {
   double odom_yaw_noise_per_m = 0.01;
   double odom_yaw_noise_per_rad = 0.01;
   std::uint64_t seed = 7;
+  Status validate() const;  // YAML: sim_robot.h
 };
 
 // Dead-reckoning chassis odometry: integrates the true motion increments with noise.

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "opo/core/camera.h"
+#include "opo/core/status.h"
 #include "opo/perception/rgbd.h"
 #include "opo/sim/renderer.h"
 
@@ -34,6 +35,7 @@ struct SensorModelConfig {
   bool report_truncated = true;
   int truncation_border_px = 2;
   std::uint64_t seed = 1;
+  Status validate() const;  // YAML: sim_robot.h
 };
 
 // Camera velocity expressed in the camera frame at the frame's instant.

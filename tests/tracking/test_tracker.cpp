@@ -1,7 +1,7 @@
 // Frame-to-model tracking: known motions in a rendered room (exact and with the Kinect noise
 // model), the real TUM fr3/cabinet keyframes against motion capture, and failure handling
 // (all-zero depth, a frame from another sequence) that must leave the model untouched.
-#include "opo/mapping/tracker.h"
+#include "opo/tracking/tracker.h"
 
 #include <gtest/gtest.h>
 
@@ -13,11 +13,12 @@
 #include "opo/core/geometry.h"
 #include "opo/datasets/tum.h"
 #include "opo/eval/trajectory_metrics.h"
-#include "opo/mapping/offline_mapper.h"
+#include "opo/slam/recording.h"
 #include "opo/sim/closed_loop.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/scene.h"
 #include "opo/sim/sensor.h"
+#include "support/presets.h"
 #include "support/test_camera.h"
 
 namespace opo {
@@ -150,7 +151,7 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   // (The preset trusts the odometry's increments - information capped at one point's - so it
   // corrects such a drift only slowly; see README "Tracking".)
   const auto poses = sweep(40, 0.005, 0.003);
-  Tracker tracker(tracker_config_with_odometry());
+  Tracker tracker(test::odometry_tracking());
   double odom_err = 0, err = 0;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const double k = static_cast<double>(i);
@@ -190,7 +191,7 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   // With the static noise model the model crept and pulled the estimate 2.4 mm off in 12 s
   // (3.3 cm with a larger information cap); the preset's blur-aware noise keeps it put.
   const double w = 2 * M_PI / 30.0;
-  Tracker tracker(tracker_config_with_odometry());
+  Tracker tracker(test::odometry_tracking());
   Eigen::Isometry3d T, est;
   for (int i = 0; i < 120; ++i) {
     const auto [Ti, tw] = turning_camera(w * 0.1 * i, w);
@@ -236,8 +237,8 @@ TurnResult turn_with_yaw_drift(const TrackerConfig& cfg) {
 // The preset with the structural yaw: fixed sigma and every plane, or the simulator's own
 // setting (walls only, Kalman-weighted).
 TrackerConfig structural(bool on, bool walls_kalman) {
-  if (walls_kalman) return SimConfig().tracking;
-  TrackerConfig cfg = tracker_config_with_odometry();
+  if (walls_kalman) return test::sim_preset().slam.tracking;
+  TrackerConfig cfg = test::odometry_tracking();
   cfg.manhattan_sigma_rad = on ? 0.005 : 0.0;
   return cfg;
 }
@@ -247,7 +248,7 @@ TEST(Tracker, WallsOnlyStructuralYawDoesNotTakeAFaceWithFloorBeyondIt) {
   // the hall's walls out of view: its flat rear is a plane on the axes, but no wall.
   const Room suv(std::string(OPO_DATASETS_DIR) + "/scenes/suv.yaml");
   auto frames_measured = [&](bool walls_only) {
-    TrackerConfig cfg = tracker_config_with_odometry();
+    TrackerConfig cfg = test::odometry_tracking();
     cfg.manhattan_sigma_rad = 0.005;
     cfg.manhattan_walls_only = walls_only;
     Tracker tracker(cfg);
@@ -326,9 +327,9 @@ TEST(Tracker, WallOffsetsRemoveTheOdometrysPositionDrift) {
   // The bedroom's walls are stored in the first frames at the known start pose; later frames'
   // offsets against them measure the prediction's x, y error. Without them the preset follows
   // the odometry's increments (information capped at one point's) and keeps most of the drift.
-  TrackerConfig off = SimConfig().tracking;
+  TrackerConfig off = test::sim_preset().slam.tracking;
   off.wall_position = false;
-  const TrackerConfig on = SimConfig().tracking;
+  const TrackerConfig on = test::sim_preset().slam.tracking;
   const PositionResult drift_off = drive_with_position_drift(off, kSidewaysDrift);
   const PositionResult drift_on = drive_with_position_drift(on, kSidewaysDrift);
   const PositionResult exact_on = drive_with_position_drift(on, 0.0);
@@ -380,7 +381,7 @@ TEST(Tracker, AModelledSurfaceSeenAgainIsNotThickened) {
   // stack new surfels in front of and behind the modelled surfaces, which the rendering then mixes
   // in. (In the simulator this halved ours' ATE in the bedroom; the 40 frames here are too few
   // for the capped ICP to move the pose, see kSameError_m.)
-  TrackerConfig guarded = tracker_config_with_odometry();
+  TrackerConfig guarded = test::odometry_tracking();
   TrackerConfig unguarded = guarded;
   unguarded.mature_guard_m = 0.0;
   const DriftBack with_guard = drift_back(guarded);
@@ -403,7 +404,7 @@ TEST(Tracker, NewGroundWithOdometryIsMappedAtTheOdometryPose) {
   const Eigen::Isometry3d a = look_at(eye, eye + Eigen::Vector3d(1, 0, -0.35));
   const Eigen::Isometry3d b = look_at(eye, eye + Eigen::Vector3d(-1, 0.1, -0.35));
   const Eigen::Isometry3d b2 = look_at(eye + Eigen::Vector3d(-0.03, 0, 0), eye + Eigen::Vector3d(-1, 0.12, -0.35));
-  Tracker tracker(tracker_config_with_odometry());
+  Tracker tracker(test::odometry_tracking());
   ASSERT_TRUE(tracker.track(room().frame(a, 0.0, true), kinect(), a, a).ok());
   const std::size_t model = tracker.model_size();
   TrackResult r = tracker.track(room().frame(b, 0.1, true, 1), kinect(), b);
@@ -473,23 +474,24 @@ TEST(Tracker, OfflineMappingCountsFallbacksAndKeepsThemOutOfTheMap) {
   auto a = open_tum_dataset(root + "/clean");
   auto b = open_tum_dataset(root + "/corrupted");
   ASSERT_TRUE(a.is_ok() && b.is_ok());
-  auto ra = map_dataset(*a, OfflineMappingConfig(), false);
-  auto rb = map_dataset(*b, OfflineMappingConfig(), false);
+  auto ra = map_recording(*a, ObjectSlamConfig());
+  auto rb = map_recording(*b, ObjectSlamConfig());
   ASSERT_TRUE(ra.is_ok() && rb.is_ok());
-  EXPECT_EQ(ra->tracking_fallbacks, 0);
-  EXPECT_EQ(rb->tracking_fallbacks, 2);
+  EXPECT_EQ(ra->slam->counters().fallbacks, 0);
+  EXPECT_EQ(rb->slam->counters().fallbacks, 2);
+  EXPECT_EQ(rb->slam->counters().mapped, 12);
   EXPECT_FALSE(rb->tracking[5].ok());
   EXPECT_FALSE(rb->tracking[9].ok());
-  EXPECT_EQ(rb->trajectory.size(), 14u);  // every frame has a pose; the two fallbacks are not mapped
-  ASSERT_EQ(ra->objects->objects().size(), rb->objects->objects().size());
-  for (std::size_t k = 0; k < ra->objects->objects().size(); ++k) {
-    EXPECT_LT((ra->objects->objects()[k].box.center - rb->objects->objects()[k].box.center).norm(), kMapIntactTol);
-  }
+  EXPECT_EQ(rb->slam->trajectory().size(), 14u);  // every frame has a pose; the two fallbacks are not mapped
+  const auto& oa = ra->slam->objects().objects();
+  const auto& ob = rb->slam->objects().objects();
+  ASSERT_EQ(oa.size(), ob.size());
+  for (std::size_t k = 0; k < oa.size(); ++k) EXPECT_LT((oa[k].box.center - ob[k].box.center).norm(), kMapIntactTol);
   // The frames after the corruption are tracked as in the clean run (whose model has two frames
   // more, hence a tolerance).
   for (std::size_t i = 10; i < 14; ++i) {
     EXPECT_TRUE(rb->tracking[i].ok()) << i;
-    EXPECT_LT((ra->trajectory[i].translation() - rb->trajectory[i].translation()).norm(), kSameTrackTol) << i;
+    EXPECT_LT((ra->slam->trajectory()[i].translation() - rb->slam->trajectory()[i].translation()).norm(), kSameTrackTol) << i;
   }
 }
 
@@ -502,7 +504,7 @@ TEST(Tracker, TracksTheRealCabinetKeyframesWithinTheIssuesBound) {
   for (std::size_t i = 0; i < ds->frames.size(); ++i) {
     auto f = load_tum_frame(*ds, i);
     ASSERT_TRUE(f.is_ok());
-    const TrackResult r = tracker.track(*f, ds->intrinsics, std::nullopt, initial_tracking_pose(*ds));
+    const TrackResult r = tracker.track(*f, ds->intrinsics, std::nullopt, *ds->frames.front().T_world_camera);
     EXPECT_TRUE(r.ok()) << "keyframe " << i << ": " << r.failure;
     t.push_back(f->timestamp_s);
     est.push_back(r.T_world_camera);

@@ -1,4 +1,4 @@
-#include "opo/mapping/tracker.h"
+#include "opo/tracking/tracker.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -11,27 +11,9 @@
 #include <unordered_map>
 
 #include "opo/core/geometry.h"
-#include "opo/mapping/object_sdf.h"
+#include "opo/perception/normal_yaw.h"
 
 namespace opo {
-
-TrackerConfig tracker_config_with_odometry() {
-  TrackerConfig c;
-  c.gate_m = {0.10, 0.05, 0.03};
-  c.level_stride = {16, 8, 4};
-  c.level_search_radius = {2, 2, 1};
-  c.iterations_per_level = 6;
-  c.max_surfel_weight = 10;
-  c.mature_guard_m = 0.06;
-  c.prior_effective_points = 1;  // measured in the simulator: larger caps let noise-driven ICP drift win
-  c.planar_correction = true;
-  // Motion blur makes moving frames noisier than the static 1.4e-3 z^2: with the static model the
-  // fusion's 2-sigma merge window let blurred outliers stack in front of surfaces and the model
-  // crept (with an information cap of 20: 2.4 cm in a 15 s turn in place with exact odometry in the
-  // living room, 3.3 cm in the bedroom; 1.6 mm and 2.4 mm with this value, measured).
-  c.noise_coeff_per_m = 2.5e-3;
-  return c;
-}
 
 const char* track_status_name(TrackStatus s) {
   switch (s) {
@@ -948,7 +930,6 @@ int Tracker::odometry_only() const { return impl_->odometry_only; }
 int Tracker::manhattan_frames() const { return impl_->manhattan_frames; }
 int Tracker::wall_position_frames() const { return impl_->wall_position_frames; }
 const TrackerConfig& Tracker::config() const { return impl_->cfg; }
-void Tracker::correct_last_pose(const Eigen::Isometry3d& T) { impl_->last_T = T; }
 
 TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const std::optional<Eigen::Isometry3d>& odom,
                            const std::optional<Eigen::Isometry3d>& initial) {
@@ -958,12 +939,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
   ++m.frames;
   int finest = c.pixel_stride;
   const std::vector<SourcePoint> src = sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m, c.max_range_m, c.level_stride);
-  // The structural yaw's points reach further than the ICP's (the walls of a large room).
-  const bool far_structure = c.manhattan_sigma_rad > 0 && c.manhattan_max_range_m > c.max_range_m;
-  const std::vector<SourcePoint> structure_far =
-      far_structure ? sample_points(frame, K, finest, c.normal_baseline_px, c.min_range_m, c.manhattan_max_range_m, c.level_stride)
-                    : std::vector<SourcePoint>();
-  const std::vector<SourcePoint>& structure = far_structure ? structure_far : src;
+  const std::vector<SourcePoint>& structure = src;
   const int finest_mask = 1 << (static_cast<int>(c.gate_m.size()) - 1);
   for (const auto& s : src) res.valid_points += (s.level_mask & finest_mask) ? 1 : 0;
 
@@ -1053,11 +1029,7 @@ TrackResult Tracker::track(const RgbdFrame& frame, const PinholeCamera& K, const
     std::array<double, 2> keep{1.0, 1.0};
     std::array<int, 2> count{0, 0};
     const Eigen::Vector3d t_ref = so3_exp({0, 0, -*m.manhattan_ref}) * pred.translation();
-    // The odometry's position noise grows with the camera's horizontal travel (turning in place,
-    // the look-around, adds almost none).
-    const double travel = (odom->translation() - m.last_odom->translation()).head<2>().norm();
-    const double q2 = c.wall_position_process_floor_m * c.wall_position_process_floor_m +
-                      c.wall_position_process_per_m * c.wall_position_process_per_m * travel * travel;
+    const double q2 = c.wall_position_process_floor_m * c.wall_position_process_floor_m;
     for (int a = 0; a < 2; ++a) {
       m.wall_filter[a].x(0) = t_ref(a);
       m.wall_filter[a].P(0, 0) += q2;

@@ -1,4 +1,4 @@
-#include "opo/mapping/offline_mapper.h"
+#include "opo/slam/recording.h"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +9,7 @@
 #include "opo/apps/cli.h"
 #include "opo/core/json.h"
 #include "opo/planning/distance_field.h"
+#include "opo/sim/closed_loop.h"
 
 namespace opo {
 namespace {
@@ -20,9 +21,12 @@ constexpr double kMaxExtentChange = 0.10;  // over the last half of the sequence
 TEST(OfflineMapper, CabinetIsOneDominantStableObject) {
   auto ds = open_tum_dataset(kCabinet);
   ASSERT_TRUE(ds.is_ok());
-  auto r = map_dataset_with_groundtruth(*ds, OfflineMappingConfig());
+  ObjectSlamConfig cfg;
+  cfg.track = false;  // motion-capture poses
+  auto r = map_recording(*ds, cfg);
   ASSERT_TRUE(r.is_ok()) << r.status().message();
-  const auto& objs = r->objects->objects();
+  EXPECT_EQ(r->slam->counters().mapped, static_cast<int>(ds->frames.size()));
+  const auto& objs = r->slam->objects().objects();
   ASSERT_GE(objs.size(), 1u);
   const MapObject* dominant = &objs[0];
   int total_obs = 0;
@@ -39,9 +43,7 @@ TEST(OfflineMapper, CabinetIsOneDominantStableObject) {
     const double change = ((h[i] - final_extent).cwiseAbs().array() / final_extent.array()).maxCoeff();
     EXPECT_LT(change, kMaxExtentChange) << "observation " << i;
   }
-  std::printf("cabinet: %d observations, extent %.2f x %.2f x %.2f m, %zu occupied voxels\n",
-              dominant->n_observations, final_extent.x(), final_extent.y(), final_extent.z(),
-              r->occupancy->num_occupied());
+  ::testing::Test::RecordProperty("occupied_voxels", static_cast<int>(r->slam->octomap().num_occupied()));
 }
 
 TEST(OfflineMapper, OpoMapOutputsLoadBack) {
@@ -154,20 +156,52 @@ TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {
   for (const auto& f : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << f.path();
 }
 
-TEST(OfflineMapper, ConfigRoundTripsAndRejectsANegativeFaceSupport) {
+TEST(OfflineMapper, ConfigRoundTripsAndRejectsBadKeysWithFileLineAndKey) {
   const fs::path dir = fs::path(::testing::TempDir()) / "map_cfg";
   fs::create_directories(dir);
-  OfflineMappingConfig c;
-  c.objects.min_normal_support = 2.0;  // always the smallest footprint
-  std::ofstream(dir / "used.yaml") << mapping_config_to_yaml(c);
-  const auto back = load_mapping_config((dir / "used.yaml").string());
-  ASSERT_TRUE(back.is_ok()) << back.status().message();
-  EXPECT_EQ(back->objects.min_normal_support, 2.0);
-  EXPECT_EQ(back->objects.sdf_margin_m, c.objects.sdf_margin_m);
-  std::ofstream(dir / "bad.yaml") << "objects:\n  min_normal_support: -0.5\n";
-  const auto bad = load_mapping_config((dir / "bad.yaml").string());
-  ASSERT_FALSE(bad.is_ok());
-  EXPECT_NE(bad.status().message().find("min_normal_support"), std::string::npos) << bad.status().message();
+  SimConfig c;
+  c.slam.objects.min_normal_support = 2.0;  // always the smallest footprint
+  c.slam.tracking.gate_m = {0.2, 0.1};
+  c.slam.tracking.level_stride = {8, 4};
+  c.slam.tracking.level_search_radius = {3, 2};
+  std::ofstream(dir / "used.yaml") << config_to_yaml(c);
+  SimConfig back;
+  ASSERT_TRUE(load_config_file((dir / "used.yaml").string(), &back).is_ok());
+  EXPECT_EQ(config_to_yaml(back), config_to_yaml(c));
+  EXPECT_EQ(back.slam.objects.min_normal_support, 2.0);
+  EXPECT_EQ(back.slam.tracking.gate_m, c.slam.tracking.gate_m);
+  struct Bad {
+    const char* yaml;
+    const char* where;  // file:line:col: key
+    const char* what;
+  };
+  for (const Bad& b : {Bad{"slam:\n  objects:\n    min_normal_support: -0.5\n", "bad.yaml:3:25: slam.objects.min_normal_support",
+                           "must be >= 0"},
+                       Bad{"slam:\n  tracking:\n    max_rnage_m: 4\n", "bad.yaml:3:5: slam.tracking.max_rnage_m", "unknown key"},
+                       Bad{"slam:\n  octomap:\n    pixel_stride: two\n", "bad.yaml:3:19: slam.octomap.pixel_stride",
+                           "expected an integer"},
+                       Bad{"sim:\n  sensor:\n    seed: -1\n", "bad.yaml:3:11: sim.sensor.seed", "expected an integer in [0,"},
+                       Bad{"slam:\n  tracking:\n    level_stride: [8, 4]\n", "bad.yaml:3:19: slam.tracking.level_stride",
+                           "one entry per gate_m level"},
+                       Bad{"active:\n  method: spiral\n", "bad.yaml:2:11: active.method", "expected one of opo|orbit"}}) {
+    std::ofstream(dir / "bad.yaml") << b.yaml;
+    SimConfig cfg;
+    const Status s = load_config_file((dir / "bad.yaml").string(), &cfg);
+    ASSERT_FALSE(s.is_ok()) << b.yaml;
+    EXPECT_TRUE(s.is_usage_error()) << s.message();
+    EXPECT_NE(s.message().find(b.where), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find(b.what), std::string::npos) << s.message();
+    std::ostringstream o, e;
+    EXPECT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--config", (dir / "bad.yaml").string(), "--out",
+                             (dir / "out").string()}, o, e), 2);
+    EXPECT_NE(e.str().find(b.where), std::string::npos) << e.str();
+  }
+}
+
+TEST(OfflineMapper, TheDefaultsAreTheRecordingsPreset) {
+  SimConfig preset;
+  ASSERT_TRUE(load_config_file(std::string(OPO_SOURCE_DIR) + "/config/tum_rgbd.yaml", &preset).is_ok());
+  EXPECT_EQ(config_to_yaml(preset), config_to_yaml(SimConfig()));
 }
 
 }  // namespace

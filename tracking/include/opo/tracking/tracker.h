@@ -10,13 +10,11 @@
 //      overlap / diverged), too large a jump from the prediction, degenerate geometry — that
 //      keeps the prediction instead and reports the frame as a fallback: the caller must not fold
 //      a fallback frame into its maps;
-//   4. object landmarks: a sliding window over the last poses, optimised with Ceres together with
-//      the relative-motion factors, where each mapped object's ellipsoid, projected with the
-//      dual-quadric projection of the planner's completeness factor, must match the object's 2-D
-//      box observed in the frame (see object_landmarks.h).
-// Own ICP rather than OpenCV's RgbdICPOdometry (frame-to-frame, tried: 0.65 m ATE on the cabinet
-// keyframes) or PCL registration (kd-tree per frame, heavy to compile): the model rendered at the
-// prediction gives frame-to-model association in O(pixels) with an explicit 3-D gate.
+//   4. structural references (with odometry, optional): the walls' directions as a yaw
+//      reference and their offsets as an x, y reference (docs/tracking.md).
+// Frame-to-model rather than frame-to-frame (OpenCV's RgbdICPOdometry) or kd-tree registration
+// (PCL): the model rendered at the prediction gives frame-to-model association in O(pixels)
+// with an explicit 3-D gate.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,6 +25,8 @@
 #include <vector>
 
 #include "opo/core/camera.h"
+#include "opo/core/config.h"
+#include "opo/core/status.h"
 #include "opo/perception/rgbd.h"
 
 namespace opo {
@@ -97,10 +97,6 @@ struct TrackerConfig {
   double manhattan_gate_rad = 0.013;      // 0.75 deg
   double manhattan_max_tilt_rad = 0.17;   // normals within ~10 deg of horizontal
   int manhattan_min_normals = 300;        // points of the planes used, at the finest stride
-  // > max_range_m: the structural yaw's points reach this far (the walls of a large room); else
-  // they are the ICP's. Measured with 8 m in the living room (README "Simulator"): better than the
-  // ICP's 5 m there, still worse than no structural yaw - left at 0.
-  double manhattan_max_range_m = 0.0;
   // Walls only: a plane measures the yaw only when it bounds the space seen so far - no more than
   // a few of the points of all frames (any surface, up to 7 m) lie beyond it
   // along its normal. A cabinet face, a sofa's back or a car's side has the floor or the room
@@ -121,8 +117,7 @@ struct TrackerConfig {
   // room a Kalman filter holds the camera's coordinate and the two walls' (low and high side)
   // with their covariance; a wall enters at the estimate plus its measured offset when first seen
   // (in the look-around at the known start pose for most), and every later measurement updates
-  // camera and wall. The camera's variance grows per frame by (process_per_m x its horizontal
-  // odometry travel)^2 + floor^2; a measurement's variance is manhattan_info_inflation x the
+  // camera and wall. The camera's variance grows per frame by floor^2; a measurement's variance is manhattan_info_inflation x the
   // offset's (points' scatter / n + lever^2 x the yaw's variance) + wall_position_floor_sigma_m^2.
   // Walls are fitted from points sampled to wall_position_range_m + 0.5 m and kept where their
   // depth on the wall's line is at most wall_position_range_m (no truncated noise), with the line's
@@ -130,7 +125,6 @@ struct TrackerConfig {
   // ICP. A measurement more than the gate from its stored wall is dropped, or replaces the wall
   // when it lies beyond it (the "wall" was a face the space seen had not yet passed).
   bool wall_position = false;
-  double wall_position_process_per_m = 0.0;
   double wall_position_process_floor_m = 0.001;
   double wall_position_floor_sigma_m = 0.003;
   double wall_position_range_m = 7.0;
@@ -140,15 +134,10 @@ struct TrackerConfig {
   // > 0: a point lying within this distance along its ray of a frozen surfel of the same
   // orientation adds no surfel (the surface is modelled; a drifted pose would copy it).
   double mature_guard_m = 0.0;
+  Status validate() const;
 };
-
-// For a camera with a good odometry prior at video rate (the simulator's robot at 10 Hz: the
-// prediction is within millimetres per frame): three levels, small gates and search windows
-// (about 3x less work than the defaults, which are tuned for 0.7 s keyframes without odometry),
-// surfels frozen after 10 observations, and the points' information capped at one point's
-// against the prior — measured in the simulator, larger caps let the ICP's noise-driven drift
-// win over the odometry (see README "Tracking").
-TrackerConfig tracker_config_with_odometry();
+void read_config(const yaml::Reader& r, TrackerConfig* c);
+void write_config(ConfigWriter& w, const TrackerConfig& c);
 
 // kOdometryOnly: with an odometry prior, a frame that overlaps the model too little for the ICP
 // (new ground: the arm swung to an unseen side) but does not contradict it (few points in the
@@ -195,9 +184,6 @@ class Tracker {
   TrackResult track(const RgbdFrame& frame, const PinholeCamera& camera,
                     const std::optional<Eigen::Isometry3d>& odometry_T_world_camera = std::nullopt,
                     const std::optional<Eigen::Isometry3d>& initial_T_world_camera = std::nullopt);
-
-  // Replaces the last estimate (after the landmark window moved it) before the next frame.
-  void correct_last_pose(const Eigen::Isometry3d& T_world_camera);
 
   std::size_t model_size() const;
   int frames() const;

@@ -1,0 +1,119 @@
+// The active object-mapping loop (paper Fig. 10): look around at the start pose while mapping,
+// then repeatedly pick the nearest unexplored object cluster, plan an observation of it (the
+// optimised whole-body plan or the orbiting baseline) against the OctoMap, and execute it while
+// mapping, until every cluster has been observed. Runs against any Robot; the SLAM is the
+// caller's ObjectSlam, which holds the maps afterwards (finalised).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "opo/active/robot.h"
+#include "opo/core/box.h"
+#include "opo/core/config.h"
+#include "opo/planning/distance_field.h"
+#include "opo/planning/planner.h"
+#include "opo/planning/planner_config.h"
+#include "opo/slam/object_slam.h"
+
+namespace opo {
+
+struct ActiveConfig {
+  PlanMethod method = PlanMethod::kOpo;
+  double look_around_turn_rad = 6.283185307179586;  // chassis turn in place at the start
+  int look_around_states = 73;
+  double look_around_min_duration_s = 30.0;  // slow turn: every object gets complete views
+  int max_targets = 10;                      // cap on plan / execute rounds
+  // A cluster whose centre lies in an observed target box inflated by this much is explored.
+  double explored_margin_m = 0.3;
+  // Occupied voxels lower than this are not obstacles for the planner: the floor's depth noise
+  // leaves speckle voxels just above it.
+  double obstacle_min_height_m = 0.15;
+  double obstacle_voxel_m = 0.05;            // the planner's distance field
+  double workspace_margin_m = 0.5;           // distance field beyond the workspace's sides
+  int cluster_min_observations = 2;          // objects shaping the clusters
+  int min_observations_for_target = 3;       // a target has one object seen this often
+  Status validate() const;
+};
+void read_config(const yaml::Reader& r, ActiveConfig* c);
+void write_config(ConfigWriter& w, const ActiveConfig& c);
+
+enum class ActivePhase { kLookAround, kObservation };
+
+struct ActiveFrame {
+  double t_s = 0.0;
+  ActivePhase phase = ActivePhase::kLookAround;
+  int round = -1;  // observation round, -1 during the look-around
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  // the pose mapped with
+  bool fallback = false;  // the tracker could not place the frame: not mapped
+  // true_pose | initialised | tracked | odometry_only | fallback, why it fell back, valid points
+  std::string tracking_status = "true_pose";
+  std::string tracking_failure;
+  int tracking_valid_points = 0;
+};
+
+struct ActiveTarget {
+  GravityBox cluster_box;  // the estimated cluster box the plan was made for
+  bool planned = false;
+  std::string status;      // "ok" or the planner's message
+  double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
+  int frames = 0;
+};
+
+struct ActiveRun {
+  std::vector<ActiveFrame> frames;
+  std::vector<ActiveTarget> targets;
+  double planning_time_s = 0.0, execution_time_s = 0.0, look_around_time_s = 0.0;
+  double chassis_path_length_m = 0.0;  // over the observation rounds
+  double wall_time_s = 0.0;
+};
+
+// The planner's world: the floor-to-ceiling box the distance field covers (the room).
+struct Workspace {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
+};
+
+class ActiveMapper {
+ public:
+  using Progress = std::function<void(const std::string& line)>;
+  // Called for every frame after SLAM, with its pose set to the one mapped with.
+  using FrameSink = std::function<Status(const RgbdFrame& frame, const ActiveFrame& record)>;
+
+  ActiveMapper(Robot& robot, ObjectSlam& slam, const ActiveConfig& config, const PlannerConfig& planner,
+               const Workspace& workspace, Progress progress = nullptr, FrameSink sink = nullptr);
+
+  // Runs the whole loop; the SLAM's maps are finalised at the end.
+  Result<ActiveRun> run();
+
+  // The chassis pose the robot believes it is at: from the last camera pose of the SLAM and the
+  // arm's encoders (the robot's own pose when it is localised, or before the first frame).
+  Eigen::Vector3d estimated_chassis() const;
+
+ private:
+  Status look_around();
+  // Plans for the nearest unexplored cluster and executes; false when none is left.
+  Result<bool> observe_next(int round);
+  const ObjectCluster* pick_target(const std::vector<ObjectCluster>& clusters, double* distance_m) const;
+  bool explored(const GravityBox& box) const;
+  bool confirmed(const ObjectCluster& c) const;
+  std::shared_ptr<const DistanceField> distance_field() const;
+  Result<Execution> execute(const Trajectory& traj, const Eigen::Vector3d& planned_from, double min_duration_s,
+                            ActivePhase phase, int round);
+  Status on_frame(RobotFrame& frame, ActivePhase phase, int round);
+  void say(const std::string& line) const;
+
+  Robot& robot_;
+  ObjectSlam& slam_;
+  ActiveConfig cfg_;
+  PlannerConfig planner_;
+  Workspace workspace_;
+  Progress progress_;
+  FrameSink sink_;
+  ActiveRun run_;
+  std::vector<GravityBox> explored_;
+};
+
+}  // namespace opo

@@ -1,0 +1,220 @@
+#include "opo/active/active_mapper.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "opo/core/config_fields.h"
+#include "opo/core/geometry.h"
+
+namespace opo {
+namespace {
+
+template <class C, class V>
+void visit_fields(C& c, V& v) {
+  v.choice("method", c.method, {"opo", "orbit"});
+  v("look_around_turn_rad", c.look_around_turn_rad, config::non_negative());
+  v("look_around_states", c.look_around_states, config::at_least(2));
+  v("look_around_min_duration_s", c.look_around_min_duration_s, config::non_negative());
+  v("max_targets", c.max_targets, config::non_negative());
+  v("explored_margin_m", c.explored_margin_m, config::non_negative());
+  v("obstacle_min_height_m", c.obstacle_min_height_m, config::non_negative());
+  v("obstacle_voxel_m", c.obstacle_voxel_m, config::in(0.01, 1.0));
+  v("workspace_margin_m", c.workspace_margin_m, config::non_negative());
+  v("cluster_min_observations", c.cluster_min_observations, config::non_negative());
+  v("min_observations_for_target", c.min_observations_for_target, config::at_least(1));
+}
+
+// Inside `b` grown by `margin` (horizontally: the point is taken at the box's height).
+bool inflated_contains(const GravityBox& b, const Eigen::Vector3d& p, double margin) {
+  return b.signed_distance(Eigen::Vector3d(p.x(), p.y(), b.center.z())) < margin;
+}
+
+Trajectory trajectory_from_configs(const std::vector<RobotConfig>& configs) {
+  Trajectory t;
+  for (const RobotConfig& c : configs) t.states.push_back(make_state(c, RobotConfig::Zero()));
+  return t;
+}
+
+}  // namespace
+
+OPO_CONFIG_IO(ActiveConfig, visit_fields)
+
+ActiveMapper::ActiveMapper(Robot& robot, ObjectSlam& slam, const ActiveConfig& config, const PlannerConfig& planner,
+                           const Workspace& workspace, Progress progress, FrameSink sink)
+    : robot_(robot), slam_(slam), cfg_(config), planner_(planner), workspace_(workspace),
+      progress_(std::move(progress)), sink_(std::move(sink)) {}
+
+void ActiveMapper::say(const std::string& line) const {
+  if (progress_) progress_(line);
+}
+
+Result<ActiveRun> ActiveMapper::run() {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (Status s = look_around(); !s) return s;
+  for (int round = 0; round < cfg_.max_targets; ++round) {
+    auto more = observe_next(round);
+    if (!more) return more.status();
+    if (!*more) break;
+  }
+  slam_.finalize();
+  run_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::move(run_);
+}
+
+Status ActiveMapper::look_around() {
+  say("look-around at the start pose");
+  RobotConfig start;
+  start.head<3>() = estimated_chassis();
+  start.tail<kNumJoints>() = robot_.joints();
+  std::vector<RobotConfig> cs;
+  for (int i = 0; i < cfg_.look_around_states; ++i) {
+    RobotConfig c = start;
+    c[2] += cfg_.look_around_turn_rad * i / std::max(1, cfg_.look_around_states - 1);
+    cs.push_back(c);
+  }
+  auto done = execute(trajectory_from_configs(cs), start.head<3>(), cfg_.look_around_min_duration_s,
+                      ActivePhase::kLookAround, -1);
+  if (!done) return done.status();
+  run_.look_around_time_s = done->execution_time_s;
+  return Status::ok();
+}
+
+const ObjectCluster* ActiveMapper::pick_target(const std::vector<ObjectCluster>& clusters, double* distance_m) const {
+  const ObjectCluster* best = nullptr;
+  *distance_m = 1e18;
+  const Eigen::Vector3d chassis = estimated_chassis();
+  for (const auto& c : clusters) {
+    if (explored(c.box) || !confirmed(c)) continue;
+    const double d = (c.box.center.head<2>() - chassis.head<2>()).norm();
+    if (d < *distance_m) {
+      *distance_m = d;
+      best = &c;
+    }
+  }
+  return best;
+}
+
+Result<bool> ActiveMapper::observe_next(int round) {
+  const std::vector<ObjectCluster> clusters = slam_.objects().clusters(cfg_.cluster_min_observations);
+  double distance_m = 0.0;
+  const ObjectCluster* best = pick_target(clusters, &distance_m);
+  if (!best) return false;
+  ActiveTarget rec;
+  rec.cluster_box = best->box;
+  {
+    std::ostringstream os;
+    os << "round " << round + 1 << ": target cluster at (" << best->box.center.x() << ", " << best->box.center.y()
+       << "), extent " << best->box.extent.x() << " x " << best->box.extent.y() << " x " << best->box.extent.z()
+       << " m, " << distance_m << " m away";
+    say(os.str());
+  }
+  explored_.push_back(best->box);
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(best->box);
+  const Eigen::Vector3d start = estimated_chassis();
+  req.start_pose = start;
+  req.start_joints = robot_.joints();
+  req.map = distance_field();
+  auto plan = plan_observation(robot_.kinematics(), req, planner_, cfg_.method);
+  if (!plan) {
+    rec.status = plan.status().message();
+    say("  planning failed: " + rec.status + "; the cluster is skipped");
+    run_.targets.push_back(rec);
+    return true;
+  }
+  rec.planned = true;
+  rec.status = "ok";
+  rec.planning_time_s = plan->planning_time_s;
+  auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
+  if (!done) return done.status();
+  rec.execution_time_s = done->execution_time_s;
+  rec.frames = done->frames;
+  rec.chassis_path_length_m = done->chassis_path_length_m;
+  run_.planning_time_s += rec.planning_time_s;
+  run_.execution_time_s += rec.execution_time_s;
+  run_.chassis_path_length_m += rec.chassis_path_length_m;
+  std::ostringstream os;
+  os << "  " << plan_method_name(cfg_.method) << " plan: " << plan->trajectory.size() << " states, planned in "
+     << rec.planning_time_s << " s, executed " << rec.execution_time_s << " s (" << rec.frames
+     << " frames), chassis path " << rec.chassis_path_length_m << " m";
+  say(os.str());
+  run_.targets.push_back(rec);
+  return true;
+}
+
+Eigen::Vector3d ActiveMapper::estimated_chassis() const {
+  const Eigen::Vector3d reported = robot_.chassis_pose();
+  if (robot_.localised() || slam_.trajectory().empty()) return reported;
+  RobotConfig q;
+  q.head<3>() = reported;
+  q.tail<kNumJoints>() = robot_.joints();
+  // Camera to base through the arm's encoders; the base follows from the SLAM's camera pose.
+  const Eigen::Isometry3d T_wb_reported = se2_to_se3(reported.x(), reported.y(), reported.z());
+  const Eigen::Isometry3d T_bc = T_wb_reported.inverse() * robot_.kinematics()->camera_pose(q);
+  const Eigen::Isometry3d T_wb = slam_.trajectory().back() * T_bc.inverse();
+  const double yaw = std::atan2(T_wb.linear()(1, 0), T_wb.linear()(0, 0));
+  return Eigen::Vector3d(T_wb.translation().x(), T_wb.translation().y(), reported.z() + wrap_angle(yaw - reported.z()));
+}
+
+bool ActiveMapper::confirmed(const ObjectCluster& c) const {
+  for (const auto& o : slam_.objects().objects())
+    if (o.n_observations >= cfg_.min_observations_for_target &&
+        std::find(c.object_ids.begin(), c.object_ids.end(), o.id) != c.object_ids.end())
+      return true;
+  return false;
+}
+
+bool ActiveMapper::explored(const GravityBox& box) const {
+  for (const GravityBox& e : explored_)
+    if (inflated_contains(e, box.center, cfg_.explored_margin_m) || inflated_contains(box, e.center, 0.0)) return true;
+  return false;
+}
+
+std::shared_ptr<const DistanceField> ActiveMapper::distance_field() const {
+  std::vector<Eigen::Vector3d> occ;
+  const double min_z = std::max(planner_.floor_clearance_m, cfg_.obstacle_min_height_m);
+  for (const Eigen::Vector3d& p : slam_.octomap().occupied_centers())
+    if (p.z() > min_z) occ.push_back(p);
+  if (occ.empty()) return nullptr;
+  const Eigen::Vector3d margin(cfg_.workspace_margin_m, cfg_.workspace_margin_m, 0.0);
+  return std::make_shared<DistanceField>(occ, workspace_.min - margin, workspace_.max + margin, cfg_.obstacle_voxel_m);
+}
+
+Result<Execution> ActiveMapper::execute(const Trajectory& traj, const Eigen::Vector3d& planned_from,
+                                        double min_duration_s, ActivePhase phase, int round) {
+  return robot_.execute(traj, planned_from, min_duration_s,
+                        [&](RobotFrame& f) { return on_frame(f, phase, round); });
+}
+
+Status ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, int round) {
+  const SlamStep step = slam_.process(frame.rgbd, robot_.camera(), frame.T_world_camera_odom);
+  ActiveFrame rec;
+  rec.t_s = frame.rgbd.timestamp_s;
+  rec.phase = phase;
+  rec.round = round;
+  rec.T_world_camera = step.T_world_camera;
+  rec.fallback = step.status == SlamFrameStatus::kFallback;
+  if (step.tracking) {
+    rec.tracking_status = track_status_name(step.tracking->status);
+    rec.tracking_failure = step.tracking->failure;
+    rec.tracking_valid_points = step.tracking->valid_points;
+  }
+  if (rec.fallback && slam_.counters().fallbacks <= 5)
+    say("  tracking fell back at t = " + std::to_string(rec.t_s) + " s: " + rec.tracking_failure);
+  frame.rgbd.T_world_camera = step.T_world_camera;
+  if (sink_) {
+    if (Status s = sink_(frame.rgbd, rec); !s) return s;
+  }
+  run_.frames.push_back(rec);
+  if (run_.frames.size() % 100 == 0) {
+    std::ostringstream os;
+    os << "  frame " << run_.frames.size() << " (t = " << rec.t_s << " s), " << slam_.objects().objects().size()
+       << " map objects";
+    say(os.str());
+  }
+  return Status::ok();
+}
+
+}  // namespace opo

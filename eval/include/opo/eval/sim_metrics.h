@@ -1,0 +1,43 @@
+// Metrics of a simulator run (paper Tables 1-3): object accuracy against the scene's truth,
+// path, motion time, self-observation and complete views, collisions, and the mapping poses'
+// ATE / RPE against the true camera trajectory.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "opo/core/json.h"
+#include "opo/eval/object_eval.h"
+#include "opo/sim/closed_loop.h"
+#include "opo/sim/scene.h"
+
+namespace opo {
+
+struct SimMetrics {
+  std::string scene, method;
+  MapScore score;
+  double chassis_path_length_m = 0, planning_time_s = 0, execution_time_s = 0, look_around_time_s = 0;
+  double self_observation_frame_rate = 0, complete_view_frame_rate = 0;
+  int observation_frames = 0, frames = 0;
+  int collision_frames = 0;  // chassis footprint inside a true object box (the simulator has no physics)
+  int floor_contact_frames = 0;  // an arm sphere or the camera through the floor
+  bool true_poses = true;
+  // Odometry-only camera trajectory against the truth (what tracking has to improve on).
+  double odometry_ate_rmse_m = 0, odometry_rpe_1s_trans_m = 0;
+  // The mapping poses (the tracker's, or the truth) against the truth: paper Table 3.
+  double ate_rmse_m = 0, ate_mean_m = 0, ate_median_m = 0, ate_max_m = 0, rpe_1s_trans_m = 0, rpe_1s_rot_deg = 0;
+  int tracking_fallbacks = 0, tracking_odometry_only = 0, tracking_structural_yaw = 0, tracking_wall_position = 0;
+};
+
+std::vector<LabelledBox> truth_boxes(const Scene& scene);
+std::vector<LabelledBox> estimated_boxes(const ObjectMap& objects);
+SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run);
+json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run);
+
+// One line per frame (header first): time, phase, round, the tracker's verdict and valid points,
+// the sensor model's pixel counts, robot pixels, image motion, target completeness, and the
+// mapping pose's and the odometry's translation errors against the truth. The failure reason is
+// the last column (free text without commas).
+std::string sim_frames_csv(const SimRun& run);
+
+}  // namespace opo

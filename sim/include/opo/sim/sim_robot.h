@@ -1,0 +1,83 @@
+// The simulated robot behind the Robot interface: it executes trajectories open loop from where
+// it truly is (chassis odometry drifting, arm encoders exact), renders each frame with the
+// Kinect-like sensor model, removes its own body from the depth (a self filter, as
+// robot_self_filter does on a real robot) and keeps the truth of every frame for evaluation.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "opo/active/robot.h"
+#include "opo/core/config.h"
+#include "opo/sim/executor.h"
+#include "opo/sim/renderer.h"
+#include "opo/sim/scene.h"
+#include "opo/sim/sensor.h"
+
+namespace opo {
+
+struct SimRobotConfig {
+  SensorModelConfig sensor;
+  ExecutorConfig executor;
+  // Depth pixels of the robot's own body, which the encoders and the robot model place exactly
+  // relative to the camera, are removed (grown by this many pixels for the model's edges).
+  bool self_filter = true;
+  int self_filter_padding_px = 2;
+  // The robot reports its true chassis pose as drift-free (mapping with the true poses).
+  bool localised = false;
+  Status validate() const;
+};
+void read_config(const yaml::Reader& r, SimRobotConfig* c);
+void write_config(ConfigWriter& w, const SimRobotConfig& c);
+void read_config(const yaml::Reader& r, SensorModelConfig* c);
+void write_config(ConfigWriter& w, const SensorModelConfig& c);
+void read_config(const yaml::Reader& r, ExecutorConfig* c);
+void write_config(ConfigWriter& w, const ExecutorConfig& c);
+
+// What really happened at one frame.
+struct SimTruthFrame {
+  RobotConfig config = RobotConfig::Zero();
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_world_camera_odom = Eigen::Isometry3d::Identity();  // chassis odometry + exact arm
+  SensorStats sensor;          // the sensor model's pixel counts (robot pixels, image motion, ...)
+  bool collision = false;      // the chassis footprint overlaps a true object box
+  bool floor_contact = false;  // an arm sphere reaches below the floor (z < r) or the camera below z = 0
+};
+
+class SimRobot : public Robot {
+ public:
+  SimRobot(const Scene& scene, const SimRobotConfig& config);
+
+  std::shared_ptr<const Kinematics> kinematics() const override { return kin_; }
+  const PinholeCamera& camera() const override { return scene_.robot.camera.intrinsics; }
+  JointVector joints() const override { return current_.tail<kNumJoints>(); }
+  // The true pose: a drift-free localisation when `localised`, otherwise used by the active loop
+  // only for the arm's base frame and the yaw's winding.
+  Eigen::Vector3d chassis_pose() const override { return current_.head<3>(); }
+  bool localised() const override { return cfg_.localised; }
+  Result<Execution> execute(const Trajectory& trajectory, const Eigen::Vector3d& planned_from, double min_duration_s,
+                            const RobotFrameHandler& on_frame) override;
+
+  const std::vector<SimTruthFrame>& truth() const { return truth_; }
+  double ms_render() const { return ms_render_; }
+  double ms_sensor() const { return ms_sensor_; }
+
+ private:
+  // The trajectory planned from `planned_from` moved rigidly to start where the robot is.
+  Trajectory moved_to_truth(Trajectory traj, const Eigen::Vector3d& planned_from) const;
+  SimTruthFrame truth_of(const ExecutedFrame& ef, const SensorStats& stats) const;
+
+  const Scene& scene_;
+  SimRobotConfig cfg_;
+  std::shared_ptr<Kinematics> kin_;
+  ChassisOdometry odom_;
+  Renderer renderer_;
+  std::vector<std::string> instance_labels_;  // the scene's class label per instance id
+  RobotConfig current_ = RobotConfig::Zero();
+  std::vector<SimTruthFrame> truth_;
+  double clock_ = 0.0, next_frame_t_ = 0.0, ms_render_ = 0.0, ms_sensor_ = 0.0;
+  double path_m_ = 0.0;  // the true chassis path since the start
+  std::uint64_t frame_index_ = 0;
+};
+
+}  // namespace opo

@@ -1,0 +1,137 @@
+#include "opo/sim/sim_robot.h"
+
+#include <chrono>
+
+#include "opo/core/config_fields.h"
+#include "opo/planning/plan_metrics.h"
+#include "opo/planning/timing.h"
+#include "opo/sim/robot_body.h"
+
+namespace opo {
+namespace {
+
+template <class C, class V>
+void visit_sensor(C& c, V& v) {
+  v("min_range_m", c.min_range_m, config::non_negative());
+  v("max_range_m", c.max_range_m, config::positive());
+  v.require(c.max_range_m > c.min_range_m, "max_range_m", "must exceed min_range_m");
+  v("noise_coeff_per_m", c.noise_coeff_per_m, config::non_negative());
+  v("dropout_cos", c.dropout_cos, config::in(0.0, 0.5));
+  v("exposure_s", c.exposure_s, config::non_negative());
+  v("blur_noisy_px", c.blur_noisy_px, config::non_negative());
+  v("blur_invalid_px", c.blur_invalid_px, config::non_negative());
+  v("report_truncated", c.report_truncated);
+  v("truncation_border_px", c.truncation_border_px, config::non_negative());
+  v("seed", c.seed);
+}
+
+template <class C, class V>
+void visit_executor(C& c, V& v) {
+  v("frame_rate_hz", c.frame_rate_hz, config::in(0.5, 60.0));
+  v("odom_translation_noise", c.odom_translation_noise, config::non_negative());
+  v("odom_yaw_noise_per_m", c.odom_yaw_noise_per_m, config::non_negative());
+  v("odom_yaw_noise_per_rad", c.odom_yaw_noise_per_rad, config::non_negative());
+  v("seed", c.seed);
+}
+
+template <class C, class V>
+void visit_sim_robot(C& c, V& v) {
+  v("sensor", c.sensor);
+  v("executor", c.executor);
+  v("self_filter", c.self_filter);
+  v("self_filter_padding_px", c.self_filter_padding_px, config::non_negative());
+}
+
+}  // namespace
+
+OPO_CONFIG_IO(SensorModelConfig, visit_sensor)
+OPO_CONFIG_IO(ExecutorConfig, visit_executor)
+OPO_CONFIG_IO(SimRobotConfig, visit_sim_robot)
+
+SimRobot::SimRobot(const Scene& scene, const SimRobotConfig& config)
+    : scene_(scene), cfg_(config), kin_(std::make_shared<Kinematics>(scene.robot)), odom_(scene.start, config.executor) {
+  renderer_.add_mesh(scene.room_mesh(), 0);
+  instance_labels_.push_back("");
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    renderer_.add_mesh(scene.objects[k].mesh_world, static_cast<std::uint16_t>(k + 1));
+    instance_labels_.push_back(scene.objects[k].label);
+  }
+  renderer_.commit();
+  current_.head<3>() = scene.start;
+  current_.tail<kNumJoints>() = scene.start_joints;
+}
+
+Trajectory SimRobot::moved_to_truth(Trajectory traj, const Eigen::Vector3d& planned_from) const {
+  const Eigen::Vector3d truth = current_.head<3>();
+  const double dyaw = truth.z() - planned_from.z();
+  if ((truth - planned_from).norm() < 1e-12) return traj;
+  const Eigen::Rotation2Dd R(dyaw);
+  for (StateVector& s : traj.states) {
+    const Eigen::Vector2d p = R * (s.head<2>() - planned_from.head<2>()) + truth.head<2>();
+    const Eigen::Vector2d v = R * s.segment<2>(3);
+    s.head<2>() = p;
+    s[2] += dyaw;
+    s.segment<2>(3) = v;
+  }
+  return traj;
+}
+
+SimTruthFrame SimRobot::truth_of(const ExecutedFrame& ef, const SensorStats& stats) const {
+  SimTruthFrame t;
+  t.config = ef.config_true;
+  t.T_world_camera = ef.T_world_camera_true;
+  t.T_world_camera_odom = ef.T_world_camera_odom;
+  t.sensor = stats;
+  for (const auto& o : scene_.objects) {
+    const Eigen::Vector3d c(ef.config_true.x(), ef.config_true.y(), std::min(0.1, o.truth.center.z()));
+    if (o.truth.signed_distance(c) < scene_.robot.chassis.footprint_radius_m) t.collision = true;
+  }
+  const KinematicState ks = kin_->compute(ef.config_true);
+  t.floor_contact = ks.T_world_camera.translation().z() < 0.0;
+  for (std::size_t i = 0; i < scene_.robot.spheres.size(); ++i)
+    t.floor_contact = t.floor_contact || sphere_through_floor(scene_.robot.spheres[i], ks.sphere_centers_world[i]);
+  return t;
+}
+
+Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::Vector3d& planned_from,
+                                    double min_duration_s, const RobotFrameHandler& on_frame) {
+  using Clock = std::chrono::steady_clock;
+  // Open loop from the true pose: the planned path moved by the estimate's error.
+  const Trajectory traj = moved_to_truth(trajectory, planned_from);
+  TimedTrajectory timing = time_parameterize(*kin_, traj);
+  if (timing.execution_time_s < min_duration_s && timing.execution_time_s > 0) {
+    const double k = min_duration_s / timing.execution_time_s;
+    for (double& t : timing.t_s) t *= k;
+    timing.execution_time_s = min_duration_s;
+  }
+  const std::vector<ExecutedFrame> frames =
+      execute_plan(*kin_, traj, timing, clock_, &next_frame_t_, cfg_.executor, &odom_);
+  clock_ += timing.execution_time_s;
+  Execution out;
+  out.execution_time_s = timing.execution_time_s;
+  const double path_before = path_m_;
+  const PinholeCamera& K = camera();
+  for (const ExecutedFrame& ef : frames) {
+    path_m_ += (ef.config_true.head<2>() - current_.head<2>()).norm();
+    current_ = ef.config_true;
+    auto tic = Clock::now();
+    const RenderOutput r = renderer_.render(K, ef.T_world_camera_true, robot_body_mesh(*kin_, ef.config_true), kRobotLabel);
+    ms_render_ += std::chrono::duration<double, std::milli>(Clock::now() - tic).count();
+    tic = Clock::now();
+    SensorStats st;
+    RobotFrame f;
+    f.rgbd = apply_sensor_model(r, K, ef.twist, cfg_.sensor, frame_index_++, ef.t_s, &st);
+    ms_sensor_ += std::chrono::duration<double, std::milli>(Clock::now() - tic).count();
+    if (cfg_.self_filter && st.robot_pixels > 0) remove_robot_pixels(r, cfg_.self_filter_padding_px, &f.rgbd);
+    f.rgbd.T_world_camera = ef.T_world_camera_true;  // the known start; the pose itself when localised
+    f.rgbd.instance_labels = instance_labels_;
+    f.T_world_camera_odom = ef.T_world_camera_odom;
+    truth_.push_back(truth_of(ef, st));
+    ++out.frames;
+    out.chassis_path_length_m = path_m_ - path_before;
+    if (Status s = on_frame(f); !s) return s;
+  }
+  return out;
+}
+
+}  // namespace opo

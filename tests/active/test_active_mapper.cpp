@@ -1,0 +1,187 @@
+// ActiveMapper against a fake Robot: two boxes in an empty world, depth ray-cast analytically,
+// the robot localised (it reports its true pose). The loop must look around first, then observe
+// the nearer cluster, then the farther one, and stop when both are explored.
+#include "opo/active/active_mapper.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "opo/core/geometry.h"
+#include "opo/robot/robot_model.h"
+
+namespace opo {
+namespace {
+
+constexpr double kTurnTol_rad = 1e-9;  // the look-around is an exact turn in place
+constexpr double kPoseTol_m = 1e-9;
+
+struct Box {
+  Eigen::Vector3d lo, hi;
+  std::string label;
+};
+
+// Executes every `stride`-th state exactly, and renders the boxes' depth and instance masks.
+class FakeRobot : public Robot {
+ public:
+  FakeRobot(const RobotModel& model, const std::vector<Box>& boxes, const RobotConfig& start)
+      : kin_(std::make_shared<Kinematics>(model)), camera_(model.camera.intrinsics), boxes_(boxes), current_(start) {}
+
+  std::shared_ptr<const Kinematics> kinematics() const override { return kin_; }
+  const PinholeCamera& camera() const override { return camera_; }
+  JointVector joints() const override { return current_.tail<kNumJoints>(); }
+  Eigen::Vector3d chassis_pose() const override { return current_.head<3>(); }
+  bool localised() const override { return true; }
+
+  Result<Execution> execute(const Trajectory& traj, const Eigen::Vector3d& planned_from, double,
+                            const RobotFrameHandler& on_frame) override {
+    executions.push_back(traj);
+    planned_from_.push_back(planned_from);
+    Execution out;
+    std::vector<std::size_t> executed;
+    for (std::size_t i = 0; i < traj.states.size(); i += kStride) executed.push_back(i);
+    if (!executed.empty() && executed.back() + 1 != traj.states.size()) executed.push_back(traj.states.size() - 1);
+    for (std::size_t i : executed) {
+      const RobotConfig q = state_config(traj.states[i]);
+      out.chassis_path_length_m += (q.head<2>() - current_.head<2>()).norm();
+      current_ = q;
+      RobotFrame f;
+      f.rgbd = render(kin_->camera_pose(q), clock_);
+      f.T_world_camera_odom = f.rgbd.T_world_camera;
+      clock_ += 0.1;
+      ++out.frames;
+      if (Status s = on_frame(f); !s) return s;
+    }
+    out.execution_time_s = 0.1 * out.frames;
+    return out;
+  }
+
+  std::vector<Trajectory> executions;
+  std::vector<Eigen::Vector3d> planned_from_;
+
+ private:
+  static constexpr std::size_t kStride = 3;
+
+  RgbdFrame render(const Eigen::Isometry3d& T_wc, double t) const {
+    const PinholeCamera& K = camera_;
+    RgbdFrame f;
+    f.timestamp_s = t;
+    f.T_world_camera = T_wc;
+    f.depth.width = f.color.width = K.width;
+    f.depth.height = f.color.height = K.height;
+    const std::size_t n = static_cast<std::size_t>(K.width) * K.height;
+    f.depth.depth_m.assign(n, 0.0f);
+    f.color.rgb.assign(3 * n, 128);
+    f.instance_mask.assign(n, 0);
+    f.instance_labels.push_back("");
+    for (const Box& b : boxes_) f.instance_labels.push_back(b.label);
+    const Eigen::Vector3d o = T_wc.translation();
+    for (int v = 0; v < K.height; ++v) {
+      for (int u = 0; u < K.width; ++u) {
+        const Eigen::Vector3d d_cam((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        const Eigen::Vector3d d = T_wc.linear() * d_cam;
+        double best = std::numeric_limits<double>::infinity();
+        int id = 0;
+        for (std::size_t k = 0; k < boxes_.size(); ++k) {
+          const double t_hit = hit(boxes_[k], o, d);
+          if (t_hit < best) {
+            best = t_hit;
+            id = static_cast<int>(k) + 1;
+          }
+        }
+        if (id == 0 || best > 8.0) continue;
+        const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+        f.depth.depth_m[i] = static_cast<float>(best);  // d_cam.z = 1: the ray parameter is the depth
+        f.instance_mask[i] = static_cast<std::uint16_t>(id);
+      }
+    }
+    return f;
+  }
+
+  // Slab test: the entry parameter of the ray o + t d into the box, or infinity.
+  static double hit(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-12) {
+        if (o[a] < b.lo[a] || o[a] > b.hi[a]) return t1;
+        continue;
+      }
+      double ta = (b.lo[a] - o[a]) / d[a], tb = (b.hi[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    return t0 <= t1 && t0 > 0.1 ? t0 : std::numeric_limits<double>::infinity();
+  }
+
+  std::shared_ptr<Kinematics> kin_;
+  PinholeCamera camera_;
+  std::vector<Box> boxes_;
+  RobotConfig current_;
+  double clock_ = 0.0;
+};
+
+TEST(ActiveMapper, LooksAroundThenObservesTheNearerClusterFirstAndStops) {
+  auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
+  ASSERT_TRUE(model.is_ok()) << model.status().message();
+  const std::vector<Box> boxes = {{{1.7, -0.3, 0.0}, {2.3, 0.3, 0.8}, "near_box"},
+                                  {{-3.8, -0.3, 0.0}, {-3.2, 0.3, 0.8}, "far_box"}};
+  RobotConfig start = RobotConfig::Zero();
+  start[3] = 1.5707963;
+  start[6] = 0.3;
+  FakeRobot robot(*model, boxes, start);
+  ObjectSlamConfig slam_cfg;
+  slam_cfg.track = false;  // the frames bring their poses
+  ObjectSlam slam(slam_cfg);
+  ActiveConfig cfg;
+  cfg.look_around_states = 37;
+  PlannerConfig planner;
+  planner.num_states = 120;
+  Workspace ws;
+  ws.min = Eigen::Vector3d(-6, -4, -0.2);
+  ws.max = Eigen::Vector3d(5, 4, 2.8);
+  int sunk = 0;
+  ActiveMapper mapper(robot, slam, cfg, planner, ws, nullptr, [&](const RgbdFrame&, const ActiveFrame&) {
+    ++sunk;
+    return Status::ok();
+  });
+  auto run = mapper.run();
+  ASSERT_TRUE(run.is_ok()) << run.status().message();
+
+  // 1. The look-around: a full turn in place from the start, planned from the start.
+  ASSERT_GE(robot.executions.size(), 1u);
+  const Trajectory& look = robot.executions[0];
+  ASSERT_EQ(look.size(), 37);
+  EXPECT_NEAR(state_config(look.states[36])[2] - state_config(look.states[0])[2], cfg.look_around_turn_rad, kTurnTol_rad);
+  EXPECT_NEAR((state_config(look.states[36]).head<2>() - start.head<2>()).norm(), 0.0, kPoseTol_m);
+  EXPECT_NEAR((robot.planned_from_[0] - start.head<3>()).norm(), 0.0, kPoseTol_m);
+
+  // 2. One round per cluster, nearest first, each planned from where the robot then was; then it stops.
+  ASSERT_EQ(run->targets.size(), 2u);
+  ASSERT_EQ(robot.executions.size(), 3u);
+  for (const ActiveTarget& t : run->targets) EXPECT_TRUE(t.planned) << t.status;
+  EXPECT_GT(run->targets[0].cluster_box.center.x(), 0.0);  // the near box at x = 2
+  EXPECT_LT(run->targets[1].cluster_box.center.x(), 0.0);  // the far box at x = -3.5
+  const Eigen::Vector3d end_first = state_config(robot.executions[1].states.back()).head<3>();
+  EXPECT_NEAR((robot.planned_from_[2] - end_first).norm(), 0.0, kPoseTol_m);  // localised: its own pose
+
+  // 3. Every frame went through the SLAM and the sink, in order, with its phase and round.
+  EXPECT_EQ(static_cast<int>(run->frames.size()), sunk);
+  EXPECT_EQ(slam.counters().frames, sunk);
+  EXPECT_EQ(run->frames.front().phase, ActivePhase::kLookAround);
+  EXPECT_EQ(run->frames.back().phase, ActivePhase::kObservation);
+  EXPECT_EQ(run->frames.back().round, 1);
+  EXPECT_EQ(run->frames.front().tracking_status, "true_pose");
+  for (std::size_t i = 1; i < run->frames.size(); ++i) EXPECT_GT(run->frames[i].t_s, run->frames[i - 1].t_s);
+
+  // 4. The map holds both objects, labelled by the masks' classes.
+  ASSERT_EQ(slam.objects().objects().size(), 2u);
+  std::vector<std::string> labels;
+  for (const auto& o : slam.objects().objects()) labels.push_back(o.label);
+  EXPECT_NE(std::find(labels.begin(), labels.end(), "near_box"), labels.end());
+  EXPECT_NE(std::find(labels.begin(), labels.end(), "far_box"), labels.end());
+}
+
+}  // namespace
+}  // namespace opo

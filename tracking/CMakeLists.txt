@@ -1,0 +1,4 @@
+# Camera tracking: frame-to-model ICP with the photometric term and the structural references.
+opo_add_module(tracking
+  SOURCES src/tracker.cpp src/tracker_config.cpp
+  PUBLIC_DEPS opo::perception)
