@@ -7,6 +7,7 @@
 #include "opo/apps/cli.h"
 #include "opo/perception/cloud.h"
 #include "opo/perception/segmentation.h"
+#include "support/record.h"
 
 namespace opo {
 namespace {
@@ -80,7 +81,7 @@ TEST(CliSegment, MosdThroughTheCommandLine) {
     sum += mean_best_match_iou(truth, labels) * ids.size();
     segments += static_cast<int>(ids.size());
   }
-  std::printf("opo segment on mOSD: mean best-match IoU over %d truth segments %.3f\n", segments, sum / segments);
+  test::record("summary", "opo segment on mOSD: mean best-match IoU over %d truth segments %.3f\n", segments, sum / segments);
   EXPECT_GE(sum / segments, kMinMeanIou);
 }
 

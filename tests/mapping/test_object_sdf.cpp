@@ -7,6 +7,7 @@
 
 #include "opo/core/geometry.h"
 #include "support/test_camera.h"
+#include "support/record.h"
 
 namespace opo {
 namespace {
@@ -128,7 +129,7 @@ TEST(ObjectSdf, AThinObjectKeepsItsSurfaceVoxels) {
   ObjectSdf sdf(truth, 0.02, 0.06, 0.4);
   integrate_views_around(truth, K, 24, 0.1, &sdf);
   const std::size_t n = sdf.surface_points().size();
-  std::printf("thin box: %zu surface voxels\n", n);
+  test::record("summary", "thin box: %zu surface voxels\n", n);
   EXPECT_GE(n, kMinThinSurfaceVoxels);
   GravityBox box;
   Ellipsoid ell;
@@ -215,7 +216,7 @@ TEST(ObjectSdf, TakesTheYawOfTheFacesFromAPartialView) {
   EXPECT_EQ(sdf.surface_normals().size(), sdf.surface_points().size());
   sdf.fit(&footprint_box, &ell, 0.02, 2.0, &from_faces);  // support above 1: always the footprint
   EXPECT_FALSE(from_faces);
-  std::printf("partial view: faces yaw error %.2f deg (support %.2f of %d normals), footprint yaw error %.2f deg\n",
+  test::record("summary", "partial view: faces yaw error %.2f deg (support %.2f of %d normals), footprint yaw error %.2f deg\n",
               quarter_turn_diff(faces_box.yaw_rad, truth.yaw_rad) / kDeg, faces.support, faces.normals,
               quarter_turn_diff(footprint_box.yaw_rad, truth.yaw_rad) / kDeg);
   EXPECT_LT(quarter_turn_diff(faces_box.yaw_rad, truth.yaw_rad), kFaceYawTolRad);
@@ -238,7 +239,7 @@ TEST(DominantNormalYaw, TheModeIsNotDraggedOffTheFaceByALopsidedScatter) {
   }
   const NormalYaw mode = dominant_normal_yaw(normals);
   const NormalYaw mean = dominant_normal_yaw(normals, 0.5236, 0.0524, 0.0);
-  std::printf("mode %.2f deg off, window mean %.2f deg off\n", quarter_turn_diff(mode.yaw_rad, yaw) / kDeg,
+  test::record("summary", "mode %.2f deg off, window mean %.2f deg off\n", quarter_turn_diff(mode.yaw_rad, yaw) / kDeg,
               quarter_turn_diff(mean.yaw_rad, yaw) / kDeg);
   EXPECT_LT(quarter_turn_diff(mode.yaw_rad, yaw), kModeTolRad);
   EXPECT_GT(quarter_turn_diff(mean.yaw_rad, yaw), kMeanDraggedRad);
@@ -293,7 +294,7 @@ TEST(ObjectSdf, FarNoisyViewsDoNotWashOutANearOne) {
     }
     rms[weighted] = face_rms_error(sdf, face_x, truth);
   }
-  std::printf("face RMS error: %.1f mm fused by inverse variance, %.1f mm with equal weights\n", 1e3 * rms[1],
+  test::record("summary", "face RMS error: %.1f mm fused by inverse variance, %.1f mm with equal weights\n", 1e3 * rms[1],
               1e3 * rms[0]);
   EXPECT_LT(rms[1], kFusedFaceRmsM);
   EXPECT_GT(rms[0], kEqualWeightsRmsM);

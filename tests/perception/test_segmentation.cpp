@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include "support/record.h"
 
 namespace opo {
 namespace {
@@ -40,14 +41,14 @@ TEST(Segmentation, MosdBestMatchIou) {
         if (t >= 20 && std::find(ids.begin(), ids.end(), t) == ids.end()) ids.push_back(t);
       n_gt = ids.size();
     }
-    std::printf("%-7s segments %2d (truth %zu), plane %s, mean best-match IoU %.3f (Euclidean "
+    test::record(name, "%-7s segments %2d (truth %zu), plane %s, mean best-match IoU %.3f (Euclidean "
                 "reference %.3f)\n", name, r.num_segments, n_gt, r.plane_found ? "yes" : "no", iou, iou_euclid);
     sum += iou * n_gt;
     sum_euclid += iou_euclid * n_gt;
     segments += static_cast<int>(n_gt);
   }
   const double mean = sum / segments;
-  std::printf("all five: mean best-match IoU over %d truth segments %.3f (Euclidean reference %.3f)\n",
+  test::record("summary", "all five: mean best-match IoU over %d truth segments %.3f (Euclidean reference %.3f)\n",
               segments, mean, sum_euclid / segments);
   EXPECT_GE(mean, kMinMeanIou);
 }

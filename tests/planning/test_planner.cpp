@@ -9,6 +9,7 @@
 #include "opo/planning/plan_metrics.h"
 #include "opo/planning/timing.h"
 #include "planning_test_util.h"
+#include "support/record.h"
 
 namespace opo {
 namespace {
@@ -50,7 +51,7 @@ TEST_P(PlannerBeatsOrbit, CompleteNoSelfObservationShorterPath) {
   req.target = ObservationTarget::from_box(test::make_box(1.0, -2.0, c.l, c.w, c.h, 0.3));
   const Evaluated opo = plan_and_evaluate(req, PlanMethod::kOpo);
   const Evaluated orbit = plan_and_evaluate(req, PlanMethod::kOrbit);
-  std::printf("%-6s opo: completeness %.3f self-obs %.3f path %.2f m exec %.1f s | orbit: "
+  test::record("summary", "%-6s opo: completeness %.3f self-obs %.3f path %.2f m exec %.1f s | orbit: "
               "completeness %.3f self-obs %.3f path %.2f m exec %.1f s\n",
               c.name, opo.metrics.completeness_rate, opo.metrics.self_observation_rate,
               opo.metrics.chassis_path_length_m, opo.metrics.execution_time_s,
@@ -87,7 +88,7 @@ TEST(Planner, PathBudgetHoldsALowLongObjectsLoopInsideTheOrbitsCircle) {
   PlannerConfig unlimited;
   unlimited.max_loop_length_orbit_ratio = 10.0;
   const Evaluated free_loop = plan_and_evaluate(req, PlanMethod::kOpo, unlimited);
-  std::printf("budget: path %.2f m, completeness %.3f | no budget: %.2f m, %.3f | orbit %.2f m\n",
+  test::record("summary", "budget: path %.2f m, completeness %.3f | no budget: %.2f m, %.3f | orbit %.2f m\n",
               opo.metrics.chassis_path_length_m, opo.metrics.completeness_rate,
               free_loop.metrics.chassis_path_length_m, free_loop.metrics.completeness_rate,
               orbit.metrics.chassis_path_length_m);
@@ -125,7 +126,7 @@ TEST(Planner, StartOffTheCircleApproachesFirst) {
   no_step.sigma_step_speed_mps = 0.0;
   no_step.sigma_step_nonholonomic_mps = 0.0;
   const Evaluated v = plan_and_evaluate(req, PlanMethod::kOpo, no_step);
-  std::printf("approach from (-4, -3): path %.2f m, sideways %.3f m | without the step factor: %.2f m, %.3f m\n",
+  test::record("summary", "approach from (-4, -3): path %.2f m, sideways %.3f m | without the step factor: %.2f m, %.3f m\n",
               e.metrics.chassis_path_length_m, e.metrics.chassis_sideways_m, v.metrics.chassis_path_length_m,
               v.metrics.chassis_sideways_m);
   EXPECT_LT(e.metrics.chassis_path_length_m, v.metrics.chassis_path_length_m);
@@ -180,7 +181,7 @@ TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
   no_repair.repair_iterations = 0;
   const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);
   const Evaluated after = plan_and_evaluate(req, PlanMethod::kOpo);
-  std::printf("repair: self-observation %.4f -> %.4f, completeness %.3f -> %.3f, LM iterations %d -> %d\n",
+  test::record("summary", "repair: self-observation %.4f -> %.4f, completeness %.3f -> %.3f, LM iterations %d -> %d\n",
               before.metrics.self_observation_rate, after.metrics.self_observation_rate,
               before.metrics.completeness_rate, after.metrics.completeness_rate, before.plan.solver.iterations,
               after.plan.solver.iterations);
@@ -272,6 +273,10 @@ TEST(Planner, RandomProblems) {
   // near the floor.
   constexpr double kFloorToleranceM = 0.02;
   constexpr double kLowestCameraM = 0.2;
+  // A floor under the share of fully successful plans (complete, no self-observation, no
+  // collision, camera above the floor); misses are mostly long approaches and approaches that
+  // cross a wall: there is no global path planner for the approach.
+  constexpr double kMinSuccessRate = 0.45;
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
@@ -312,7 +317,7 @@ TEST(Planner, RandomProblems) {
     lowest_camera = std::min(lowest_camera, m.min_camera_height_m);
     if (m.min_camera_height_m < min_camera_height) {
       ++low_camera;
-      std::printf("  camera low %3d: %.3f m, box %.2f x %.2f x %.2f, start %s, map %s, completeness %.3f\n", p,
+      test::record("camera_low_" + std::to_string(p), "camera low %3d: %.3f m, box %.2f x %.2f x %.2f, start %s, map %s, completeness %.3f\n", p,
                   m.min_camera_height_m, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
                   m.completeness_rate);
     }
@@ -320,18 +325,19 @@ TEST(Planner, RandomProblems) {
                          m.collision_count == 0 && m.min_camera_height_m >= min_camera_height;
     good += success;
     if (!success && ok - good <= 12) {
-      std::printf("  unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
+      test::record("unsuccessful_" + std::to_string(p), "unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
                   "self-obs %.3f collisions %d\n",
                   p, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
                   m.completeness_rate, m.self_observation_rate, m.collision_count);
     }
   }
-  std::printf("random problems: %d planned, %d infeasible; success (completeness >= %.2f, no "
+  test::record("summary", "random problems: %d planned, %d infeasible; success (completeness >= %.2f, no "
               "self-observation, no collision): %d / %d = %.1f%%; camera below %.2f m: %d\n",
               ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems,
               min_camera_height, low_camera);
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
+  EXPECT_GE(double(good) / kProblems, kMinSuccessRate);
   EXPECT_LE(low_camera, 3);
   EXPECT_GE(lowest_camera, kLowestCameraM);
 }

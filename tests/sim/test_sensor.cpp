@@ -13,6 +13,7 @@
 #include "opo/sim/renderer.h"
 #include "opo/sim/robot_body.h"
 #include "support/test_camera.h"
+#include "support/record.h"
 
 namespace opo {
 namespace {
@@ -197,7 +198,7 @@ TEST(Sensor, MappedBoxMatchesTheTruth) {
   ObjectMap map(oc);
   s.map_views_around(K, oc, &map);
   for (const auto& o : map.objects())
-    std::printf("object %s: centre %.3f %.3f %.3f extent %.3f %.3f %.3f yaw %.3f, %d observations\n", o.label.c_str(),
+    test::record("object_" + o.label, "object %s: centre %.3f %.3f %.3f extent %.3f %.3f %.3f yaw %.3f, %d observations\n", o.label.c_str(),
                 o.box.center.x(), o.box.center.y(), o.box.center.z(), o.box.extent.x(), o.box.extent.y(),
                 o.box.extent.z(), o.box.yaw_rad, o.n_observations);
   ASSERT_EQ(map.objects().size(), 1u);

@@ -20,6 +20,7 @@
 #include "opo/sim/sensor.h"
 #include "support/presets.h"
 #include "support/test_camera.h"
+#include "support/record.h"
 
 namespace opo {
 namespace {
@@ -171,7 +172,7 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   }
   EXPECT_GT(odom_err, 0.04);
   EXPECT_LT(err, odom_err);
-  std::printf("planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
+  test::record("summary", "planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
 }
 
 // The look-around's camera path in the bedroom at yaw (chassis turning in place), with its twist.
@@ -263,7 +264,7 @@ TEST(Tracker, WallsOnlyStructuralYawDoesNotTakeAFaceWithFloorBeyondIt) {
     return tracker.manhattan_frames();
   };
   const int all_frames = frames_measured(false), walls_frames = frames_measured(true);
-  std::printf("SUV rear from 3 m: %d frames measured with every plane, %d with walls only\n", all_frames, walls_frames);
+  test::record("summary", "SUV rear from 3 m: %d frames measured with every plane, %d with walls only\n", all_frames, walls_frames);
   EXPECT_GT(all_frames, 10);
   EXPECT_EQ(walls_frames, 0);
 }
@@ -275,7 +276,7 @@ TEST(Tracker, StructuralYawRemovesTheOdometrysYawDrift) {
   const TurnResult off = turn_with_yaw_drift(structural(false, false));
   const TurnResult all = turn_with_yaw_drift(structural(true, false));
   const TurnResult walls = turn_with_yaw_drift(structural(true, true));
-  std::printf("turn with 2 deg of yaw drift, final / rms deg (frames measured): off %.3f / %.3f, every plane %.3f / %.3f (%d), walls + Kalman %.3f / %.3f (%d)\n",
+  test::record("summary", "turn with 2 deg of yaw drift, final / rms deg (frames measured): off %.3f / %.3f, every plane %.3f / %.3f (%d), walls + Kalman %.3f / %.3f (%d)\n",
               off.final_deg, off.rms_deg, all.final_deg, all.rms_deg, all.frames_measured, walls.final_deg, walls.rms_deg, walls.frames_measured);
   EXPECT_EQ(off.frames_measured, 0);
   EXPECT_GT(off.final_deg, kDriftedYawMin);
@@ -333,7 +334,7 @@ TEST(Tracker, WallOffsetsRemoveTheOdometrysPositionDrift) {
   const PositionResult drift_off = drive_with_position_drift(off, kSidewaysDrift);
   const PositionResult drift_on = drive_with_position_drift(on, kSidewaysDrift);
   const PositionResult exact_on = drive_with_position_drift(on, 0.0);
-  std::printf("3 m drive with 7.5 cm of sideways drift, final / rms m (frames corrected): off %.4f / %.4f, walls' offsets %.4f / %.4f (%d); exact odometry with them %.4f / %.4f\n",
+  test::record("summary", "3 m drive with 7.5 cm of sideways drift, final / rms m (frames corrected): off %.4f / %.4f, walls' offsets %.4f / %.4f (%d); exact odometry with them %.4f / %.4f\n",
               drift_off.final_m, drift_off.rms_m, drift_on.final_m, drift_on.rms_m, drift_on.frames_corrected,
               exact_on.final_m, exact_on.rms_m);
   EXPECT_EQ(drift_off.frames_corrected, 0);
@@ -386,7 +387,7 @@ TEST(Tracker, AModelledSurfaceSeenAgainIsNotThickened) {
   unguarded.mature_guard_m = 0.0;
   const DriftBack with_guard = drift_back(guarded);
   const DriftBack without = drift_back(unguarded);
-  std::printf("drift back: %.4f m / %zu new surfels with the guard, %.4f m / %zu without\n", with_guard.error_m,
+  test::record("summary", "drift back: %.4f m / %zu new surfels with the guard, %.4f m / %zu without\n", with_guard.error_m,
               with_guard.model_growth, without.error_m, without.model_growth);
   // Measured: 10725 against 13842 (and 13184 without the guard even with exact odometry: the
   // sensor noise alone thickens the surfaces).
