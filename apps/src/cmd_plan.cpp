@@ -15,6 +15,15 @@
 namespace opo::apps {
 namespace {
 
+// The config as the common schema's planner section (opo sim --config reads it too).
+std::string planner_section_yaml(const PlannerConfig& c) {
+  ConfigWriter w;
+  w.begin_section("planner");
+  write_config(w, c);
+  w.end_section();
+  return w.str();
+}
+
 struct PlanOptions {
   std::string robot = std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml";
   std::string object;
@@ -114,7 +123,9 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
        std::vector<std::pair<std::string, std::string>>{{"plan.json", plan_json},
                                                         {"camera.tum", tum},
                                                         {"plan.png", std::string(png.begin(), png.end())},
-                                                        {"config_used.yaml", planner_config_to_yaml(cfg)}}) {
+                                                        {"config_used.yaml", "# opo plan " + std::string(kOpoVersion) +
+                                                                                 ": the planner configuration of this run (--config reads it)\n" +
+                                                                                 planner_section_yaml(cfg)}}) {
     if (Status s = write_file_atomic(dir + name, content); !s) return report_error(err, cmd, s);
   }
   out << "plan (" << plan_method_name(method) << "): completeness " << metrics.completeness_rate
@@ -144,7 +155,7 @@ Command make_plan_command() {
     sub->add_option("--method", o->method, "opo (optimised) or orbit (baseline)")
         ->check(CLI::IsMember({"opo", "orbit"}))->capture_default_str();
     sub->add_option("--states", o->states, "number of states N (default: config, 240)")->check(CLI::Range(8, 5000));
-    sub->add_option("--config", o->config, "planner YAML (keys: see config_used.yaml of any run)");
+    sub->add_option("--config", o->config, "config YAML: its planner section, or the planner's keys at the top level (see config_used.yaml of any run)");
     sub->add_option("--jacobians", o->jacobians, "analytic or numeric (central differences, reference)")
         ->check(CLI::IsMember({"analytic", "numeric"}));
     sub->add_option("--out", o->out, "output folder")->required();

@@ -62,7 +62,14 @@ OPO_CONFIG_IO(PlannerConfig, visit_planner)
 Result<PlannerConfig> parse_planner_config(const std::string& text, const std::string& source) {
   PlannerConfig c;
   try {
-    read_config(yaml::Reader::parse(text, source), &c);
+    const yaml::Reader r = yaml::Reader::parse(text, source);
+    // A config file of the common schema (slam, planner, active, sim): its planner section.
+    if (r.has("planner")) {
+      r.expect_map({"slam", "planner", "active", "sim"});
+      read_config(r.child("planner"), &c);
+    } else {
+      read_config(r, &c);
+    }
   } catch (const yaml::ConfigError& e) {
     return Status::parse_error(e.what());
   }

@@ -6,6 +6,8 @@
 
 #include "opo/apps/cli.h"
 #include "opo/core/json.h"
+#include "opo/planning/planner_config.h"
+#include "opo/sim/closed_loop.h"
 
 namespace opo {
 namespace {
@@ -42,6 +44,12 @@ TEST(CliPlan, WritesPlanCameraTrajectoryAndFigure) {
   const CliRun r = run({"plan", "--object", "2 1 0.4 0.3 1.0 0.6 0.8", "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(files_in(out), (std::vector<std::string>{"camera.tum", "config_used.yaml", "plan.json", "plan.png"}));
+  // config_used.yaml is the common schema's planner section: opo plan and opo sim read it back.
+  auto back = load_planner_config((out / "config_used.yaml").string());
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_EQ(planner_config_to_yaml(*back), planner_config_to_yaml(PlannerConfig()));
+  SimConfig sim;
+  EXPECT_TRUE(load_config_file((out / "config_used.yaml").string(), &sim).is_ok());
   auto j = json::load_file((out / "plan.json").string());
   ASSERT_TRUE(j.is_ok());
   EXPECT_EQ((*j)["method"], "opo");

@@ -41,3 +41,22 @@ TEST(PlannerConfig, ErrorsNameFileLineAndKey) {
 
 }  // namespace
 }  // namespace opo
+
+namespace opo {
+namespace {
+
+TEST(PlannerConfig, ReadsThePlannerSectionOfTheCommonSchema) {
+  auto c = parse_planner_config("slam:\n  track: false\nplanner:\n  num_states: 120\n", "all.yaml");
+  ASSERT_TRUE(c.is_ok()) << c.status().message();
+  EXPECT_EQ(c->num_states, 120);
+  auto bad = parse_planner_config("planner:\n  num_states: 120\nplaner: {}\n", "all.yaml");
+  ASSERT_FALSE(bad.is_ok());
+  EXPECT_NE(bad.status().message().find("all.yaml:3:1: planer: unknown key"), std::string::npos) << bad.status().message();
+  auto inner = parse_planner_config("planner:\n  num_sates: 120\n", "all.yaml");
+  ASSERT_FALSE(inner.is_ok());
+  EXPECT_NE(inner.status().message().find("all.yaml:2:3: planner.num_sates: unknown key"), std::string::npos)
+      << inner.status().message();
+}
+
+}  // namespace
+}  // namespace opo

@@ -101,6 +101,8 @@ struct PlannerConfig {
 
 void read_config(const yaml::Reader& r, PlannerConfig* c);
 void write_config(ConfigWriter& w, const PlannerConfig& c);
+// A planner YAML: the planner's keys at the top level, or a config file of the common schema
+// (sections slam, planner, active, sim), whose planner section is read.
 Result<PlannerConfig> load_planner_config(const std::string& path);
 Result<PlannerConfig> parse_planner_config(const std::string& text, const std::string& source);
 std::string planner_config_to_yaml(const PlannerConfig& c);
