@@ -14,4 +14,4 @@ echo
 echo "demo: finished in $(( $(date +%s) - start )) s."
 echo "  $OUT/report.md         Tables 1-3 (objects, travel and time, localisation: ours vs orbiting, the paper's numbers beside them), per object"
 echo "  $OUT/bedroom_top.png   top view: true boxes, both methods' boxes and paths"
-echo "  $OUT/opo/, $OUT/orbit/ metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, map.png, octomap.bt"
+echo "  $OUT/opo/, $OUT/orbit/ metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, config_used.yaml, map.png, octomap.bt"

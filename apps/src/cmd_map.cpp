@@ -90,13 +90,9 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   }
   if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
   // The recordings' preset, then the user's file (the slam section is used), then the flags.
-  SimConfig file_cfg;
-  auto preset = preset_config_path("tum_rgbd.yaml");
-  if (!preset) return report_error(err, cmd, preset.status());
-  for (const std::string& file : {*preset, o.config}) {
-    if (file.empty()) continue;
-    if (Status s = load_config_file(file, &file_cfg); !s) return report_error(err, cmd, s);
-  }
+  auto loaded = load_run_config("tum_rgbd.yaml", o.config);
+  if (!loaded) return report_error(err, cmd, loaded.status());
+  const SimConfig& file_cfg = *loaded;
   ObjectSlamConfig mcfg = file_cfg.slam;
   if (o.resolution > 0) mcfg.octomap.resolution_m = o.resolution;
   if (o.stride > 0) mcfg.octomap.pixel_stride = o.stride;

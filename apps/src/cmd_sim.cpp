@@ -90,13 +90,9 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   if (o.method == "opo" || o.method == "both") methods.push_back(PlanMethod::kOpo);
   if (o.method == "orbit" || o.method == "both") methods.push_back(PlanMethod::kOrbit);
   // The simulator's preset, then the user's file, then the flags.
-  SimConfig base;
-  auto preset = preset_config_path("sim.yaml");
-  if (!preset) return report_error(err, cmd, preset.status());
-  for (const std::string& file : {*preset, o.config}) {
-    if (file.empty()) continue;
-    if (Status s = load_config_file(file, &base); !s) return report_error(err, cmd, s);
-  }
+  auto loaded = load_run_config("sim.yaml", o.config);
+  if (!loaded) return report_error(err, cmd, loaded.status());
+  SimConfig base = *loaded;
   if (o.frame_rate_hz > 0) base.sim.executor.frame_rate_hz = o.frame_rate_hz;
   if (o.true_poses) base.slam.track = false;
   base.sim.sensor.seed = o.seed;

@@ -12,13 +12,23 @@ std::vector<Command> all_commands() { return {make_fk_command(), make_project_co
 
 const char* const kOpoVersion = OPO_VERSION;
 
-Result<std::string> preset_config_path(const std::string& name) {
+Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file) {
   std::error_code ec;
+  std::string preset_path;
   for (const std::filesystem::path& dir : {std::filesystem::path("config"), std::filesystem::path(OPO_CONFIG_DIR)}) {
-    const std::filesystem::path p = dir / name;
-    if (std::filesystem::is_regular_file(p, ec)) return p.string();
+    const std::filesystem::path p = dir / preset;
+    if (std::filesystem::is_regular_file(p, ec)) {
+      preset_path = p.string();
+      break;
+    }
   }
-  return Status::not_found("preset config '" + name + "' not found in ./config or " + OPO_CONFIG_DIR);
+  if (preset_path.empty()) return Status::not_found("preset config '" + preset + "' not found in ./config or " + OPO_CONFIG_DIR);
+  SimConfig c;
+  for (const std::string& file : {preset_path, user_file}) {
+    if (file.empty()) continue;
+    if (Status s = load_config_file(file, &c); !s) return s;
+  }
+  return c;
 }
 
 int report_error(std::ostream& err, const std::string& command, const Status& status) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "opo/core/status.h"
+#include "opo/sim/closed_loop.h"
 
 namespace opo::apps {
 
@@ -30,8 +31,9 @@ std::vector<Command> all_commands();
 // opo's version (CMake's project version), written into every config_used.yaml.
 extern const char* const kOpoVersion;
 
-// A named preset in config/: the working directory's config/ first, then the source tree's.
-Result<std::string> preset_config_path(const std::string& name);
+// The configuration of a run: the named preset of config/ (the working directory's config/
+// first, then the source tree's), then the user's file over it (when not empty).
+Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file);
 
 // Prints "opo CMD: message" and returns the exit code for the status (2 usage, 1 processing).
 int report_error(std::ostream& err, const std::string& command, const Status& status);

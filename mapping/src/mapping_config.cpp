@@ -6,10 +6,8 @@
 namespace opo {
 namespace {
 
-using config::at_least;
-using config::in;
-using config::non_negative;
-using config::positive;
+using namespace config;  // the ranges
+
 
 template <class C, class V>
 void visit_octomap(C& c, V& v) {

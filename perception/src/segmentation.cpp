@@ -89,10 +89,7 @@ double max_edge(const SegmentationConfig& c, float depth) {
 
 template <class C, class V>
 void visit_segmentation(C& c, V& v) {
-  using config::at_least;
-  using config::in;
-  using config::non_negative;
-  using config::positive;
+  using namespace config;  // the ranges
   v("neighbor_radius_m", c.neighbor_radius_m, positive());
   v("normal_window_px", c.normal_window_px, in(1, 10));
   v("normal_window_stride", c.normal_window_stride, at_least(1));

@@ -5,10 +5,8 @@
 namespace opo {
 namespace {
 
-using config::at_least;
-using config::in;
-using config::non_negative;
-using config::positive;
+using namespace config;  // the ranges
+
 
 template <class C, class V>
 void visit_tracker(C& c, V& v) {
