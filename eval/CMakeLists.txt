@@ -1,4 +1,4 @@
 # Metrics: boxes, object maps and trajectories against ground truth, and simulator runs.
 opo_add_module(eval
-  SOURCES src/box_metrics.cpp src/object_eval.cpp src/trajectory_metrics.cpp src/sim_metrics.cpp
+  SOURCES src/box_metrics.cpp src/object_eval.cpp src/trajectory_metrics.cpp src/sim_metrics.cpp src/recording_metrics.cpp
   PUBLIC_DEPS opo::sim)

@@ -15,7 +15,7 @@
 #include "opo/core/json.h"
 #include "opo/core/log.h"
 #include "opo/datasets/tum.h"
-#include "opo/eval/trajectory_metrics.h"
+#include "opo/eval/recording_metrics.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
 #include "opo/sim/closed_loop.h"
@@ -128,45 +128,12 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   // Tracking report: per-frame status, and the accuracy against ground truth when there is one.
   json::Json tracking = nullptr;
   if (tracked) {
-    json::Json frames = json::Json::array();
-    for (std::size_t i = 0; i < mapped->tracking.size(); ++i) {
-      const TrackResult& tr = mapped->tracking[i];
-      json::Json f = {{"t", stamps[i]}, {"status", track_status_name(tr.status)}, {"inlier_fraction", tr.inlier_fraction},
-                      {"rmse_m", tr.rmse_m}, {"valid_points", tr.valid_points}};
-      f["min_eigenvalue"] = tr.min_eigenvalue;
-      if (!tr.failure.empty()) f["failure"] = tr.failure;
-      frames.push_back(f);
-    }
-    tracking = {{"frames", mapped->tracking.size()},
-                {"fallback_frames", counts.fallbacks},
-                {"tracking_ms_per_frame", counts.ms_tracking / std::max<double>(1, mapped->tracking.size())},
-                {"per_frame", frames}};
     for (std::size_t i = 0; i < mapped->tracking.size(); ++i) {
       if (!mapped->tracking[i].ok()) log::warn(log::cat("tracking fell back at t = ", stamps[i], ": ", mapped->tracking[i].failure));
     }
-    if (ds->has_groundtruth) {
-      std::vector<double> gt_t;
-      std::vector<Eigen::Isometry3d> gt;
-      for (const auto& f : ds->frames) {
-        if (f.T_world_camera) {
-          gt_t.push_back(f.timestamp_s);
-          gt.push_back(*f.T_world_camera);
-        }
-      }
-      auto ate = absolute_trajectory_error(gt_t, gt, stamps, path);
-      if (ate) {
-        const RpeResult rpe = relative_pose_error(gt_t, gt, stamps, path, 1.0);
-        tracking["ate_rmse_m"] = ate->rmse_m;
-        tracking["ate_mean_m"] = ate->mean_m;
-        tracking["ate_median_m"] = ate->median_m;
-        tracking["ate_max_m"] = ate->max_m;
-        tracking["ate_pairs"] = ate->pairs;
-        tracking["rpe_1s_trans_rmse_m"] = rpe.trans_rmse_m;
-        tracking["rpe_1s_rot_rmse_deg"] = rpe.rot_rmse_deg;
-      } else {
-        log::warn("no ATE: " + ate.status().message());
-      }
-    }
+    std::string warning;
+    tracking = recording_tracking_json(*ds, *mapped, &warning);
+    if (!warning.empty()) log::warn(warning);
   }
   std::vector<Eigen::Vector3f> map_points;
   for (const auto& p : occ.occupied_centers()) map_points.push_back(p.cast<float>());

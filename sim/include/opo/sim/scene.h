@@ -1,4 +1,4 @@
-// Simulator scenes from YAML (schema in README "Scenes"); unknown keys are errors, every error
+// Simulator scenes from YAML (schema in docs/simulator.md); unknown keys are errors, every error
 // names the file, line and key.
 #pragma once
 

@@ -1,0 +1,57 @@
+#include "opo/eval/recording_metrics.h"
+
+#include <algorithm>
+
+#include "opo/eval/trajectory_metrics.h"
+
+namespace opo {
+namespace {
+
+json::Json per_frame_json(const std::vector<TrackResult>& tracking, const std::vector<double>& stamps) {
+  json::Json frames = json::Json::array();
+  for (std::size_t i = 0; i < tracking.size(); ++i) {
+    const TrackResult& tr = tracking[i];
+    json::Json f = {{"t", stamps[i]}, {"status", track_status_name(tr.status)}, {"inlier_fraction", tr.inlier_fraction},
+                    {"rmse_m", tr.rmse_m}, {"valid_points", tr.valid_points}};
+    f["min_eigenvalue"] = tr.min_eigenvalue;
+    if (!tr.failure.empty()) f["failure"] = tr.failure;
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+}  // namespace
+
+json::Json recording_tracking_json(const TumDataset& ds, const RecordingRun& run, std::string* warning) {
+  const ObjectSlam& slam = *run.slam;
+  const std::vector<double>& stamps = slam.timestamps_s();
+  json::Json tracking = {{"frames", run.tracking.size()},
+                         {"fallback_frames", slam.counters().fallbacks},
+                         {"tracking_ms_per_frame", slam.counters().ms_tracking / std::max<double>(1, run.tracking.size())},
+                         {"per_frame", per_frame_json(run.tracking, stamps)}};
+  if (!ds.has_groundtruth) return tracking;
+  std::vector<double> gt_t;
+  std::vector<Eigen::Isometry3d> gt;
+  for (const auto& f : ds.frames) {
+    if (f.T_world_camera) {
+      gt_t.push_back(f.timestamp_s);
+      gt.push_back(*f.T_world_camera);
+    }
+  }
+  auto ate = absolute_trajectory_error(gt_t, gt, stamps, slam.trajectory());
+  if (!ate) {
+    if (warning) *warning = "no ATE: " + ate.status().message();
+    return tracking;
+  }
+  const RpeResult rpe = relative_pose_error(gt_t, gt, stamps, slam.trajectory(), 1.0);
+  tracking["ate_rmse_m"] = ate->rmse_m;
+  tracking["ate_mean_m"] = ate->mean_m;
+  tracking["ate_median_m"] = ate->median_m;
+  tracking["ate_max_m"] = ate->max_m;
+  tracking["ate_pairs"] = ate->pairs;
+  tracking["rpe_1s_trans_rmse_m"] = rpe.trans_rmse_m;
+  tracking["rpe_1s_rot_rmse_deg"] = rpe.rot_rmse_deg;
+  return tracking;
+}
+
+}  // namespace opo
