@@ -55,7 +55,13 @@ std::vector<unsigned char> render_sim_png(const Scene& scene, const std::vector<
     std::vector<cv::Point> poly = {px(c[0].head<2>()), px(c[1].head<2>()), px(c[3].head<2>()), px(c[2].head<2>())};
     cv::polylines(img, poly, true, col, thick, cv::LINE_AA);
   };
-  cv::rectangle(img, px(scene.room_min), px(scene.room_max), cv::Scalar(60, 60, 60), 3);
+  if (scene.room_is_rectangle) {
+    cv::rectangle(img, px(scene.room_min), px(scene.room_max), cv::Scalar(60, 60, 60), 3);
+  } else {
+    std::vector<cv::Point> outline;
+    for (const Eigen::Vector2d& v : scene.room_polygon) outline.push_back(px(v));
+    cv::polylines(img, outline, true, cv::Scalar(60, 60, 60), 3);
+  }
   for (const auto& o : scene.objects) {
     draw_box(o.truth, cv::Scalar(60, 170, 60), 3);
     cv::putText(img, o.id, px(o.truth.center.head<2>()) + cv::Point(-20, 0), cv::FONT_HERSHEY_SIMPLEX, 0.4,

@@ -65,3 +65,66 @@ TEST(Scene, BadScenesNameTheProblem) {
 
 }  // namespace
 }  // namespace opo
+
+namespace opo {
+namespace {
+
+// An L-shaped room: the 6 x 5 m rectangle without its (x > 1, y > 0) quarter, given clockwise.
+std::string l_shaped(const std::string& bed_xyz, const std::string& start) {
+  return "name: l_room\nroom: {polygon: [[-3, -2.5], [-3, 2.5], [1, 2.5], [1, 0], [3, 0], [3, -2.5]], wall_height_m: 2.5}\n"
+         "objects:\n  - {id: bed, label: bed, mesh: meshes/aws_Bed_01/aws_Bed_01_visual.DAE, xyz: " + bed_xyz +
+         ", yaw_rad: 0.0}\nrobot: {config: robot/config/wam_diffdrive.yaml, start: " + start + "}\n";
+}
+
+Result<Scene> load_text(const std::string& yaml_text) {
+  const fs::path p = fs::path(OPO_DATASETS_DIR) / "scenes" / ".test_polygon_scene.yaml";
+  { std::ofstream(p) << yaml_text; }
+  auto r = load_scene(p.string());
+  fs::remove(p);
+  return r;
+}
+
+TEST(Scene, APolygonRoomHasWallsOnEveryEdgeAndKeepsObjectsAndStartInside) {
+  auto sc = load_text(l_shaped("[-1.2, 0.0, 0.0]", "[2.0, -1.5, 1.5708]"));
+  ASSERT_TRUE(sc.is_ok()) << sc.status().message();
+  EXPECT_FALSE(sc->room_is_rectangle);
+  EXPECT_EQ(sc->room_min, Eigen::Vector2d(-3, -2.5));
+  EXPECT_EQ(sc->room_max, Eigen::Vector2d(3, 2.5));
+  EXPECT_TRUE(sc->in_room({2.0, -1.0}));
+  EXPECT_FALSE(sc->in_room({2.0, 1.0}));  // the missing quarter
+  EXPECT_TRUE(sc->in_room({1.0, 1.0}));   // on the inner wall
+  // A camera in the lower right wing looking up (+y) sees the inner wall 1.5 m away, where a
+  // rectangular room would have its wall at 4 m.
+  constexpr double kWallTol_m = 0.02;
+  Renderer r;
+  r.add_mesh(sc->room_mesh(), 0);
+  r.commit();
+  const PinholeCamera K{525, 525, 319.5, 239.5, 640, 480};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // camera z along world +y, camera y down
+  T.translation() = Eigen::Vector3d(2.0, -1.5, 1.2);
+  const RenderOutput out = r.render(K, T);
+  EXPECT_NEAR(out.depth_m[240 * 640 + 320], 1.5, kWallTol_m);
+  // Objects and the start in the missing quarter are outside the room.
+  auto bad_object = load_text(l_shaped("[2.0, 1.3, 0.0]", "[-2.2, -1.8, 0.0]"));
+  ASSERT_FALSE(bad_object.is_ok());
+  EXPECT_NE(bad_object.status().message().find("reaches outside the room"), std::string::npos) << bad_object.status().message();
+  auto bad_start = load_text(l_shaped("[-1.2, 0.0, 0.0]", "[2.0, 1.5, 0.0]"));
+  ASSERT_FALSE(bad_start.is_ok());
+  EXPECT_NE(bad_start.status().message().find("the start pose is outside the room"), std::string::npos);
+}
+
+TEST(Scene, BadPolygonsNameTheProblem) {
+  const std::string bowtie = "room: {polygon: [[-3, -2], [3, 2], [3, -2], [-3, 2]]}";
+  const std::string tiny_edge = "room: {polygon: [[-3, -2], [3, -2], [3, 2], [3, 2.05], [-3, 2]]}";
+  const std::string both = "room: {min: [-3, -2], max: [3, 2], polygon: [[-3, -2], [3, -2], [3, 2]]}";
+  const std::string base = bundled();
+  const std::string rect = "room: {min: [-3.0, -2.5], max: [3.0, 2.5], wall_height_m: 2.5}";
+  EXPECT_NE(error_for(with(base, rect, bowtie)).find("the polygon crosses itself"), std::string::npos);
+  EXPECT_NE(error_for(with(base, rect, tiny_edge)).find("room.polygon[2]: the edge to the next vertex is shorter than 0.1 m"),
+            std::string::npos);
+  EXPECT_NE(error_for(with(base, rect, both)).find("either polygon or min and max"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace opo

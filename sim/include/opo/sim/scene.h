@@ -27,15 +27,21 @@ struct SceneObject {
 
 struct Scene {
   std::string name;
-  Eigen::Vector2d room_min = Eigen::Vector2d::Zero(), room_max = Eigen::Vector2d::Zero();
+  // The room's floor outline, counter-clockwise: a rectangle given as min / max, or any simple
+  // polygon (an L-shape, a room at an angle to the world's axes). Walls stand on every edge.
+  std::vector<Eigen::Vector2d> room_polygon;
+  bool room_is_rectangle = true;  // given as min / max (axis-aligned)
+  Eigen::Vector2d room_min = Eigen::Vector2d::Zero(), room_max = Eigen::Vector2d::Zero();  // bounding box
   double wall_height_m = 2.5;
   std::vector<SceneObject> objects;
   std::string robot_config_path;
   RobotModel robot;
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  // x, y, yaw
   JointVector start_joints = JointVector::Zero();
-  // Floor and four walls as meshes (instance id 0 when rendered).
+  // Floor and walls as meshes (instance id 0 when rendered).
   TriangleMesh room_mesh() const;
+  // Inside the floor outline (on an edge counts as inside).
+  bool in_room(const Eigen::Vector2d& p) const;
 };
 
 // Relative paths (mesh, robot config) are looked up from the scene file's folder, then its
