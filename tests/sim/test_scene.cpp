@@ -128,3 +128,45 @@ TEST(Scene, BadPolygonsNameTheProblem) {
 
 }  // namespace
 }  // namespace opo
+
+#include "opo/sim/scene_check.h"
+
+namespace opo {
+namespace {
+
+TEST(SceneCheck, TheBundledScenesAreValid) {
+  for (const char* name : {"bedroom", "living_room", "suv", "bed_only"}) {
+    auto sc = load_scene(std::string(OPO_DATASETS_DIR) + "/scenes/" + name + ".yaml");
+    ASSERT_TRUE(sc.is_ok()) << sc.status().message();
+    const Status s = check_scene(*sc);
+    EXPECT_TRUE(s.is_ok()) << name << ": " << s.message();
+  }
+}
+
+TEST(SceneCheck, BrokenScenesNameTheRuleAndTheObject) {
+  const std::string chair = "  - {id: chair, label: chair, mesh: meshes/aws_ChairA_01/aws_ChairA_01_visual.DAE, xyz: ";
+  const std::string base = bundled();  // bed_only: the bed at (0.5, 0), the start at (-2.2, -1.8)
+  const std::string robot_line = "robot: {config:";
+  auto check = [](const std::string& text) {
+    auto sc = load_text(text);
+    EXPECT_TRUE(sc.is_ok()) << sc.status().message();
+    return sc.is_ok() ? check_scene(*sc).message() : std::string();
+  };
+  // A chair inside the bed.
+  EXPECT_NE(check(with(base, robot_line, chair + "[0.5, 0.0, 0.0], yaw_rad: 0.3}\n" + robot_line))
+                .find("objects 'bed' and 'chair' overlap"),
+            std::string::npos);
+  // The start a hand's width from a wall: the chassis has no clearance.
+  EXPECT_NE(check(with(base, "start: [-2.2, -1.8, -0.9]", "start: [-2.65, -1.8, -0.9]")).find("the start pose leaves"),
+            std::string::npos);
+  // Two rooms joined by a corridor narrower than the chassis: the chair in the far room.
+  const std::string two_rooms =
+      "name: two_rooms\nroom: {polygon: [[-3, -2.5], [0, -2.5], [0, -0.2], [1, -0.2], [1, -2.5], [4, -2.5], [4, 2.5], "
+      "[1, 2.5], [1, 0.2], [0, 0.2], [0, 2.5], [-3, 2.5]]}\nobjects:\n" + chair +
+      "[3.0, 0.0, 0.0], yaw_rad: 0.0}\nrobot: {config: robot/config/wam_diffdrive.yaml, start: [-1.5, 0.0, 0.0]}\n";
+  const std::string e = check(two_rooms);
+  EXPECT_NE(e.find("object 'chair' (cluster 'chair') is not reachable"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace opo
