@@ -36,6 +36,7 @@ opo_add_test(test_mapping_object_sdf mapping/test_object_sdf.cpp opo::mapping op
 opo_add_test(test_mapping_object_map mapping/test_object_map.cpp opo::mapping opo::datasets)
 opo_add_test(test_sim_renderer sim/test_renderer.cpp opo::sim)
 opo_add_test(test_sim_scene sim/test_scene.cpp opo::sim)
+opo_add_test(test_sim_scene_generator sim/test_scene_generator.cpp opo::sim)
 opo_add_test(test_eval_box_metrics eval/test_box_metrics.cpp opo::eval)
 opo_add_test(test_sim_robot_body sim/test_robot_body.cpp opo::sim)
 opo_add_test(test_sim_sensor sim/test_sensor.cpp opo::sim opo::eval)

@@ -64,9 +64,16 @@ Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, con
 
 int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   const std::string cmd = "sim";
-  auto path = resolve_scene(o.scene);
-  if (!path) return report_error(err, cmd, path.status());
-  auto scene = load_scene(*path);
+  Result<std::string> path = o.scene;
+  Result<Scene> scene = Status::internal("no scene");
+  if (auto generated = generated_scene(o.scene)) {  // generated:N, in memory
+    if (!*generated) return report_error(err, cmd, generated->status());
+    scene = parse_scene(**generated, o.scene, OPO_DEFAULT_DATASETS_DIR);
+  } else {
+    path = resolve_scene(o.scene);
+    if (!path) return report_error(err, cmd, path.status());
+    scene = load_scene(*path);
+  }
   if (!scene) return report_error(err, cmd, scene.status());
   if (o.describe) {
     out << "scene " << scene->name << " (" << *path << "): room " << scene->room_min.transpose() << " .. "
@@ -173,7 +180,7 @@ Command make_sim_command() {
   Command c;
   c.setup = [o](CLI::App& app) {
     CLI::App* sub = app.add_subcommand("sim", "Closed-loop active object mapping in the simulator: opo vs orbiting");
-    sub->add_option("--scene", o->scene, "bundled scene name (bedroom, living_room, suv) or a scene YAML file")->required();
+    sub->add_option("--scene", o->scene, "bundled scene name (bedroom, living_room, suv), a scene YAML file, or generated:N (opo scene generate --seed N)")->required();
     sub->add_option("--method", o->method, "opo, orbit or both (default both)")
         ->check(CLI::IsMember({"opo", "orbit", "both"}));
     sub->add_option("--out", o->out, "output folder");

@@ -4,11 +4,12 @@
 #include <ostream>
 
 #include "opo/apps/cli.h"
+#include "opo/sim/scene_generator.h"
 
 namespace opo::apps {
 
 std::vector<Command> all_commands() { return {make_fk_command(), make_project_command(), make_plan_command(),
-          make_segment_command(), make_map_command(), make_sim_command()}; }
+          make_segment_command(), make_map_command(), make_sim_command(), make_scene_command()}; }
 
 const char* const kOpoVersion = OPO_VERSION;
 
@@ -29,6 +30,16 @@ Result<SimConfig> load_run_config(const std::string& preset, const std::string& 
     if (Status s = load_config_file(file, &c); !s) return s;
   }
   return c;
+}
+
+std::optional<Result<std::string>> generated_scene(const std::string& name) {
+  const std::string prefix = "generated:";
+  if (name.rfind(prefix, 0) != 0) return std::nullopt;
+  const std::string n = name.substr(prefix.size());
+  if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos || n.size() > 18)
+    return Result<std::string>(Status::invalid_argument("--scene: expected generated:N with a seed N >= 0, got '" + name + "'"));
+  return generate_scene_yaml(std::stoull(n), SceneGeneratorConfig(), OPO_DEFAULT_DATASETS_DIR,
+                             std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
 }
 
 int report_error(std::ostream& err, const std::string& command, const Status& status) {

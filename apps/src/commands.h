@@ -5,6 +5,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,7 @@ Command make_plan_command();
 Command make_segment_command();
 Command make_map_command();
 Command make_sim_command();
+Command make_scene_command();
 
 std::vector<Command> all_commands();
 
@@ -34,6 +36,10 @@ extern const char* const kOpoVersion;
 // The configuration of a run: the named preset of config/ (the working directory's config/
 // first, then the source tree's), then the user's file over it (when not empty).
 Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file);
+
+// A generated scene's YAML: "generated:N" -> seed N (the generator's defaults, the bundled
+// meshes and robot); nullopt when `name` is not of that form.
+std::optional<Result<std::string>> generated_scene(const std::string& name);
 
 // Prints "opo CMD: message" and returns the exit code for the status (2 usage, 1 processing).
 int report_error(std::ostream& err, const std::string& command, const Status& status);

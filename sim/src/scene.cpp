@@ -116,9 +116,13 @@ bool Scene::in_room(const Eigen::Vector2d& p) const {
 Result<Scene> load_scene(const std::string& path) {
   auto text = read_text_file(path);
   if (!text) return Status(text.status().code(), "scene: " + text.status().message());
-  const fs::path dir = fs::path(path).parent_path();
+  return parse_scene(*text, path, fs::path(path).parent_path().string());
+}
+
+Result<Scene> parse_scene(const std::string& text, const std::string& source, const std::string& base_dir) {
+  const fs::path dir(base_dir);
   try {
-    const yaml::Reader r = yaml::Reader::parse(*text, path);
+    const yaml::Reader r = yaml::Reader::parse(text, source);
     r.expect_map({"name", "room", "objects", "robot"});
     Scene sc;
     sc.name = r.get_string("name");

@@ -190,3 +190,27 @@ TEST(SimMetrics, FramesShowingTheRobotAreCountedAsSelfObservation) {
 
 }  // namespace
 }  // namespace opo
+
+namespace opo {
+namespace {
+
+TEST(CliScene, GenerateWritesTheSceneThatGeneratedNLoads) {
+  const fs::path out = fs::path(::testing::TempDir()) / ("opo_generated_" + std::to_string(::getpid()) + ".yaml");
+  std::ostringstream o, e;
+  ASSERT_EQ(apps::run_cli({"scene", "generate", "--seed", "5", "--out", out.string()}, o, e), 0) << e.str();
+  std::ostringstream from_file, from_memory, e2, e3;
+  ASSERT_EQ(apps::run_cli({"sim", "--scene", out.string(), "--describe"}, from_file, e2), 0) << e2.str();
+  ASSERT_EQ(apps::run_cli({"sim", "--scene", "generated:5", "--describe"}, from_memory, e3), 0) << e3.str();
+  // The same objects and boxes (the first line names the source).
+  const std::string a = from_file.str(), b = from_memory.str();
+  EXPECT_EQ(a.substr(a.find('\n')), b.substr(b.find('\n')));
+  std::ostringstream o4, e4;
+  EXPECT_EQ(apps::run_cli({"sim", "--scene", "generated:-3", "--describe"}, o4, e4), 2);
+  EXPECT_NE(e4.str().find("expected generated:N"), std::string::npos) << e4.str();
+  std::ostringstream o5, e5;
+  EXPECT_EQ(apps::run_cli({"scene", "generate", "--out", out.string()}, o5, e5), 2);  // --seed is required
+  fs::remove(out);
+}
+
+}  // namespace
+}  // namespace opo

@@ -47,5 +47,7 @@ struct Scene {
 // Relative paths (mesh, robot config) are looked up from the scene file's folder, then its
 // parent and grandparent (so datasets/scenes/x.yaml can name meshes/... and robot/config/...).
 Result<Scene> load_scene(const std::string& path);
+// The same from YAML text; `source` names it in messages, relative paths start at base_dir.
+Result<Scene> parse_scene(const std::string& text, const std::string& source, const std::string& base_dir);
 
 }  // namespace opo

@@ -1,0 +1,34 @@
+// Generated scenes (issue 28): a room of 6-18 m per side at any angle to the world frame
+// (sometimes L-shaped), 1-6 clusters of furniture from the vendored meshes at any yaw (a single
+// piece, a table with chairs, a desk with its chair, a pair of nightstands), and the robot at a
+// random free pose facing any way. A seed gives one scene, byte for byte; only scenes that pass
+// check_scene are returned (the generator draws again until one does).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "opo/core/config.h"
+#include "opo/core/status.h"
+
+namespace opo {
+
+struct SceneGeneratorConfig {
+  double min_side_m = 6.0, max_side_m = 18.0;  // the room's bounding rectangle
+  double l_shape_probability = 0.3;            // a corner cut out of the rectangle
+  int min_clusters = 1, max_clusters = 6;
+  double scale_jitter = 0.1;                   // meshes scaled by 1 +- this
+  int max_attempts = 100;                      // draws of the layout before giving up
+  Status validate() const;
+};
+void read_config(const yaml::Reader& r, SceneGeneratorConfig* c);
+void write_config(ConfigWriter& w, const SceneGeneratorConfig& c);
+// Reads a generator YAML (these keys at the top level) into *c; errors name file:line:key.
+Status load_generator_config(const std::string& path, SceneGeneratorConfig* c);
+
+// The scene as YAML (the scene schema; mesh and robot paths absolute, from `datasets_dir` and
+// `robot_config`), named "generated_<seed>".
+Result<std::string> generate_scene_yaml(std::uint64_t seed, const SceneGeneratorConfig& config,
+                                        const std::string& datasets_dir, const std::string& robot_config);
+
+}  // namespace opo
