@@ -21,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Piece {
-  std::string label, mesh;  // mesh relative to the datasets folder
+  std::string label, mesh;  // mesh relative to the datasets folder, or absolute
+  double scale_min = 0.0, scale_max = 0.0;  // a user's mesh: its scale range (0: the jitter)
 };
 const std::map<std::string, Piece>& pieces() {
   static const std::map<std::string, Piece> p = {
@@ -54,9 +55,16 @@ class Generator {
       : rng_(seed), cfg_(cfg), datasets_(std::move(datasets)), robot_(std::move(robot)), seed_(seed) {}
 
   Result<std::string> run() {
-    for (const auto& [name, p] : pieces()) {
+    pieces_ = pieces();
+    for (std::size_t k = 0; k < cfg_.meshes.size(); ++k) {
+      const GeneratorMesh& m = cfg_.meshes[k];
+      const std::string name = "user_" + std::to_string(k + 1);
+      pieces_[name] = {m.label, fs::absolute(m.mesh).string(), m.scale_min, m.scale_max};
+      user_pieces_.push_back(name);
+    }
+    for (const auto& [name, p] : pieces_) {
       auto mesh = load_mesh((fs::path(datasets_) / p.mesh).string());
-      if (!mesh) return mesh.status();
+      if (!mesh) return Status(mesh.status().code(), "generator mesh '" + p.mesh + "': " + mesh.status().message());
       const GravityBox b = mesh_box(*mesh, Eigen::Vector3d::Zero(), 0.0);
       footprints_[name] = {b.extent, b.center};
     }
@@ -93,7 +101,8 @@ class Generator {
     auto ext = [&](const std::string& piece) { return footprints_[piece].extent; };
     if (kind == 0) {  // a single piece
       static const char* singles[] = {"bed", "sofa", "coffee_table", "nightstand", "armchair", "table"};
-      out.push_back({singles[integer(0, 5)], {0, 0}, 0.0, 1.0});
+      const int pick = integer(0, 5 + static_cast<int>(user_pieces_.size()));
+      out.push_back({pick < 6 ? std::string(singles[pick]) : user_pieces_[static_cast<std::size_t>(pick - 6)], {0, 0}, 0.0, 1.0});
     } else if (kind == 1) {  // a table with 1-4 chairs around it
       out.push_back({"table", {0, 0}, 0.0, 1.0});
       const Eigen::Vector3d t = ext("table"), c = ext("chair");
@@ -138,13 +147,15 @@ class Generator {
       const Eigen::Rotation2Dd R(yaw);
       for (const Placed& p : cluster(cid)) {
         const Footprint& f = footprints_[p.piece];
-        const double scale = 1.0 + uniform(-cfg_.scale_jitter, cfg_.scale_jitter);
+        const Piece& piece = pieces_.at(p.piece);
+        const double scale = piece.scale_max > 0 ? uniform(piece.scale_min, piece.scale_max)
+                                                 : 1.0 + uniform(-cfg_.scale_jitter, cfg_.scale_jitter);
         const double object_yaw = wrap_angle(yaw + p.yaw);
         // The box centre at c + R p.centre: the mesh origin is the box centre minus its offset.
         const Eigen::Vector2d centre = c + R * p.centre;
         const Eigen::Vector2d origin = centre - Eigen::Rotation2Dd(object_yaw) * (scale * f.offset.head<2>());
-        os << "  - {id: " << p.piece << "_" << ++n << ", label: " << pieces().at(p.piece).label << ", mesh: "
-           << (fs::path(datasets_) / pieces().at(p.piece).mesh).string() << ", xyz: [" << format_double(origin.x())
+        os << "  - {id: " << p.piece << "_" << ++n << ", label: " << piece.label << ", mesh: \""
+           << (fs::path(datasets_) / piece.mesh).string() << "\", xyz: [" << format_double(origin.x())
            << ", " << format_double(origin.y()) << ", 0.0], yaw_rad: " << format_double(object_yaw)
            << ", scale: " << format_double(scale) << ", cluster: " << cid << "}\n";
       }
@@ -160,7 +171,20 @@ class Generator {
   std::string datasets_, robot_;
   std::uint64_t seed_;
   std::map<std::string, Footprint> footprints_;
+  std::map<std::string, Piece> pieces_;
+  std::vector<std::string> user_pieces_;
 };
+
+template <class C, class V>
+void visit_generator_mesh(C& c, V& v) {
+  v("mesh", c.mesh);
+  v("label", c.label);
+  v("scale_min", c.scale_min, config::in(0.01, 100.0));
+  v("scale_max", c.scale_max, config::in(0.01, 100.0));
+  v.require(!c.mesh.empty(), "mesh", "names no mesh file");
+  v.require(!c.label.empty(), "label", "names no label");
+  v.require(c.scale_max >= c.scale_min, "scale_max", "must be at least scale_min");
+}
 
 template <class C, class V>
 void visit_generator(C& c, V& v) {
@@ -173,10 +197,12 @@ void visit_generator(C& c, V& v) {
   v.require(c.max_clusters >= c.min_clusters, "max_clusters", "must be at least min_clusters");
   v("scale_jitter", c.scale_jitter, config::in(0.0, 0.5));
   v("max_attempts", c.max_attempts, config::in(1, 100000));
+  v("meshes", c.meshes);
 }
 
 }  // namespace
 
+OPO_CONFIG_IO(GeneratorMesh, visit_generator_mesh)
 OPO_CONFIG_IO(SceneGeneratorConfig, visit_generator)
 
 Status load_generator_config(const std::string& path, SceneGeneratorConfig* c) { return config::read_config_file(path, c); }

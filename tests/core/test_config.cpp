@@ -25,6 +25,8 @@ struct Toy {
   Shape shape = Shape::kBox;
   std::vector<double> gates = {0.3, 0.1};
   Inner inner;
+  std::vector<Inner> parts;
+  std::string name = "toy";
   Status validate() const;
 };
 
@@ -42,6 +44,8 @@ void visit_toy(C& c, V& v) {
   v("gates", c.gates, config::positive());
   v.require(!c.gates.empty(), "gates", "needs at least one gate");
   v("inner", c.inner);
+  v("parts", c.parts);
+  v("name", c.name);
 }
 void read_config(const yaml::Reader& r, Inner* c);
 void write_config(ConfigWriter& w, const Inner& c);
@@ -81,6 +85,8 @@ TEST(Config, WrittenYamlReadsBackToTheSameConfig) {
   c.shape = Shape::kSphere;
   c.gates = {0.5, 0.25, 0.125};
   c.inner.count = 9;
+  c.parts = {Inner{4}, Inner{5}};
+  c.name = "a toy: with a colon";
   const std::string yaml = config_to_yaml(c);
   Toy back;
   ASSERT_EQ(error_of(yaml, &back), "") << yaml;
@@ -88,6 +94,9 @@ TEST(Config, WrittenYamlReadsBackToTheSameConfig) {
   EXPECT_EQ(back.gain, c.gain);
   EXPECT_EQ(back.seed, c.seed);
   EXPECT_EQ(back.inner.count, 9);
+  ASSERT_EQ(back.parts.size(), 2u);
+  EXPECT_EQ(back.parts[1].count, 5);
+  EXPECT_EQ(back.name, c.name);
 }
 
 TEST(Config, ErrorsNameFileLineColumnAndKey) {
@@ -106,7 +115,9 @@ TEST(Config, ErrorsNameFileLineColumnAndKey) {
                         Case{"shape: cone\n", "toy.yaml:1:8: shape: expected one of box|sphere, got 'cone'"},
                         Case{"gates: [0.1, -0.2]\n", "toy.yaml:1:14: gates[1]: must be > 0, got -0.2"},
                         Case{"gates: []\n", "toy.yaml:1:8: gates: needs at least one gate"},
-                        Case{"inner: {count: 0}\n", "toy.yaml:1:16: inner.count: must be >= 1, got 0"}}) {
+                        Case{"inner: {count: 0}\n", "toy.yaml:1:16: inner.count: must be >= 1, got 0"},
+                        Case{"parts:\n  - count: 2\n  - count: -1\n", "toy.yaml:3:12: parts[1].count: must be >= 1, got -1"},
+                        Case{"parts: {count: 2}\n", "toy.yaml:1:8: parts: expected a list"}}) {
     const std::string e = error_of(k.yaml);
     EXPECT_NE(e.find(k.message), std::string::npos) << k.yaml << " -> " << e;
   }
@@ -118,6 +129,9 @@ TEST(Config, ValidateNamesTheKeyOfAValueSetInCode) {
   c.inner.count = -2;
   EXPECT_EQ(c.validate().message(), "inner: count: must be >= 1, got -2");
   c.inner.count = 1;
+  c.parts = {Inner{1}, Inner{0}};
+  EXPECT_EQ(c.validate().message(), "parts[1]: count: must be >= 1, got 0");
+  c.parts.clear();
   c.gates.clear();
   EXPECT_EQ(c.validate().message(), "gates: needs at least one gate");
 }

@@ -54,3 +54,39 @@ TEST(SceneGenerator, EverySceneOfManySeedsIsValid) {
 
 }  // namespace
 }  // namespace opo
+
+namespace opo {
+namespace {
+
+TEST(SceneGenerator, AUsersMeshesJoinTheSinglePieces) {
+  const fs::path cfg_path = fs::path(::testing::TempDir()) / "opo_generator_meshes.yaml";
+  std::ofstream(cfg_path) << "max_clusters: 4\nmeshes:\n  - mesh: " << OPO_DATASETS_DIR
+                          << "/meshes/aws_Vase_01/aws_Vase_01_visual.DAE\n    label: vase\n    scale_min: 2.0\n"
+                             "    scale_max: 2.5\n";
+  SceneGeneratorConfig cfg;
+  ASSERT_TRUE(load_generator_config(cfg_path.string(), &cfg).is_ok());
+  ASSERT_EQ(cfg.meshes.size(), 1u);
+  int vases = 0;
+  for (int seed = 1; seed <= 30; ++seed) {
+    auto yaml = generate_scene_yaml(static_cast<std::uint64_t>(seed), cfg, OPO_DATASETS_DIR, kRobot);
+    ASSERT_TRUE(yaml.is_ok()) << yaml.status().message();
+    auto sc = parse_scene(*yaml, "generated", OPO_DATASETS_DIR);
+    ASSERT_TRUE(sc.is_ok()) << sc.status().message();
+    for (const auto& o : sc->objects) {
+      if (o.label != "vase") continue;
+      ++vases;
+      EXPECT_GE(o.scale, 2.0);
+      EXPECT_LE(o.scale, 2.5);
+    }
+  }
+  EXPECT_GT(vases, 0);
+  std::ofstream(cfg_path) << "meshes:\n  - mesh: x.dae\n    scale_min: 2.0\n";
+  SceneGeneratorConfig bad;
+  const Status s = load_generator_config(cfg_path.string(), &bad);
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("opo_generator_meshes.yaml:2:5: meshes[0]: label: names no label"), std::string::npos)
+      << s.message();
+}
+
+}  // namespace
+}  // namespace opo

@@ -22,18 +22,30 @@ class Reader;
 // Writes a YAML mapping, one "key: value" line per field, nested sections indented by two.
 class ConfigWriter {
  public:
-  void value(const char* key, const std::string& text) { os_ << indent() << key << ": " << text << "\n"; }
+  void value(const char* key, const std::string& text) { os_ << prefix() << key << ": " << text << "\n"; }
   void begin_section(const char* key) {
-    os_ << indent() << key << ":\n";
+    os_ << prefix() << key << ":\n";
     ++depth_;
   }
   void end_section() { --depth_; }
+  // One element of a list of sections: its first line starts with "- ".
+  void begin_item() {
+    ++depth_;
+    item_ = true;
+  }
+  void end_item() { --depth_; }
   std::string str() const { return os_.str(); }
 
  private:
-  std::string indent() const { return std::string(2 * static_cast<std::size_t>(depth_), ' '); }
+  std::string indent(int depth) const { return std::string(2 * static_cast<std::size_t>(depth), ' '); }
+  std::string prefix() {
+    if (!item_) return indent(depth_);
+    item_ = false;
+    return indent(depth_ - 1) + "- ";
+  }
   std::ostringstream os_;
   int depth_ = 0;
+  bool item_ = false;
 };
 
 // The YAML text of a config struct (anything with write_config).

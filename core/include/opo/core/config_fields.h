@@ -53,7 +53,11 @@ inline Range greater_than(double lo) { return {lo, std::numeric_limits<double>::
 inline Range in(double lo, double hi) { return {lo, hi, false, false}; }
 
 template <class T>
-constexpr bool kIsSection = std::is_class_v<T> && !std::is_same_v<T, std::string>;
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
+template <class T>
+constexpr bool kIsSection = std::is_class_v<T> && !std::is_same_v<T, std::string> && !IsVector<T>::value;
 template <class T>
 constexpr bool kIsUnsigned = std::is_unsigned_v<T> && !std::is_same_v<T, bool>;
 
@@ -131,6 +135,15 @@ struct FieldReader {
   void operator()(const char* key, T& section) const {
     if (r.has(key)) read_config(r.child(key), &section);
   }
+  template <class T, class = std::enable_if_t<kIsSection<T>>>
+  void operator()(const char* key, std::vector<T>& list) const {
+    if (!r.has(key)) return;
+    const yaml::Reader c = r.child(key);
+    c.expect_sequence();
+    std::vector<T> v(c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) read_config(c.at(i), &v[i]);
+    list = std::move(v);
+  }
   template <class E>
   void choice(const char* key, E& e, std::initializer_list<const char*> names) const {
     if (!r.has(key)) return;
@@ -174,7 +187,21 @@ struct FieldWriter {
   void operator()(const char* key, const U& f, R&&...) const { w.value(key, std::to_string(f)); }
   void operator()(const char* key, const bool& f) const { w.value(key, f ? "true" : "false"); }
   void operator()(const char* key, const std::string& f) const { w.value(key, "\"" + f + "\""); }
-  template <class T, class... R>
+  template <class T, class = std::enable_if_t<kIsSection<T>>>
+  void operator()(const char* key, const std::vector<T>& list) const {
+    if (list.empty()) {
+      w.value(key, "[]");
+      return;
+    }
+    w.begin_section(key);
+    for (const T& item : list) {
+      w.begin_item();
+      write_config(w, item);
+      w.end_item();
+    }
+    w.end_section();
+  }
+  template <class T, class... R, class = std::enable_if_t<!kIsSection<T>>>
   void operator()(const char* key, const std::vector<T>& f, R&&...) const {
     std::string s = "[";
     for (std::size_t i = 0; i < f.size(); ++i) {
@@ -212,9 +239,14 @@ struct FieldValidator {
   void operator()(const char* key, const U& f, const Range& range = any()) { number(key, f, range); }
   void operator()(const char*, const bool&) {}
   void operator()(const char*, const std::string&) {}
-  template <class T>
+  template <class T, class = std::enable_if_t<!kIsSection<T>>>
   void operator()(const char* key, const std::vector<T>& f, const Range& range = any()) {
     for (const T& x : f) number(key, x, range);
+  }
+  template <class T, class = std::enable_if_t<kIsSection<T>>, class = void>
+  void operator()(const char* key, const std::vector<T>& list) {
+    for (std::size_t i = 0; i < list.size(); ++i)
+      if (Status s = list[i].validate(); !s) fail(std::string(key) + "[" + std::to_string(i) + "]", s.message());
   }
   template <class T, class = std::enable_if_t<kIsSection<T>>>
   void operator()(const char* key, const T& section) {
