@@ -1,4 +1,4 @@
-// Generated scenes (issue 28): a room of 6-18 m per side at any angle to the world frame
+// Generated scenes: a room of 6-18 m per side at any angle to the world frame
 // (sometimes L-shaped), 1-6 clusters of furniture from the vendored meshes at any yaw (a single
 // piece, a table with chairs, a desk with its chair, a pair of nightstands), and the robot at a
 // random free pose facing any way. A seed gives one scene, byte for byte; only scenes that pass
