@@ -1,4 +1,5 @@
 // opo scene generate: a generated scene as a YAML file, to inspect, edit and replay.
+#include <filesystem>
 #include <memory>
 #include <ostream>
 
@@ -22,6 +23,10 @@ int run_generate(const SceneOptions& o, std::ostream& out, std::ostream& err) {
   }
   auto yaml = generate_scene_yaml(o.seed, cfg, OPO_DEFAULT_DATASETS_DIR, std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
   if (!yaml) return report_error(err, cmd, yaml.status());
+  const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) return report_error(err, cmd, Status::io_error("cannot create '" + parent.string() + "': " + ec.message()));
   if (Status s = write_file_atomic(o.out, *yaml); !s) return report_error(err, cmd, s);
   out << "wrote " << o.out << " (scene generated_" << o.seed << "; opo sim --scene " << o.out << " runs it)\n";
   return 0;
