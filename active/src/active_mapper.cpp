@@ -26,11 +26,6 @@ void visit_fields(C& c, V& v) {
   v("min_observations_for_target", c.min_observations_for_target, config::at_least(1));
 }
 
-// Inside `b` grown by `margin` (horizontally: the point is taken at the box's height).
-bool inflated_contains(const GravityBox& b, const Eigen::Vector3d& p, double margin) {
-  return b.signed_distance(Eigen::Vector3d(p.x(), p.y(), b.center.z())) < margin;
-}
-
 Trajectory trajectory_from_configs(const std::vector<RobotConfig>& configs) {
   Trajectory t;
   for (const RobotConfig& c : configs) t.states.push_back(make_state(c, RobotConfig::Zero()));
@@ -168,7 +163,7 @@ bool ActiveMapper::confirmed(const ObjectCluster& c) const {
 
 bool ActiveMapper::explored(const GravityBox& box) const {
   for (const GravityBox& e : explored_)
-    if (inflated_contains(e, box.center, cfg_.explored_margin_m) || inflated_contains(box, e.center, 0.0)) return true;
+    if (e.footprint_contains(box.center, cfg_.explored_margin_m) || box.footprint_contains(e.center, 0.0)) return true;
   return false;
 }
 

@@ -21,7 +21,7 @@ int run_generate(const SceneOptions& o, std::ostream& out, std::ostream& err) {
   if (!o.config.empty()) {
     if (Status s = load_generator_config(o.config, &cfg); !s) return report_error(err, cmd, s);
   }
-  auto yaml = generate_scene_yaml(o.seed, cfg, OPO_DEFAULT_DATASETS_DIR, std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
+  auto yaml = generate_scene(o.seed, cfg);
   if (!yaml) return report_error(err, cmd, yaml.status());
   const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
   std::error_code ec;

@@ -38,8 +38,11 @@ std::optional<Result<std::string>> generated_scene(const std::string& name) {
   const std::string n = name.substr(prefix.size());
   if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos || n.size() > 18)
     return Result<std::string>(Status::invalid_argument("--scene: expected generated:N with a seed N >= 0, got '" + name + "'"));
-  return generate_scene_yaml(std::stoull(n), SceneGeneratorConfig(), OPO_DEFAULT_DATASETS_DIR,
-                             std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
+  return generate_scene(std::stoull(n), SceneGeneratorConfig());
+}
+
+Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfig& config) {
+  return generate_scene_yaml(seed, config, OPO_DEFAULT_DATASETS_DIR, std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
 }
 
 int report_error(std::ostream& err, const std::string& command, const Status& status) {

@@ -11,6 +11,7 @@
 
 #include "opo/core/status.h"
 #include "opo/sim/closed_loop.h"
+#include "opo/sim/scene_generator.h"
 
 namespace opo::apps {
 
@@ -37,8 +38,10 @@ extern const char* const kOpoVersion;
 // first, then the source tree's), then the user's file over it (when not empty).
 Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file);
 
-// A generated scene's YAML: "generated:N" -> seed N (the generator's defaults, the bundled
-// meshes and robot); nullopt when `name` is not of that form.
+// A generated scene's YAML with the bundled meshes and robot.
+Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfig& config);
+// "generated:N" -> the scene of seed N with the generator's defaults; nullopt when `name` is not
+// of that form.
 std::optional<Result<std::string>> generated_scene(const std::string& name);
 
 // Prints "opo CMD: message" and returns the exit code for the status (2 usage, 1 processing).

@@ -15,15 +15,11 @@ void visit_sim_config(C& c, V& v) {
   v("sim", c.sim);
 }
 
-bool inflated_contains(const GravityBox& b, const Eigen::Vector3d& p, double margin) {
-  return b.signed_distance(Eigen::Vector3d(p.x(), p.y(), b.center.z())) < margin;
-}
-
 // The true objects whose centres lie in the cluster box (grown by the explored margin).
 std::vector<std::string> truth_inside(const Scene& scene, const GravityBox& box, double margin) {
   std::vector<std::string> ids;
   for (const auto& o : scene.objects)
-    if (inflated_contains(box, o.truth.center, margin)) ids.push_back(o.id);
+    if (box.footprint_contains(o.truth.center, margin)) ids.push_back(o.id);
   return ids;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "opo/core/geometry.h"
 #include "opo/core/io.h"
@@ -99,15 +100,24 @@ TriangleMesh Scene::room_mesh() const {
   return m;
 }
 
+double Scene::distance_to_walls(const Eigen::Vector2d& p) const {
+  double d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < room_polygon.size(); ++i) {
+    const Eigen::Vector2d a = room_polygon[i], ab = room_polygon[(i + 1) % room_polygon.size()] - a;
+    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    d = std::min(d, (a + u * ab - p).norm());
+  }
+  return d;
+}
+
 bool Scene::in_room(const Eigen::Vector2d& p) const {
   constexpr double kOnEdge_m = 1e-6;
-  bool inside = false;
+  if (distance_to_walls(p) <= kOnEdge_m) return true;
+  bool inside = false;  // crossings of a ray towards -x
   for (std::size_t i = 0, j = room_polygon.size() - 1; i < room_polygon.size(); j = i++) {
     const Eigen::Vector2d& a = room_polygon[i];
     const Eigen::Vector2d& b = room_polygon[j];
     const Eigen::Vector2d ab = b - a;
-    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    if ((a + u * ab - p).norm() <= kOnEdge_m) return true;
     if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < a.x() + (p.y() - a.y()) * ab.x() / ab.y()) inside = !inside;
   }
   return inside;

@@ -47,17 +47,6 @@ struct FloorGrid {
   }
 };
 
-double distance_to_outline(const Scene& scene, const Eigen::Vector2d& p) {
-  double d = 1e18;
-  const auto& P = scene.room_polygon;
-  for (std::size_t i = 0; i < P.size(); ++i) {
-    const Eigen::Vector2d a = P[i], ab = P[(i + 1) % P.size()] - a;
-    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    d = std::min(d, (a + u * ab - p).norm());
-  }
-  return d;
-}
-
 double distance_to_object(const SceneObject& o, const Eigen::Vector2d& p) {
   return o.truth.signed_distance(Eigen::Vector3d(p.x(), p.y(), o.truth.center.z()));
 }
@@ -72,7 +61,7 @@ FloorGrid floor_grid(const Scene& scene, double radius, double cell) {
   for (int y = 0; y < g.ny; ++y)
     for (int x = 0; x < g.nx; ++x) {
       const Eigen::Vector2d c = g.centre(x, y);
-      bool ok = scene.in_room(c) && distance_to_outline(scene, c) >= radius;
+      bool ok = scene.in_room(c) && scene.distance_to_walls(c) >= radius;
       for (const SceneObject& o : scene.objects) ok = ok && distance_to_object(o, c) >= radius;
       g.free[g.index(x, y)] = ok;
     }

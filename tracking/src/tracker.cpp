@@ -55,7 +55,6 @@ struct Tracker::Impl {
     const std::optional<Eigen::Isometry3d>& odom;
     std::vector<SourcePoint> src;  // the ICP's points, every level
     int finest_mask = 0;
-    bool with_odometry() const { return odom.has_value(); }
   };
 
   void commit(const Frame& f, const Eigen::Isometry3d& T) {

@@ -42,6 +42,8 @@ struct Scene {
   TriangleMesh room_mesh() const;
   // Inside the floor outline (on an edge counts as inside).
   bool in_room(const Eigen::Vector2d& p) const;
+  // Distance from p to the nearest wall (edge of the outline).
+  double distance_to_walls(const Eigen::Vector2d& p) const;
 };
 
 // Relative paths (mesh, robot config) are looked up from the scene file's folder, then its
