@@ -5,6 +5,7 @@ find_package(yaml-cpp REQUIRED)          # target: yaml-cpp (no namespace in 0.7
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Boost 1.74 REQUIRED)      # header-only: Boost.Math (Student-t quantiles)
 find_package(Ceres REQUIRED)
 find_package(fcl REQUIRED)
 find_package(ccd REQUIRED)

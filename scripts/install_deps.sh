@@ -19,6 +19,8 @@ PACKAGES=(
   nlohmann-json3-dev
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  libboost-dev
+  parallel
 )
 
 missing=()

@@ -14,6 +14,7 @@
 #include "opo/eval/sim_metrics.h"
 #include "opo/sim/closed_loop.h"
 #include "opo/sim/scene.h"
+#include "sim_job.h"
 #include "sim_report.h"
 
 
@@ -23,60 +24,19 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SimOptions {
-  std::string scene, method = "both", out, config;
+  std::string scene, method = "both", out, config, fidelity = "full";
   bool save_frames = false, describe = false, true_poses = false;
   double frame_rate_hz = 0.0;  // 0: the config's
   std::uint64_t seed = 1;
 };
 
-// A scene file, or a bundled scene's name (datasets/scenes/NAME.yaml).
-Result<std::string> resolve_scene(const std::string& s) {
-  std::error_code ec;
-  if (fs::is_regular_file(s, ec)) return s;
-  for (const fs::path& dir : {fs::path("datasets"), fs::path(OPO_DEFAULT_DATASETS_DIR)}) {
-    const fs::path p = dir / "scenes" / (s + ".yaml");
-    if (fs::is_regular_file(p, ec)) return p.string();
-  }
-  return Status::invalid_argument("--scene: '" + s + "' is neither a file nor a bundled scene (bedroom, living_room, suv)");
-}
-
-Status write_run(const Scene& scene, const SimRun& run, const SimMetrics& m, const std::string& config_yaml,
-                 const fs::path& dir) {
-  const SimTrajectories tr = sim_trajectories(run);
-  const std::vector<unsigned char> png = render_sim_png(scene, {&run}, scene.name + " - " + run.method);
-  for (Status s : {write_file_atomic((dir / "metrics.json").string(), json::dump(sim_metrics_json(m, run))),
-                   write_file_atomic((dir / "objects.json").string(), json::dump(object_map_json(*run.objects))),
-                   write_file_atomic((dir / "trajectory.tum").string(),
-                                     format_tum_trajectory(tr.t_s, tr.used, std::string("camera poses used for mapping (") +
-                                                                              (run.true_poses ? "true" : "estimated") + ")")),
-                   write_file_atomic((dir / "ground_truth.tum").string(),
-                                     format_tum_trajectory(tr.t_s, tr.truth, "true camera poses (T_world_camera)")),
-                   write_file_atomic((dir / "odometry.tum").string(),
-                                     format_tum_trajectory(tr.t_s, tr.odometry, "odometry camera poses (chassis odometry + arm encoders)")),
-                   write_file_atomic((dir / "frames.csv").string(), sim_frames_csv(run)),
-                   write_file_atomic((dir / "config_used.yaml").string(), config_yaml),
-                   write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end())),
-                   run.occupancy->write((dir / "octomap.bt").string())}) {
-    if (!s) return s;
-  }
-  return Status::ok();
-}
-
 int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   const std::string cmd = "sim";
-  Result<std::string> path = o.scene;
-  Result<Scene> scene = Status::internal("no scene");
-  if (auto generated = generated_scene(o.scene)) {  // generated:N, in memory
-    if (!*generated) return report_error(err, cmd, generated->status());
-    scene = parse_scene(**generated, o.scene, OPO_DEFAULT_DATASETS_DIR);
-  } else {
-    path = resolve_scene(o.scene);
-    if (!path) return report_error(err, cmd, path.status());
-    scene = load_scene(*path);
-  }
+  std::string path;
+  Result<Scene> scene = load_sim_scene(o.scene, "--scene", &path);
   if (!scene) return report_error(err, cmd, scene.status());
   if (o.describe) {
-    out << "scene " << scene->name << " (" << *path << "): room " << scene->room_min.transpose() << " .. "
+    out << "scene " << scene->name << " (" << path << "): room " << scene->room_min.transpose() << " .. "
         << scene->room_max.transpose() << "\n";
     for (const auto& ob : scene->objects) {
       out << "  " << ob.id << " (" << ob.label << ", cluster " << ob.cluster << "): centre " << ob.truth.center.transpose()
@@ -96,14 +56,12 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<PlanMethod> methods;
   if (o.method == "opo" || o.method == "both") methods.push_back(PlanMethod::kOpo);
   if (o.method == "orbit" || o.method == "both") methods.push_back(PlanMethod::kOrbit);
-  // The simulator's preset, then the user's file, then the flags.
-  auto loaded = load_run_config("sim.yaml", o.config);
+  // The simulator's preset (and the quick one over it), then the user's file, then the flags.
+  auto loaded = load_sim_config(o.fidelity == "quick", o.config);
   if (!loaded) return report_error(err, cmd, loaded.status());
   SimConfig base = *loaded;
   if (o.frame_rate_hz > 0) base.sim.executor.frame_rate_hz = o.frame_rate_hz;
   if (o.true_poses) base.slam.track = false;
-  base.sim.sensor.seed = o.seed;
-  base.sim.executor.seed = o.seed + 6;
   if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
   for (PlanMethod m : methods) {
     std::error_code ec;
@@ -121,8 +79,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<std::future<Result<SimRun>>> jobs;
   for (PlanMethod m : methods) {
     jobs.push_back(std::async(std::launch::async, [&, m]() -> Result<SimRun> {
-      SimConfig cfg = base;
-      cfg.active.method = m;
+      const SimConfig cfg = sim_config_for(base, m, o.seed);
       std::unique_ptr<TumWriter> writer;
       SimFrameSink sink;
       if (o.save_frames) {
@@ -146,12 +103,14 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<SimMetrics> metrics;
   for (const SimRun& r : runs) {
     metrics.push_back(compute_sim_metrics(*scene, r));
-    SimConfig used = base;
-    used.active.method = r.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo;
-    const std::string yaml = "# opo sim " + std::string(kOpoVersion) + ": the configuration of this run (scene " + scene->name +
-                             "; opo sim --config reads it)\n" + config_to_yaml(used);
-    if (Status s = write_run(*scene, r, metrics.back(), yaml, fs::path(o.out) / r.method); !s) return report_error(err, cmd, s);
+    const SimConfig used = sim_config_for(base, r.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo, o.seed);
+    if (Status s = write_sim_run(*scene, r, metrics.back(), config_used_yaml(used, "opo sim", scene->name),
+                                 fs::path(o.out) / r.method);
+        !s)
+      return report_error(err, cmd, s);
   }
+  if (base.sim.fidelity != SimFidelity::kFull)
+    out << "FIDELITY " << sim_fidelity_name(base.sim.fidelity) << " (reduced preset, for iteration only)\n";
   out << "scene " << scene->name << " (mapping with " << (runs.front().true_poses ? "true" : "estimated") << " poses)\n"
       << sim_summary_table(metrics);
   if (runs.size() == 2) {
@@ -187,6 +146,9 @@ Command make_sim_command() {
     sub->add_option("--config", o->config,
                     "config YAML over the simulator's preset (config/sim.yaml): sections slam, planner, active, sim; "
                     "every run's config_used.yaml is a complete example");
+    sub->add_option("--fidelity", o->fidelity, "full (default) or quick: config/sim_quick.yaml over the preset, for fast "
+                    "iteration (half resolution, 5 Hz); its outputs say so")
+        ->check(CLI::IsMember({"full", "quick"}));
     sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default: the config's, 10)")->check(CLI::Range(0.5, 60.0));
     sub->add_option("--seed", o->seed, "random seed of the sensor noise and odometry drift (default 1)");
     sub->add_flag("--save-frames", o->save_frames, "also write every frame in the TUM layout (OUT/<method>/frames/)");

@@ -9,23 +9,24 @@
 namespace opo::apps {
 
 std::vector<Command> all_commands() { return {make_fk_command(), make_project_command(), make_plan_command(),
-          make_segment_command(), make_map_command(), make_sim_command(), make_scene_command()}; }
+          make_segment_command(), make_map_command(), make_sim_command(), make_scene_command(), make_eval_command()}; }
 
 const char* const kOpoVersion = OPO_VERSION;
 
-Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file) {
+Result<std::string> find_preset(const std::string& preset) {
   std::error_code ec;
-  std::string preset_path;
   for (const std::filesystem::path& dir : {std::filesystem::path("config"), std::filesystem::path(OPO_CONFIG_DIR)}) {
     const std::filesystem::path p = dir / preset;
-    if (std::filesystem::is_regular_file(p, ec)) {
-      preset_path = p.string();
-      break;
-    }
+    if (std::filesystem::is_regular_file(p, ec)) return p.string();
   }
-  if (preset_path.empty()) return Status::not_found("preset config '" + preset + "' not found in ./config or " + OPO_CONFIG_DIR);
+  return Status::not_found("preset config '" + preset + "' not found in ./config or " + OPO_CONFIG_DIR);
+}
+
+Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file) {
+  auto preset_path = find_preset(preset);
+  if (!preset_path) return preset_path.status();
   SimConfig c;
-  for (const std::string& file : {preset_path, user_file}) {
+  for (const std::string& file : {*preset_path, user_file}) {
     if (file.empty()) continue;
     if (Status s = load_config_file(file, &c); !s) return s;
   }

@@ -28,12 +28,15 @@ Command make_segment_command();
 Command make_map_command();
 Command make_sim_command();
 Command make_scene_command();
+Command make_eval_command();
 
 std::vector<Command> all_commands();
 
 // opo's version (CMake's project version), written into every config_used.yaml.
 extern const char* const kOpoVersion;
 
+// A preset's path: ./config/NAME, then the source tree's config/NAME.
+Result<std::string> find_preset(const std::string& preset);
 // The configuration of a run: the named preset of config/ (the working directory's config/
 // first, then the source tree's), then the user's file over it (when not empty).
 Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file);

@@ -109,7 +109,10 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
   for (const auto& m : ms) (m.method == "opo" ? ours : orbit) = &m;
   const auto it = paper_rows().find(scene.name);
   const PaperRow* p = it == paper_rows().end() ? nullptr : &it->second;
-  os << "# opo sim: " << scene.name << "\n\n"
+  os << "# opo sim: " << scene.name << "\n\n";
+  if (!ms.empty() && ms.front().fidelity != "full")
+    os << "**Fidelity: " << ms.front().fidelity << ".** A reduced preset for fast iteration: do not report these figures.\n\n";
+  os
      << "Closed loop (look around, then plan and execute an observation of the nearest unexplored cluster until "
         "every cluster is observed) with the optimised method (ours, `opo`) and the orbiting baseline (`orbit`). "
         "Mapping used the "

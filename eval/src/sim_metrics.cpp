@@ -48,6 +48,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   SimMetrics m;
   m.scene = run.scene;
   m.method = run.method;
+  m.fidelity = run.fidelity;
   m.score = evaluate_object_map(truth_boxes(scene), estimated_boxes(*run.objects));
   m.chassis_path_length_m = run.chassis_path_length_m;
   m.planning_time_s = run.planning_time_s;
@@ -80,6 +81,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.tracking_odometry_only = run.tracking_odometry_only;
   m.tracking_structural_yaw = run.tracking_structural_yaw;
   m.tracking_wall_position = run.tracking_wall_position;
+  m.self_observation_frames = self;
   if (m.observation_frames > 0) {
     m.self_observation_frame_rate = double(self) / m.observation_frames;
     m.complete_view_frame_rate = double(complete) / m.observation_frames;
@@ -91,6 +93,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   json::Json j;
   j["scene"] = m.scene;
   j["method"] = m.method;
+  j["fidelity"] = m.fidelity;
   j["objects"] = json::Json::array();
   for (const auto& o : m.score.objects) {
     json::Json e = {{"id", o.truth_id}, {"label", o.label}, {"size_iou", o.size_iou}, {"iou_3d", o.iou_3d}};
@@ -113,7 +116,9 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["chassis_path_length_m"] = m.chassis_path_length_m;
   j["planning_time_s"] = m.planning_time_s;
   j["execution_time_s"] = m.execution_time_s;
+  j["motion_time_s"] = m.planning_time_s + m.execution_time_s;  // paper Table 2: planning + execution
   j["look_around_time_s"] = m.look_around_time_s;
+  j["self_observation_frames"] = m.self_observation_frames;
   j["self_observation_frame_rate"] = m.self_observation_frame_rate;
   j["complete_view_frame_rate"] = m.complete_view_frame_rate;
   j["frames"] = m.frames;

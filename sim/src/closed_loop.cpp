@@ -1,6 +1,7 @@
 #include "opo/sim/closed_loop.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "opo/core/config_fields.h"
 
@@ -49,6 +50,7 @@ SimRun assemble(const Scene& scene, const SimConfig& cfg, const ActiveRun& a, co
   SimRun run;
   run.scene = scene.name;
   run.method = plan_method_name(cfg.active.method);
+  run.fidelity = sim_fidelity_name(cfg.sim.fidelity);
   run.true_poses = !cfg.slam.track;
   std::vector<std::vector<GravityBox>> round_truth;
   for (const ActiveTarget& t : a.targets) {
@@ -125,8 +127,25 @@ SimTrajectories sim_trajectories(const SimRun& run) {
   return tr;
 }
 
-Result<SimRun> run_closed_loop(const Scene& scene, const SimConfig& config, const SimProgress& progress,
+Result<SimRun> run_closed_loop(const Scene& full_scene, const SimConfig& config, const SimProgress& progress,
                                const SimFrameSink& sink) {
+  // The sensor at the config's image scale: the robot model's camera, scaled (pixel centres at
+  // integer coordinates map to pixel centres), is what every component of the loop sees.
+  Scene scaled;
+  if (config.sim.image_scale != 1.0) {
+    scaled = full_scene;
+    const double f = config.sim.image_scale;
+    PinholeCamera& K = scaled.robot.camera.intrinsics;
+    K.fx *= f;
+    K.fy *= f;
+    K.cx = (K.cx + 0.5) * f - 0.5;
+    K.cy = (K.cy + 0.5) * f - 0.5;
+    K.width = static_cast<int>(std::lround(K.width * f));
+    K.height = static_cast<int>(std::lround(K.height * f));
+    scaled.robot.camera.fov_margin_x_px *= f;
+    scaled.robot.camera.fov_margin_y_px *= f;
+  }
+  const Scene& scene = config.sim.image_scale != 1.0 ? scaled : full_scene;
   if (scene.objects.empty()) return Status::invalid_argument("scene '" + scene.name + "' has no objects");
   if (Status s = config.validate(); !s) return s;
   SimRobotConfig rc = config.sim;

@@ -36,6 +36,8 @@ void visit_executor(C& c, V& v) {
 
 template <class C, class V>
 void visit_sim_robot(C& c, V& v) {
+  v.choice("fidelity", c.fidelity, {"full", "quick"});
+  v("image_scale", c.image_scale, config::in(0.1, 1.0));
   v("sensor", c.sensor);
   v("executor", c.executor);
   v("self_filter", c.self_filter);
@@ -43,6 +45,8 @@ void visit_sim_robot(C& c, V& v) {
 }
 
 }  // namespace
+
+const char* sim_fidelity_name(SimFidelity f) { return f == SimFidelity::kQuick ? "quick" : "full"; }
 
 OPO_CONFIG_IO(SensorModelConfig, visit_sensor)
 OPO_CONFIG_IO(ExecutorConfig, visit_executor)

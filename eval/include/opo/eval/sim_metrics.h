@@ -14,11 +14,12 @@
 namespace opo {
 
 struct SimMetrics {
-  std::string scene, method;
+  std::string scene, method, fidelity = "full";
   MapScore score;
   double chassis_path_length_m = 0, planning_time_s = 0, execution_time_s = 0, look_around_time_s = 0;
   double self_observation_frame_rate = 0, complete_view_frame_rate = 0;
   int observation_frames = 0, frames = 0;
+  int self_observation_frames = 0;  // observation frames with robot pixels in the image
   int collision_frames = 0;  // chassis footprint inside a true object box (the simulator has no physics)
   int floor_contact_frames = 0;  // an arm sphere or the camera through the floor
   bool true_poses = true;

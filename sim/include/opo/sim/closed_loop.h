@@ -66,6 +66,7 @@ struct SimTargetRecord {
 
 struct SimRun {
   std::string scene, method;
+  std::string fidelity = "full";   // the config's sim.fidelity
   bool true_poses = true;          // mapping used the true camera poses
   int tracking_fallbacks = 0;      // frames the tracker fell back on (not mapped)
   int tracking_odometry_only = 0;  // frames of new ground placed by the odometry alone (mapped)

@@ -16,7 +16,15 @@
 
 namespace opo {
 
+// The preset's fidelity, a label carried into every output: `quick` (config/sim_quick.yaml)
+// trades the sensor's resolution and frame rate for speed and is for iteration, not for results.
+enum class SimFidelity { kFull, kQuick };
+const char* sim_fidelity_name(SimFidelity f);
+
 struct SimRobotConfig {
+  SimFidelity fidelity = SimFidelity::kFull;
+  // The camera's image size relative to the robot model's (intrinsics and FOV margins scaled).
+  double image_scale = 1.0;
   SensorModelConfig sensor;
   ExecutorConfig executor;
   // Depth pixels of the robot's own body, which the encoders and the robot model place exactly

@@ -1,0 +1,76 @@
+// A batch's summary: per metric, the means of the optimised method (opo) and the orbiting
+// baseline, their paired difference ours - orbiting with a Student-t 95 % confidence interval
+// over scenes, and the win rate over scenes. A scene's value is the mean over its seeds where both
+// methods finished (a pair); failed runs are listed with their reasons and leave their pair out.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "opo/core/json.h"
+#include "opo/eval/batch.h"
+
+namespace opo {
+
+// A metric of the summary: its key in a run's metrics.json and which way is better.
+struct EvalMetric {
+  std::string key, label;
+  bool higher_is_better = false;
+  int decimals = 3;  // shown in summary.md
+};
+// size IoU, 3D IoU, translation, rotation, chassis path, motion time, self-observation frames,
+// tracking fallback frames, ATE, then collisions, floor contacts and missed objects.
+const std::vector<EvalMetric>& eval_metrics();
+
+// One job's outcome as the batch folder records it (run.json and metrics.json).
+struct EvalRunRecord {
+  EvalJob job;
+  bool ok = false;
+  std::string reason;                     // why it failed
+  std::map<std::string, double> metrics;  // eval_metrics() keys (ok runs)
+  double wall_time_s = 0.0;
+};
+// run.json's content for a finished job (metrics.json is the run's own file beside it).
+json::Json run_record_json(const EvalRunRecord& r);
+// From run.json and, for an ok run, metrics.json's parsed content; errors name `where`.
+Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* metrics, const std::string& where);
+
+struct EvalPairedStat {
+  EvalMetric metric;
+  int scenes = 0;  // scenes with at least one pair
+  double mean_ours = 0, mean_orbit = 0, mean_diff = 0;
+  double ci_low = 0, ci_high = 0;  // NaN with fewer than 2 scenes
+  int wins = 0, ties = 0, losses = 0;  // over scenes, for ours
+  double win_rate = 0;                 // (wins + ties / 2) / scenes
+};
+
+struct EvalSceneResult {
+  std::string scene;
+  int pairs = 0;
+  std::map<std::string, double> ours, orbit, diff;  // means over the scene's pairs
+};
+
+struct EvalSummary {
+  std::string fidelity;  // the config's sim.fidelity label (full | quick)
+  int jobs = 0, finished = 0, failed = 0;  // jobs of the batch; finished includes failed
+  std::vector<EvalRunRecord> failures;
+  std::vector<std::string> missing;        // jobs of the batch without a record
+  std::vector<EvalPairedStat> stats;       // empty unless both methods ran
+  std::vector<EvalSceneResult> scenes;     // scenes with pairs, in job order
+  std::map<std::string, std::map<std::string, double>> method_means;  // method -> key -> mean over its ok runs
+  std::map<std::string, int> ok_runs;      // method -> ok runs
+  double wall_time_s = 0.0;                // sum of the runs' wall times
+};
+
+// `jobs` is the batch's job list (its order is the summary's); `records` the outcomes found.
+EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<EvalRunRecord>& records,
+                            const std::string& fidelity);
+json::Json summary_json(const EvalSummary& s);
+// `command` is shown as the command that regenerates the summary; `figure` is the PNG's file name.
+std::string summary_markdown(const EvalSummary& s, const std::string& command, const std::string& figure);
+
+// Two-sided 95 % Student-t quantile for `dof` degrees of freedom (t_{0.975, dof}).
+double student_t_975(int dof);
+
+}  // namespace opo

@@ -1,0 +1,277 @@
+#include "opo/eval/batch_summary.h"
+
+#include <boost/math/distributions/students_t.hpp>
+
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace opo {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string fixed(double v, int decimals, bool sign = false) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream os;
+  if (sign) os << std::showpos;
+  os << std::fixed << std::setprecision(decimals) << v;
+  return os.str();
+}
+
+json::Json number_or_null(double v) { return std::isfinite(v) ? json::Json(v) : json::Json(nullptr); }
+
+}  // namespace
+
+const std::vector<EvalMetric>& eval_metrics() {
+  static const std::vector<EvalMetric> metrics = {
+      {"mean_size_iou", "size IoU", true, 3},
+      {"mean_iou_3d", "3D IoU", true, 3},
+      {"mean_trans_err_m", "translation error (m)", false, 3},
+      {"mean_rot_err_deg", "rotation error (deg)", false, 2},
+      {"chassis_path_length_m", "chassis path (m)", false, 2},
+      {"motion_time_s", "motion time (s)", false, 1},
+      {"self_observation_frames", "self-observation frames", false, 1},
+      {"tracking_fallback_frames", "tracking fallback frames", false, 1},
+      {"ate_rmse_m", "ATE RMSE (m)", false, 4},
+      {"collision_frames", "frames with the chassis inside furniture", false, 1},
+      {"floor_contact_frames", "frames with the arm through the floor", false, 1},
+      {"objects_missed", "objects missed", false, 2},
+  };
+  return metrics;
+}
+
+double student_t_975(int dof) {
+  if (dof < 1) return kNaN;
+  return boost::math::quantile(boost::math::students_t(static_cast<double>(dof)), 0.975);
+}
+
+json::Json run_record_json(const EvalRunRecord& r) {
+  json::Json j = {{"scene", r.job.scene}, {"seed", r.job.seed}, {"method", r.job.method},
+                  {"status", r.ok ? "ok" : "failed"}, {"wall_time_s", r.wall_time_s}};
+  if (!r.ok) j["reason"] = r.reason;
+  return j;
+}
+
+Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* metrics, const std::string& where) {
+  EvalRunRecord r;
+  if (!run.is_object() || !run.contains("scene") || !run["scene"].is_string() || !run.contains("seed") ||
+      !run["seed"].is_number_unsigned() || !run.contains("method") || !run["method"].is_string() ||
+      !run.contains("status") || !run["status"].is_string())
+    return Status::parse_error(where + ": expected scene (string), seed (unsigned), method and status (strings)");
+  r.job = {run["scene"].get<std::string>(), run["seed"].get<std::uint64_t>(), run["method"].get<std::string>()};
+  const std::string status = run["status"].get<std::string>();
+  if (status != "ok" && status != "failed") return Status::parse_error(where + ": status must be ok or failed, got '" + status + "'");
+  r.ok = status == "ok";
+  if (run.contains("reason") && run["reason"].is_string()) r.reason = run["reason"].get<std::string>();
+  if (run.contains("wall_time_s") && run["wall_time_s"].is_number()) r.wall_time_s = run["wall_time_s"].get<double>();
+  if (!r.ok) return r;
+  if (!metrics) return Status::parse_error(where + ": an ok run without metrics.json");
+  for (const EvalMetric& m : eval_metrics()) {
+    auto v = json::get_number(*metrics, m.key, where + " metrics.json");
+    if (!v) return v.status();
+    r.metrics[m.key] = *v;
+  }
+  return r;
+}
+
+EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<EvalRunRecord>& records,
+                            const std::string& fidelity) {
+  EvalSummary s;
+  s.fidelity = fidelity;
+  s.jobs = static_cast<int>(jobs.size());
+  std::map<std::string, const EvalRunRecord*> by_id;
+  for (const EvalRunRecord& r : records) by_id[r.job.id()] = &r;
+  std::vector<std::string> scene_order;
+  std::set<std::string> methods;
+  std::map<std::string, std::map<std::string, std::pair<double, int>>> sums;  // method -> key -> (sum, n)
+  for (const EvalJob& j : jobs) {
+    if (scene_order.empty() || scene_order.back() != j.scene) scene_order.push_back(j.scene);
+    methods.insert(j.method);
+    const auto it = by_id.find(j.id());
+    if (it == by_id.end()) {
+      s.missing.push_back(j.id());
+      continue;
+    }
+    const EvalRunRecord& r = *it->second;
+    ++s.finished;
+    s.wall_time_s += r.wall_time_s;
+    if (!r.ok) {
+      ++s.failed;
+      s.failures.push_back(r);
+      continue;
+    }
+    ++s.ok_runs[j.method];
+    for (const auto& [k, v] : r.metrics) {
+      sums[j.method][k].first += v;
+      ++sums[j.method][k].second;
+    }
+  }
+  for (const auto& [method, keys] : sums)
+    for (const auto& [k, sn] : keys) s.method_means[method][k] = sn.first / sn.second;
+  if (!methods.count("opo") || !methods.count("orbit")) return s;
+
+  // Per scene: the mean over its seeds where both methods finished.
+  for (const std::string& scene : scene_order) {
+    EvalSceneResult sr;
+    sr.scene = scene;
+    std::set<std::uint64_t> seeds;
+    for (const EvalJob& j : jobs)
+      if (j.scene == scene) seeds.insert(j.seed);
+    for (std::uint64_t seed : seeds) {
+      const auto a = by_id.find(EvalJob{scene, seed, "opo"}.id());
+      const auto b = by_id.find(EvalJob{scene, seed, "orbit"}.id());
+      if (a == by_id.end() || b == by_id.end() || !a->second->ok || !b->second->ok) continue;
+      ++sr.pairs;
+      for (const EvalMetric& m : eval_metrics()) {
+        sr.ours[m.key] += a->second->metrics.at(m.key);
+        sr.orbit[m.key] += b->second->metrics.at(m.key);
+      }
+    }
+    if (sr.pairs == 0) continue;
+    for (const EvalMetric& m : eval_metrics()) {
+      sr.ours[m.key] /= sr.pairs;
+      sr.orbit[m.key] /= sr.pairs;
+      sr.diff[m.key] = sr.ours[m.key] - sr.orbit[m.key];
+    }
+    s.scenes.push_back(sr);
+  }
+  for (const EvalMetric& m : eval_metrics()) {
+    EvalPairedStat st;
+    st.metric = m;
+    st.scenes = static_cast<int>(s.scenes.size());
+    if (st.scenes == 0) {
+      st.mean_ours = st.mean_orbit = st.mean_diff = st.ci_low = st.ci_high = st.win_rate = kNaN;
+      s.stats.push_back(st);
+      continue;
+    }
+    for (const EvalSceneResult& sr : s.scenes) {
+      const double d = sr.diff.at(m.key);
+      st.mean_ours += sr.ours.at(m.key);
+      st.mean_orbit += sr.orbit.at(m.key);
+      st.mean_diff += d;
+      if (d == 0.0) ++st.ties;
+      else if ((d > 0) == m.higher_is_better) ++st.wins;
+      else ++st.losses;
+    }
+    const double n = st.scenes;
+    st.mean_ours /= n;
+    st.mean_orbit /= n;
+    st.mean_diff /= n;
+    st.win_rate = (st.wins + 0.5 * st.ties) / n;
+    st.ci_low = st.ci_high = kNaN;
+    if (st.scenes >= 2) {
+      double ss = 0.0;
+      for (const EvalSceneResult& sr : s.scenes) ss += std::pow(sr.diff.at(m.key) - st.mean_diff, 2);
+      const double half = student_t_975(st.scenes - 1) * std::sqrt(ss / (n - 1) / n);
+      st.ci_low = st.mean_diff - half;
+      st.ci_high = st.mean_diff + half;
+    }
+    s.stats.push_back(st);
+  }
+  return s;
+}
+
+json::Json summary_json(const EvalSummary& s) {
+  json::Json j;
+  j["fidelity"] = s.fidelity;
+  j["jobs"] = s.jobs;
+  j["finished"] = s.finished;
+  j["failed"] = s.failed;
+  j["missing"] = s.missing;
+  j["failures"] = json::Json::array();
+  for (const EvalRunRecord& r : s.failures) j["failures"].push_back({{"run", r.job.id()}, {"reason", r.reason}});
+  j["ok_runs"] = s.ok_runs;
+  j["method_means"] = json::Json::object();
+  for (const auto& [method, keys] : s.method_means) j["method_means"][method] = keys;
+  j["paired"] = json::Json::array();
+  for (const EvalPairedStat& st : s.stats)
+    j["paired"].push_back({{"metric", st.metric.key},
+                           {"label", st.metric.label},
+                           {"better", st.metric.higher_is_better ? "higher" : "lower"},
+                           {"scenes", st.scenes},
+                           {"mean_ours", number_or_null(st.mean_ours)},
+                           {"mean_orbit", number_or_null(st.mean_orbit)},
+                           {"mean_diff", number_or_null(st.mean_diff)},
+                           {"ci95", {number_or_null(st.ci_low), number_or_null(st.ci_high)}},
+                           {"wins", st.wins},
+                           {"ties", st.ties},
+                           {"losses", st.losses},
+                           {"win_rate", number_or_null(st.win_rate)}});
+  j["scenes"] = json::Json::array();
+  for (const EvalSceneResult& sr : s.scenes)
+    j["scenes"].push_back({{"scene", sr.scene}, {"pairs", sr.pairs}, {"ours", sr.ours}, {"orbit", sr.orbit}, {"diff", sr.diff}});
+  j["runs_wall_time_s"] = s.wall_time_s;
+  return j;
+}
+
+std::string summary_markdown(const EvalSummary& s, const std::string& command, const std::string& figure) {
+  std::ostringstream os;
+  os << "# opo eval: ours (opo) against orbiting\n\n";
+  if (s.fidelity != "full")
+    os << "**Fidelity: " << s.fidelity << ".** A reduced preset for fast iteration: do not report these figures.\n\n";
+  else
+    os << "Fidelity: full.\n\n";
+  os << "```\n" << command << "\n```\n\n";
+  os << s.jobs << " runs: " << s.finished - s.failed << " finished, " << s.failed << " failed, " << s.missing.size()
+     << " not run. Scenes with a pair (both methods, same seed): " << s.scenes.size()
+     << ". Summed run time: " << fixed(s.wall_time_s / 60.0, 1) << " min.\n\n";
+  if (!s.stats.empty()) {
+    os << "Each scene's value is the mean over its seeds; the difference is ours - orbiting, with a Student-t 95 % "
+          "confidence interval over scenes. Win rate: the share of scenes where ours is better (ties count half), "
+          "with wins / ties / losses.\n\n"
+       << "| metric | better | ours | orbiting | ours - orbiting [95 % CI] | win rate (W/T/L) |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const EvalPairedStat& st : s.stats) {
+      const int d = st.metric.decimals;
+      os << "| " << st.metric.label << " | " << (st.metric.higher_is_better ? "higher" : "lower") << " | "
+         << fixed(st.mean_ours, d) << " | " << fixed(st.mean_orbit, d) << " | " << fixed(st.mean_diff, d, true) << " ["
+         << fixed(st.ci_low, d, true) << ", " << fixed(st.ci_high, d, true) << "] | " << fixed(st.win_rate, 2) << " ("
+         << st.wins << "/" << st.ties << "/" << st.losses << ") |\n";
+    }
+    os << "\n## Per scene: ours - orbiting\n\n| # | scene | pairs |";
+    const std::size_t shown = 9;  // the nine headline metrics
+    for (std::size_t i = 0; i < shown; ++i) os << " " << eval_metrics()[i].label << " |";
+    os << "\n|---|---|---|";
+    for (std::size_t i = 0; i < shown; ++i) os << "---|";
+    os << "\n";
+    int number = 0;
+    for (const EvalSceneResult& sr : s.scenes) {
+      os << "| " << ++number << " | " << sr.scene << " | " << sr.pairs << " |";
+      for (std::size_t i = 0; i < shown; ++i) {
+        const EvalMetric& m = eval_metrics()[i];
+        os << " " << fixed(sr.diff.at(m.key), m.decimals, true) << " |";
+      }
+      os << "\n";
+    }
+    if (!figure.empty()) os << "\n![per-scene paired differences](" << figure << ")\n";
+  } else {
+    os << "| metric |";
+    for (const auto& [method, n] : s.ok_runs) os << " " << method << " (" << n << " runs) |";
+    os << "\n|---|";
+    for (std::size_t i = 0; i < s.ok_runs.size(); ++i) os << "---|";
+    os << "\n";
+    for (const EvalMetric& m : eval_metrics()) {
+      os << "| " << m.label << " |";
+      for (const auto& [method, n] : s.ok_runs) os << " " << fixed(s.method_means.at(method).at(m.key), m.decimals) << " |";
+      os << "\n";
+    }
+  }
+  if (!s.failures.empty()) {
+    os << "\n## Failed runs\n\n| run | reason |\n|---|---|\n";
+    for (const EvalRunRecord& r : s.failures) {
+      std::string reason;  // a table cell: no pipes, no line breaks
+      for (char c : r.reason) reason += c == '|' ? std::string("\\|") : c == '\n' ? std::string(" ") : std::string(1, c);
+      os << "| " << r.job.id() << " | " << reason << " |\n";
+    }
+  }
+  if (!s.missing.empty()) {
+    os << "\n## Not run\n\n";
+    for (const std::string& id : s.missing) os << "- " << id << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace opo
