@@ -50,8 +50,15 @@ Status parse_range(const std::string& item, const std::string& flag, std::vector
 }  // namespace
 
 std::string EvalJob::id() const {
+  // A scene file is named by its file name without the extension.
+  std::string name = scene;
+  if (const auto slash = name.find_last_of('/'); slash != std::string::npos) name = name.substr(slash + 1);
+  for (const char* ext : {".yaml", ".yml"}) {
+    const std::string e = ext;
+    if (name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0) name.resize(name.size() - e.size());
+  }
   std::string s;
-  for (char c : scene) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-') ? c : '-';
+  for (char c : name) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-') ? c : '-';
   return s + "_seed" + std::to_string(seed) + "_" + method;
 }
 

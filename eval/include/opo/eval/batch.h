@@ -15,8 +15,9 @@ struct EvalJob {
   std::string scene;   // a bundled scene's name, a scene file, or generated:N
   std::uint64_t seed = 1;
   std::string method;  // opo | orbit
-  // Stable folder name: the scene with every character outside [A-Za-z0-9._-] replaced by '-',
-  // then "_seed<N>_<method>" (generated:3 seed 1 orbit -> generated-3_seed1_orbit).
+  // Stable folder name: the scene (a file: its name without folder and .yaml) with every
+  // character outside [A-Za-z0-9._-] replaced by '-', then "_seed<N>_<method>"
+  // (generated:3 seed 1 orbit -> generated-3_seed1_orbit; rooms/study.yaml -> study_seed1_opo).
   std::string id() const;
 };
 
