@@ -199,8 +199,7 @@ Result<EvalSummary> write_summary(const fs::path& dir, const Manifest& m, const 
   for (const EvalJob& j : jobs)
     if (auto r = read_run(dir / "runs" / j.id())) records.push_back(*r);
   EvalSummary s = summarize_batch(jobs, records, m.fidelity);
-  const std::string title = std::string("opo eval: ours - orbiting per scene") +
-                            (m.fidelity != "full" ? " - FIDELITY " + m.fidelity + " (not for reporting)" : "");
+  const std::string title = "opo eval: ours - orbiting per scene" + fidelity_title_suffix(m.fidelity);
   const std::vector<unsigned char> png = render_eval_png(s, title);
   for (Status st : {write_file_atomic((dir / "summary.json").string(), json::dump(summary_json(s))),
                     write_file_atomic((dir / "summary.md").string(), summary_markdown(s, m.command, "summary.png")),
@@ -209,16 +208,28 @@ Result<EvalSummary> write_summary(const fs::path& dir, const Manifest& m, const 
   return s;
 }
 
+std::string fixed(double v, int decimals, bool sign = false) {
+  if (!std::isfinite(v)) return "n/a";
+  std::ostringstream os;
+  if (sign) os << std::showpos;
+  os << std::fixed << std::setprecision(decimals) << v;
+  return os.str();
+}
+
 void print_summary(std::ostream& out, const fs::path& dir, const EvalSummary& s) {
   if (s.fidelity != "full") out << "FIDELITY " << s.fidelity << " (reduced preset, for iteration only)\n";
   out << s.jobs << " runs: " << s.finished - s.failed << " finished, " << s.failed << " failed, " << s.missing.size()
       << " not run; " << s.scenes.size() << " scenes with pairs\n";
-  for (const EvalPairedStat& st : s.stats) {
-    if (st.scenes == 0) break;
-    out << "  " << std::left << std::setw(26) << st.metric.label << std::right << " ours - orbiting "
-        << std::showpos << std::setprecision(3) << std::defaultfloat << st.mean_diff << " [" << st.ci_low << ", "
-        << st.ci_high << "]" << std::noshowpos << ", win rate " << std::setprecision(2) << std::fixed << st.win_rate
-        << std::defaultfloat << "\n";
+  if (!s.scenes.empty()) {
+    out << "metric                       ours       orbit      ours - orbiting [95 % CI]       win rate\n";
+    for (const EvalPairedStat& st : s.stats) {
+      const int d = st.metric.decimals;
+      std::ostringstream diff;
+      diff << fixed(st.mean_diff, d, true) << " [" << fixed(st.ci_low, d, true) << ", " << fixed(st.ci_high, d, true) << "]";
+      out << "  " << std::left << std::setw(27) << st.metric.label.substr(0, 26) << std::setw(11) << fixed(st.mean_ours, d)
+          << std::setw(11) << fixed(st.mean_orbit, d) << std::setw(32) << diff.str() << fixed(st.win_rate, 2) << "\n"
+          << std::right;
+    }
   }
   out << "wrote " << (dir / "summary.md").string() << ", summary.json, summary.png and runs/<run>/\n";
 }

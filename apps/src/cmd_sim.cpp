@@ -116,7 +116,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   if (runs.size() == 2) {
     std::vector<const SimRun*> rp = {&runs[0], &runs[1]};
     const std::string fig = scene->name + "_top.png";
-    const std::vector<unsigned char> png = render_sim_png(*scene, rp, scene->name + ": ours (opo) vs orbiting");
+    const std::vector<unsigned char> png = render_sim_png(*scene, rp, scene->name + ": ours (opo) vs orbiting" + fidelity_title_suffix(runs[0].fidelity));
     for (Status s : {write_file_atomic((fs::path(o.out) / fig).string(), std::string(png.begin(), png.end())),
                      write_file_atomic((fs::path(o.out) / "report.md").string(), sim_report_markdown(*scene, metrics, fig))}) {
       if (!s) return report_error(err, cmd, s);

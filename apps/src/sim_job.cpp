@@ -63,10 +63,15 @@ std::string config_used_yaml(const SimConfig& config, const std::string& command
          "; opo sim --config reads it)\n" + config_to_yaml(config);
 }
 
+std::string fidelity_title_suffix(const std::string& fidelity) {
+  return fidelity == "full" ? "" : " - FIDELITY " + fidelity + " (not for reporting)";
+}
+
 Status write_sim_run(const Scene& scene, const SimRun& run, const SimMetrics& m, const std::string& config_yaml,
                      const fs::path& dir) {
   const SimTrajectories tr = sim_trajectories(run);
-  const std::vector<unsigned char> png = render_sim_png(scene, {&run}, scene.name + " - " + run.method);
+  const std::vector<unsigned char> png =
+      render_sim_png(scene, {&run}, scene.name + " - " + run.method + fidelity_title_suffix(run.fidelity));
   for (Status s : {write_file_atomic((dir / "metrics.json").string(), json::dump(sim_metrics_json(m, run))),
                    write_file_atomic((dir / "objects.json").string(), json::dump(object_map_json(*run.objects))),
                    write_file_atomic((dir / "trajectory.tum").string(),

@@ -27,6 +27,9 @@ SimConfig sim_config_for(const SimConfig& base, PlanMethod method, std::uint64_t
 // config_used.yaml's text: a comment naming the command and scene, then every key.
 std::string config_used_yaml(const SimConfig& config, const std::string& command, const std::string& scene);
 
+// " - FIDELITY quick (not for reporting)" for a reduced fidelity, "" for the full one: figure titles.
+std::string fidelity_title_suffix(const std::string& fidelity);
+
 // A method's folder: metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum,
 // frames.csv, config_used.yaml, map.png, octomap.bt.
 Status write_sim_run(const Scene& scene, const SimRun& run, const SimMetrics& metrics, const std::string& config_yaml,

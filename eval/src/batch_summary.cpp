@@ -36,8 +36,8 @@ const std::vector<EvalMetric>& eval_metrics() {
       {"self_observation_frames", "self-observation frames", false, 1},
       {"tracking_fallback_frames", "tracking fallback frames", false, 1},
       {"ate_rmse_m", "ATE RMSE (m)", false, 4},
-      {"collision_frames", "frames with the chassis inside furniture", false, 1},
-      {"floor_contact_frames", "frames with the arm through the floor", false, 1},
+      {"collision_frames", "collision frames", false, 1},
+      {"floor_contact_frames", "floor contact frames", false, 1},
       {"objects_missed", "objects missed", false, 2},
   };
   return metrics;
