@@ -27,7 +27,7 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, double scale, const 
 void draw_panel(cv::Mat& img, const cv::Rect& r, const EvalPairedStat& st, const std::vector<EvalSceneResult>& scenes) {
   const EvalMetric& m = st.metric;
   text(img, m.label + (m.higher_is_better ? "  (higher is better)" : "  (lower is better)"), {r.x + 6, r.y + 18}, 0.45);
-  const cv::Rect plot(r.x + 62, r.y + 30, r.width - 74, r.height - 52);
+  const cv::Rect plot(r.x + 62, r.y + 30, r.width - 74, r.height - 70);  // below: scene numbers, then the statistics
   cv::rectangle(img, plot, cv::Scalar(200, 200, 200), 1);
   if (scenes.empty()) return;
   double lo = 0.0, hi = 0.0;
@@ -66,13 +66,13 @@ void draw_panel(cv::Mat& img, const cv::Rect& r, const EvalPairedStat& st, const
   ci << "mean " << num(st.mean_diff, d);
   if (std::isfinite(st.ci_low)) ci << "  95% CI [" << num(st.ci_low, d) << ", " << num(st.ci_high, d) << "]";
   ci << "  win " << std::fixed << std::setprecision(2) << st.win_rate;
-  text(img, ci.str(), {plot.x, r.y + r.height - 4}, 0.36, kMean);
+  text(img, ci.str(), {plot.x, r.y + r.height - 12}, 0.4, kMean);
 }
 
 }  // namespace
 
 std::vector<unsigned char> render_eval_png(const EvalSummary& s, const std::string& title) {
-  const int cols = 3, panel_w = 460, panel_h = 250, head = 64;
+  const int cols = 3, panel_w = 460, panel_h = 260, head = 64;
   const std::size_t shown = std::min<std::size_t>(9, s.stats.size());
   const int rows = std::max(1, static_cast<int>((shown + cols - 1) / cols));
   cv::Mat img(head + rows * panel_h, cols * panel_w, CV_8UC3, cv::Scalar(255, 255, 255));
