@@ -1,4 +1,6 @@
 // opo plan: observation trajectory for one object (optimised or orbiting baseline).
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <ostream>
@@ -14,6 +16,21 @@
 
 namespace opo::apps {
 namespace {
+
+// "camera_linear 100 %": the limits that set at least 1 % of the execution time, largest first.
+std::string execution_limits_text(const PlanMetrics& m) {
+  std::vector<std::pair<double, int>> shares;
+  for (int k = 0; k < kNumTimeLimits; ++k)
+    if (m.execution_time_s > 0 && m.time_by_limit_s[k] >= 0.01 * m.execution_time_s)
+      shares.push_back({m.time_by_limit_s[k] / m.execution_time_s, k});
+  std::sort(shares.rbegin(), shares.rend());
+  std::string text;
+  for (const auto& [share, k] : shares) {
+    if (!text.empty()) text += ", ";
+    text += std::string(time_limit_name(static_cast<TimeLimit>(k))) + " " + std::to_string(std::lround(100 * share)) + " %";
+  }
+  return text.empty() ? "no motion" : text;
+}
 
 // The config as the common schema's planner section (opo sim --config reads it too).
 std::string planner_section_yaml(const PlannerConfig& c) {
@@ -131,8 +148,8 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
   out << "plan (" << plan_method_name(method) << "): completeness " << metrics.completeness_rate
       << ", self-observation " << metrics.self_observation_rate << ", collisions "
       << metrics.collision_count << ", chassis path " << metrics.chassis_path_length_m
-      << " m (sideways " << metrics.chassis_sideways_m << " m), execution " << metrics.execution_time_s << " s, planning "
-      << metrics.planning_time_s << " s\n"
+      << " m (sideways " << metrics.chassis_sideways_m << " m), execution " << metrics.execution_time_s << " s ("
+      << execution_limits_text(metrics) << "), planning " << metrics.planning_time_s << " s\n"
       << "wrote " << dir << "plan.json, camera.tum, plan.png, config_used.yaml\n";
   return 0;
 }

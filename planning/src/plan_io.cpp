@@ -9,6 +9,9 @@ namespace opo {
 namespace {
 
 json::Json metrics_json(const PlanMetrics& m) {
+  // Where the execution time goes: seconds set by each limit (the slowest one of each substep).
+  json::Json by_limit = json::Json::object();
+  for (int k = 0; k < kNumTimeLimits; ++k) by_limit[time_limit_name(static_cast<TimeLimit>(k))] = m.time_by_limit_s[k];
   return {{"samples", m.samples},
           {"completeness_rate", m.completeness_rate},
           {"self_observation_rate", m.self_observation_rate},
@@ -24,6 +27,7 @@ json::Json metrics_json(const PlanMetrics& m) {
           {"chassis_path_length_m", m.chassis_path_length_m},
           {"chassis_sideways_m", m.chassis_sideways_m},
           {"execution_time_s", m.execution_time_s},
+          {"execution_time_by_limit_s", by_limit},
           {"planning_time_s", m.planning_time_s}};
 }
 

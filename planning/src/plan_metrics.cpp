@@ -49,6 +49,7 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
   m.chassis_path_length_m = traj.chassis_path_length_m();
   m.chassis_sideways_m = traj.chassis_sideways_m();
   m.execution_time_s = timing.execution_time_s;
+  m.time_by_limit_s = timing.time_by_limit_s;
   m.planning_time_s = planning_time_s;
   if (traj.states.empty()) return m;
 

@@ -7,8 +7,19 @@
 
 namespace opo {
 
+const char* time_limit_name(TimeLimit limit) {
+  switch (limit) {
+    case TimeLimit::kChassisLinear: return "chassis_linear";
+    case TimeLimit::kChassisAngular: return "chassis_angular";
+    case TimeLimit::kJoint: return "joint";
+    case TimeLimit::kCameraLinear: return "camera_linear";
+    case TimeLimit::kCameraAngular: return "camera_angular";
+  }
+  return "unknown";
+}
+
 double segment_time_s(const Kinematics& kin, const RobotConfig& a, const RobotConfig& b,
-                      int substeps) {
+                      int substeps, TimeByLimit* by_limit) {
   const RobotModel& r = kin.robot();
   double total = 0.0;
   Eigen::Isometry3d prev = kin.camera_pose(a);
@@ -16,15 +27,20 @@ double segment_time_s(const Kinematics& kin, const RobotConfig& a, const RobotCo
     const RobotConfig c0 = a + (b - a) * (double(s - 1) / substeps);
     const RobotConfig c1 = a + (b - a) * (double(s) / substeps);
     const Eigen::Isometry3d cur = kin.camera_pose(c1);
-    double t = (c1.head<2>() - c0.head<2>()).norm() / r.chassis.max_linear_speed_mps;
-    t = std::max(t, std::abs(c1[2] - c0[2]) / r.chassis.max_angular_speed_radps);
+    // The substep's time under each limit; the largest sets it (the first of equals wins).
+    TimeByLimit need{};
+    need[int(TimeLimit::kChassisLinear)] = (c1.head<2>() - c0.head<2>()).norm() / r.chassis.max_linear_speed_mps;
+    need[int(TimeLimit::kChassisAngular)] = std::abs(c1[2] - c0[2]) / r.chassis.max_angular_speed_radps;
     for (int k = 0; k < kNumJoints; ++k) {
-      t = std::max(t, std::abs(c1[3 + k] - c0[3 + k]) / r.arm.max_joint_speed_radps[k]);
+      need[int(TimeLimit::kJoint)] =
+          std::max(need[int(TimeLimit::kJoint)], std::abs(c1[3 + k] - c0[3 + k]) / r.arm.max_joint_speed_radps[k]);
     }
-    t = std::max(t, (cur.translation() - prev.translation()).norm() / r.camera.max_linear_speed_mps);
-    t = std::max(t, rotation_angle_between(prev.linear(), cur.linear()) /
-                        r.camera.max_angular_speed_radps);
-    total += t;
+    need[int(TimeLimit::kCameraLinear)] = (cur.translation() - prev.translation()).norm() / r.camera.max_linear_speed_mps;
+    need[int(TimeLimit::kCameraAngular)] =
+        rotation_angle_between(prev.linear(), cur.linear()) / r.camera.max_angular_speed_radps;
+    const auto slowest = std::max_element(need.begin(), need.end());
+    if (by_limit) (*by_limit)[static_cast<std::size_t>(slowest - need.begin())] += *slowest;
+    total += *slowest;
     prev = cur;
   }
   return total;
@@ -35,7 +51,7 @@ TimedTrajectory time_parameterize(const Kinematics& kin, const Trajectory& traj,
   out.t_s.assign(traj.states.size(), 0.0);
   for (int i = 1; i < traj.size(); ++i) {
     out.t_s[i] = out.t_s[i - 1] + segment_time_s(kin, state_config(traj.states[i - 1]),
-                                                 state_config(traj.states[i]), substeps);
+                                                 state_config(traj.states[i]), substeps, &out.time_by_limit_s);
   }
   out.execution_time_s = out.t_s.empty() ? 0.0 : out.t_s.back();
   return out;

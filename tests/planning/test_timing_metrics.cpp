@@ -25,6 +25,36 @@ TEST(Timing, RespectsEverySpeedLimit) {
   EXPECT_LT((t.config_at(traj, 1.0) - 0.5 * b).norm(), 1e-9);
 }
 
+TEST(Timing, TheTimeIsSplitByTheLimitThatSetIt) {
+  constexpr double kSumTol = 1e-9;  // the same substep times, summed in another order
+  auto kin = test::bundled_kinematics();
+  Trajectory traj;
+  traj.dt_s = 0.1;
+  RobotConfig a = RobotConfig::Zero();
+  RobotConfig turn = a, reach = a, spin = a;
+  turn[3 + 0] = 1.0;   // joint 1 by 1 rad: the camera's turn at 0.5 rad/s sets all of it (2 s)
+  reach = turn;
+  reach[3 + 3] = 1.2;  // the elbow alone (its turn moves the camera less than 0.5 rad/s allows)
+  spin = reach;
+  spin[2] = 3.0;       // the chassis turns 3 rad in place at 1 rad/s, the camera swinging with it
+  for (const RobotConfig& c : {a, turn, reach, spin}) traj.states.push_back(make_state(c, RobotConfig::Zero()));
+  const TimedTrajectory t = time_parameterize(*kin, traj);
+  double sum = 0.0;
+  for (double s : t.time_by_limit_s) sum += s;
+  EXPECT_NEAR(sum, t.execution_time_s, kSumTol);
+  const auto& by = t.time_by_limit_s;
+  EXPECT_NEAR(by[int(TimeLimit::kCameraAngular)] + by[int(TimeLimit::kCameraLinear)] + by[int(TimeLimit::kJoint)] +
+                  by[int(TimeLimit::kChassisAngular)],
+              t.execution_time_s, kSumTol);
+  EXPECT_EQ(by[int(TimeLimit::kChassisLinear)], 0.0);  // the chassis never drives
+  // The first interval is the camera's turn alone: 2 s of camera_angular.
+  TimeByLimit first{};
+  segment_time_s(*kin, a, turn, 10, &first);
+  EXPECT_NEAR(first[int(TimeLimit::kCameraAngular)], 2.0, 1e-3);
+  EXPECT_NEAR(first[int(TimeLimit::kCameraAngular)], segment_time_s(*kin, a, turn), kSumTol);
+  EXPECT_STREQ(time_limit_name(TimeLimit::kCameraLinear), "camera_linear");
+}
+
 TEST(PlanMetrics, SidewaysStepsOfTheChassis) {
   // Heading 0: 1 m forward, then 0.3 m to the left (sideways), then 0.2 m further along +y while
   // the heading turns to pi (mean heading pi/2: forward in the robot's frame): sideways 0.3 m of

@@ -28,6 +28,7 @@ struct PlanMetrics {
   double chassis_path_length_m = 0.0;
   double chassis_sideways_m = 0.0;  // Trajectory::chassis_sideways_m
   double execution_time_s = 0.0;
+  TimeByLimit time_by_limit_s{};  // where the execution time goes (TimedTrajectory)
   double planning_time_s = 0.0;
   bool joint_limits_ok = true;
   // Per state (sampled at the state itself), for figures.
