@@ -43,6 +43,7 @@ opo_add_test(test_sim_sensor sim/test_sensor.cpp opo::sim opo::eval)
 opo_add_test(test_eval_object_eval eval/test_object_eval.cpp opo::eval)
 opo_add_test(test_eval_trajectory_metrics eval/test_trajectory_metrics.cpp opo::eval)
 opo_add_test(test_eval_batch eval/test_batch.cpp opo::eval)
+opo_add_test(test_eval_fallback_causes eval/test_fallback_causes.cpp opo::eval)
 
 set(OPO_TEST_LABEL integration)
 opo_add_test(test_tracking_tracker tracking/test_tracker.cpp opo::tracking opo::sim opo::eval)

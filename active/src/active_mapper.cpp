@@ -194,6 +194,7 @@ Status ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, int round) {
   if (step.tracking) {
     rec.tracking_status = track_status_name(step.tracking->status);
     rec.tracking_failure = step.tracking->failure;
+    rec.tracking_failure_kind = track_failure_name(step.tracking->failure_kind);
     rec.tracking_valid_points = step.tracking->valid_points;
   }
   if (rec.fallback && slam_.counters().fallbacks <= 5)

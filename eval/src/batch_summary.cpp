@@ -2,6 +2,7 @@
 
 #include <boost/math/distributions/students_t.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -69,6 +70,9 @@ Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* 
   if (run.contains("wall_time_s") && run["wall_time_s"].is_number()) r.wall_time_s = run["wall_time_s"].get<double>();
   if (!r.ok) return r;
   if (!metrics) return Status::parse_error(where + ": an ok run without metrics.json");
+  if (metrics->contains("tracking_fallback_causes") && (*metrics)["tracking_fallback_causes"].is_object())
+    for (const auto& [cause, n] : (*metrics)["tracking_fallback_causes"].items())
+      if (n.is_number_integer()) r.fallback_causes[cause] = n.get<int>();
   for (const EvalMetric& m : eval_metrics()) {
     auto v = json::get_number(*metrics, m.key, where + " metrics.json");
     if (!v) return v.status();
@@ -104,6 +108,7 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
       continue;
     }
     ++s.ok_runs[j.method];
+    for (const auto& [cause, n] : r.fallback_causes) s.fallback_causes[j.method][cause] += n;
     for (const auto& [k, v] : r.metrics) {
       sums[j.method][k].first += v;
       ++sums[j.method][k].second;
@@ -203,6 +208,7 @@ json::Json summary_json(const EvalSummary& s) {
   j["scenes"] = json::Json::array();
   for (const EvalSceneResult& sr : s.scenes)
     j["scenes"].push_back({{"scene", sr.scene}, {"pairs", sr.pairs}, {"ours", sr.ours}, {"orbit", sr.orbit}, {"diff", sr.diff}});
+  j["fallback_causes"] = s.fallback_causes;
   j["runs_wall_time_s"] = s.wall_time_s;
   return j;
 }
@@ -256,6 +262,30 @@ std::string summary_markdown(const EvalSummary& s, const std::string& command, c
     for (const EvalMetric& m : eval_metrics()) {
       os << "| " << m.label << " |";
       for (const auto& [method, n] : s.ok_runs) os << " " << fixed(s.method_means.at(method).at(m.key), m.decimals) << " |";
+      os << "\n";
+    }
+  }
+  if (!s.fallback_causes.empty()) {
+    // Causes in the order of the first method's counts, largest first.
+    std::map<std::string, int> total;
+    for (const auto& [method, causes] : s.fallback_causes)
+      for (const auto& [cause, n] : causes) total[cause] += n;
+    std::vector<std::pair<int, std::string>> order;
+    for (const auto& [cause, n] : total) order.push_back({-n, cause});
+    std::sort(order.begin(), order.end());
+    os << "\n## Tracking fallbacks by cause\n\nFallback frames summed over each method's finished runs "
+          "(causes: docs/evaluation.md).\n\n| cause |";
+    for (const auto& [method, n] : s.ok_runs) os << " " << method << " (" << n << " runs) |";
+    os << "\n|---|";
+    for (std::size_t i = 0; i < s.ok_runs.size(); ++i) os << "---|";
+    os << "\n";
+    for (const auto& [neg, cause] : order) {
+      os << "| " << cause << " |";
+      for (const auto& [method, n] : s.ok_runs) {
+        const auto it = s.fallback_causes.find(method);
+        const int v = it == s.fallback_causes.end() || !it->second.count(cause) ? 0 : it->second.at(cause);
+        os << " " << v << " |";
+      }
       os << "\n";
     }
   }

@@ -11,12 +11,51 @@ namespace {
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 }  // namespace
 
+const char* fallback_cause_name(FallbackCause c) {
+  switch (c) {
+    case FallbackCause::kOutOfRange: return "out_of_range";
+    case FallbackCause::kBlur: return "blur";
+    case FallbackCause::kRobotInView: return "robot_in_view";
+    case FallbackCause::kFewPoints: return "few_points";
+    case FallbackCause::kLowOverlap: return "low_overlap";
+    case FallbackCause::kLowOverlapAfterLoss: return "low_overlap_after_loss";
+    case FallbackCause::kContradictsMap: return "contradicts_map";
+    case FallbackCause::kPredictionJump: return "prediction_jump";
+    case FallbackCause::kDegenerate: return "degenerate";
+    case FallbackCause::kOther: return "other";
+  }
+  return "?";
+}
+
+FallbackCause classify_fallback(const SimFrameRecord& f, bool previous_fell_back) {
+  const SensorStats& s = f.sensor;
+  if (s.robot_pixels > 0 && 2 * s.robot_pixels >= s.valid) return FallbackCause::kRobotInView;
+  const std::string& kind = f.tracking_failure_kind;
+  if (kind == "too_few_points") {
+    if (s.out_of_range >= s.blurred_invalid && s.out_of_range >= s.grazing && s.out_of_range > 0) return FallbackCause::kOutOfRange;
+    if (s.blurred_invalid >= s.grazing && s.blurred_invalid > 0) return FallbackCause::kBlur;
+    return FallbackCause::kFewPoints;
+  }
+  if (kind == "low_inlier_fraction") {
+    if (2 * (s.blurred_noisy + s.blurred_invalid) >= s.valid + s.blurred_invalid && s.blurred_noisy + s.blurred_invalid > 0)
+      return FallbackCause::kBlur;
+    return previous_fell_back ? FallbackCause::kLowOverlapAfterLoss : FallbackCause::kLowOverlap;
+  }
+  if (kind == "contradicts_map") return FallbackCause::kContradictsMap;
+  if (kind == "jump") return FallbackCause::kPredictionJump;
+  if (kind == "degenerate") return FallbackCause::kDegenerate;
+  return FallbackCause::kOther;
+}
+
 std::string sim_frames_csv(const SimRun& run) {
   std::ostringstream os;
   os << "t_s,phase,round,tracking,tracker_valid_points,sensor_valid,out_of_range,grazing,blurred_invalid,"
-        "blurred_noisy,robot_pixels,max_image_motion_px,target_complete,pose_err_m,odometry_err_m,failure\n";
+        "blurred_noisy,robot_pixels,max_image_motion_px,target_complete,pose_err_m,odometry_err_m,fallback_cause,failure\n";
   os << std::fixed;
+  bool previous_fell_back = false;
   for (const SimFrameRecord& f : run.frames) {
+    const std::string cause = f.tracking_fallback ? fallback_cause_name(classify_fallback(f, previous_fell_back)) : "";
+    previous_fell_back = f.tracking_fallback;
     std::string why = f.tracking_failure;
     for (char& c : why)
       if (c == ',' || c == '\n') c = ';';
@@ -27,7 +66,7 @@ std::string sim_frames_csv(const SimRun& run) {
        << f.sensor.valid << "," << f.sensor.out_of_range << "," << f.sensor.grazing << "," << f.sensor.blurred_invalid
        << "," << f.sensor.blurred_noisy << "," << f.sensor.robot_pixels << "," << std::setprecision(1)
        << f.sensor.max_image_motion_px << "," << (f.target_complete ? 1 : 0) << "," << std::setprecision(4) << e_used << ","
-       << e_odom << "," << why << "\n";
+       << e_odom << "," << cause << "," << why << "\n";
   }
   return os.str();
 }
@@ -78,6 +117,11 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.rpe_1s_trans_m = rpe.trans_rmse_m;
   m.rpe_1s_rot_deg = rpe.rot_rmse_deg;
   m.tracking_fallbacks = run.tracking_fallbacks;
+  bool previous_fell_back = false;
+  for (const SimFrameRecord& f : run.frames) {
+    if (f.tracking_fallback) ++m.fallback_causes[static_cast<std::size_t>(classify_fallback(f, previous_fell_back))];
+    previous_fell_back = f.tracking_fallback;
+  }
   m.tracking_odometry_only = run.tracking_odometry_only;
   m.tracking_structural_yaw = run.tracking_structural_yaw;
   m.tracking_wall_position = run.tracking_wall_position;
@@ -133,6 +177,9 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["rpe_1s_trans_m"] = m.rpe_1s_trans_m;
   j["rpe_1s_rot_deg"] = m.rpe_1s_rot_deg;
   j["tracking_fallback_frames"] = m.tracking_fallbacks;
+  j["tracking_fallback_causes"] = json::Json::object();
+  for (int k = 0; k < kNumFallbackCauses; ++k)
+    j["tracking_fallback_causes"][fallback_cause_name(static_cast<FallbackCause>(k))] = m.fallback_causes[static_cast<std::size_t>(k)];
   j["tracking_odometry_only_frames"] = m.tracking_odometry_only;
   j["tracking_structural_yaw_frames"] = m.tracking_structural_yaw;
   j["tracking_wall_position_frames"] = m.tracking_wall_position;

@@ -36,6 +36,7 @@ SimFrameRecord frame_record(const ActiveFrame& a, const SimTruthFrame& t) {
   r.tracking_fallback = a.fallback;
   r.tracking_status = a.tracking_status;
   r.tracking_failure = a.tracking_failure;
+  r.tracking_failure_kind = a.tracking_failure_kind;
   r.tracking_valid_points = a.tracking_valid_points;
   r.sensor = t.sensor;
   r.collision = t.collision;

@@ -436,17 +436,21 @@ TEST(Tracker, CorruptedFramesFallBackAndLeaveTheModelIntact) {
   TrackResult r = tracker.track(zero, kinect());
   EXPECT_FALSE(r.ok());
   EXPECT_NE(r.failure.find("valid depth"), std::string::npos) << r.failure;
+  EXPECT_EQ(r.failure_kind, TrackFailure::kTooFewPoints);
   EXPECT_EQ(tracker.model_size(), model);
 
   // A frame from another sequence.
   r = tracker.track(alien_frame(1.5), kinect());
   EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.failure_kind, TrackFailure::kNone) << r.failure;
+  EXPECT_NE(r.failure_kind, TrackFailure::kTooFewPoints) << r.failure;  // a full frame: an ICP test failed
   EXPECT_EQ(tracker.model_size(), model);
   EXPECT_EQ(tracker.fallbacks(), 2);
 
   // Tracking resumes on the next good frame (the prediction stays near the last good pose).
   r = tracker.track(room().frame(poses[2], 2.0, true, 3), kinect());
   EXPECT_TRUE(r.ok()) << r.failure;
+  EXPECT_EQ(r.failure_kind, TrackFailure::kNone);
   EXPECT_LT((r.T_world_camera.translation() - poses[2].translation()).norm(), kNoisyTransTol);
 }
 

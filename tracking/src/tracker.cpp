@@ -20,6 +20,18 @@ using tracking::IcpOutcome;
 using tracking::Reference;
 using tracking::SourcePoint;
 
+const char* track_failure_name(TrackFailure f) {
+  switch (f) {
+    case TrackFailure::kNone: return "none";
+    case TrackFailure::kTooFewPoints: return "too_few_points";
+    case TrackFailure::kLowInlierFraction: return "low_inlier_fraction";
+    case TrackFailure::kContradictsMap: return "contradicts_map";
+    case TrackFailure::kJump: return "jump";
+    case TrackFailure::kDegenerate: return "degenerate";
+  }
+  return "?";
+}
+
 const char* track_status_name(TrackStatus s) {
   switch (s) {
     case TrackStatus::kInitialised: return "initialised";
@@ -65,9 +77,10 @@ struct Tracker::Impl {
     if (f.odom) last_odom = *f.odom;
   }
 
-  TrackResult fall_back(const Frame& f, TrackResult res, const Eigen::Isometry3d& T, std::string why) {
+  TrackResult fall_back(const Frame& f, TrackResult res, const Eigen::Isometry3d& T, TrackFailure kind, std::string why) {
     res.status = TrackStatus::kFallback;
     res.failure = std::move(why);
+    res.failure_kind = kind;
     res.T_world_camera = T;
     ++fallbacks;
     commit(f, T);
@@ -83,7 +96,7 @@ struct Tracker::Impl {
     const Eigen::Isometry3d T0 = initial ? *initial : f.odom ? *f.odom : Eigen::Isometry3d::Identity();
     res.T_world_camera = res.T_predicted = T0;
     if (res.valid_points < cfg.min_valid_points)
-      return fall_back(f, res, T0, "too few valid depth points to start the model (" + std::to_string(res.valid_points) + ")");
+      return fall_back(f, res, T0, TrackFailure::kTooFewPoints, "too few valid depth points to start the model (" + std::to_string(res.valid_points) + ")");
     res.status = TrackStatus::kInitialised;
     fuse(f, T0);
     structure.set_axes(f.src, T0, f.finest_mask, f.rgbd, f.K);
@@ -111,20 +124,30 @@ struct Tracker::Impl {
 
   // Why an ICP result at o.T is not accepted (empty when it is).
   std::string rejection(const Frame& f, const IcpOutcome& o, const Reference& ref, const Eigen::Isometry3d& pred,
-                        double frac) const {
+                        double frac, TrackFailure* kind) const {
     const TrackerConfig& c = cfg;
     const bool prior = f.odom && last_odom;
     const double jump_m = (o.T.translation() - pred.translation()).norm();
     const double jump_deg = rotation_deg(o.T, pred);
     const double violation = prior ? 0.0 : model.free_space_violation(f.src, ref, pred, o.T, f.finest_mask);
-    if (frac < c.min_inlier_fraction)
+    if (frac < c.min_inlier_fraction) {
+      *kind = TrackFailure::kLowInlierFraction;
       return "only " + std::to_string(static_cast<int>(100 * frac)) + "% of the points match the model (diverged or no overlap)";
-    if (violation > c.max_free_space_violation)
+    }
+    if (violation > c.max_free_space_violation) {
+      *kind = TrackFailure::kContradictsMap;
       return std::to_string(static_cast<int>(100 * violation)) +
              "% of the points lie in front of the model's surfaces (the frame contradicts the map)";
-    if (jump_m > c.max_jump_m || jump_deg > c.max_jump_deg)
+    }
+    if (jump_m > c.max_jump_m || jump_deg > c.max_jump_deg) {
+      *kind = TrackFailure::kJump;
       return "jump from the prediction too large (" + std::to_string(jump_m) + " m, " + std::to_string(jump_deg) + " deg)";
-    if (o.min_eig < c.min_hessian_eigen && !prior) return "degenerate geometry (smallest eigenvalue " + std::to_string(o.min_eig) + ")";
+    }
+    if (o.min_eig < c.min_hessian_eigen && !prior) {
+      *kind = TrackFailure::kDegenerate;
+      return "degenerate geometry (smallest eigenvalue " + std::to_string(o.min_eig) + ")";
+    }
+    *kind = TrackFailure::kNone;
     return "";
   }
 
@@ -132,7 +155,7 @@ struct Tracker::Impl {
   // constant velocity may be wrong). On failure, *failure says why and *low_overlap_only whether
   // the first attempt failed only the inlier test.
   void register_frame(const Frame& f, const Eigen::Isometry3d& pred, const Reference& ref, double manhattan_sigma,
-                      TrackResult* res, std::string* failure, bool* low_overlap_only) const {
+                      TrackResult* res, std::string* failure, TrackFailure* failure_kind, bool* low_overlap_only) const {
     const TrackerConfig& c = cfg;
     const GreyImage grey = c.photometric_weight > 0 ? tracking::grey_image(f.rgbd, c.photometric_blur_px) : GreyImage();
     std::vector<Eigen::Isometry3d> starts = {pred};
@@ -142,7 +165,8 @@ struct Tracker::Impl {
                                          res->manhattan_normals > 0 ? &res->manhattan_offset_rad : nullptr, manhattan_sigma);
       res->iterations += o.iterations;
       const double frac = static_cast<double>(o.inliers) / std::max(1, res->valid_points);
-      const std::string why = rejection(f, o, ref, pred, frac);
+      TrackFailure kind = TrackFailure::kNone;
+      const std::string why = rejection(f, o, ref, pred, frac, &kind);
       if (why.empty()) {
         res->status = TrackStatus::kTracked;
         res->T_world_camera = o.T;
@@ -158,6 +182,7 @@ struct Tracker::Impl {
       if (failure->empty()) {
         *low_overlap_only = frac < c.min_inlier_fraction;
         *failure = why;
+        *failure_kind = kind;
         res->inliers = o.inliers;
         res->inlier_fraction = frac;
       }
@@ -174,7 +199,7 @@ struct Tracker::Impl {
     res.T_predicted = pred;
     res.T_world_camera = pred;
     if (res.valid_points < c.min_valid_points)
-      return fall_back(f, res, pred, "too few valid depth points (" + std::to_string(res.valid_points) + " < " +
+      return fall_back(f, res, pred, TrackFailure::kTooFewPoints, "too few valid depth points (" + std::to_string(res.valid_points) + " < " +
                                          std::to_string(c.min_valid_points) + ")");
     // The structural references at the prediction.
     const bool manhattan = c.manhattan_sigma_rad > 0 && f.odom && last_odom && structure.has_axes();
@@ -184,13 +209,14 @@ struct Tracker::Impl {
     if (manhattan && c.manhattan_walls_only && c.manhattan_process_sigma_rad > 0 && c.wall_position)
       wall_terms = structure.measure_walls(f.rgbd, f.K, pred, f.finest_mask, yaw.yaw_err_rad, &res);
     std::string failure;
+    TrackFailure failure_kind = TrackFailure::kNone;
     bool low_overlap_only = false;
     const Reference ref = model.render(f.K, pred);
-    register_frame(f, pred, ref, yaw.sigma_rad, &res, &failure, &low_overlap_only);
+    register_frame(f, pred, ref, yaw.sigma_rad, &res, &failure, &failure_kind, &low_overlap_only);
     if (res.status != TrackStatus::kTracked) {
       if (!(low_overlap_only && f.odom && last_odom &&
             model.free_space_violation(f.src, ref, pred, pred, f.finest_mask) <= c.max_free_space_violation))
-        return fall_back(f, res, pred, failure);
+        return fall_back(f, res, pred, failure_kind, failure);
       res.status = TrackStatus::kOdometryOnly;  // new ground: fused and mapped at the odometry's pose
       res.T_world_camera = pred;
       ++odometry_only;

@@ -52,6 +52,7 @@ struct ActiveFrame {
   // true_pose | initialised | tracked | odometry_only | fallback, why it fell back, valid points
   std::string tracking_status = "true_pose";
   std::string tracking_failure;
+  std::string tracking_failure_kind = "none";  // track_failure_name(): the test it failed
   int tracking_valid_points = 0;
 };
 

@@ -29,6 +29,7 @@ struct EvalRunRecord {
   bool ok = false;
   std::string reason;                     // why it failed
   std::map<std::string, double> metrics;  // eval_metrics() keys (ok runs)
+  std::map<std::string, int> fallback_causes;  // metrics.json tracking_fallback_causes, when present
   double wall_time_s = 0.0;
 };
 // run.json's content for a finished job (metrics.json is the run's own file beside it).
@@ -60,6 +61,9 @@ struct EvalSummary {
   std::vector<EvalSceneResult> scenes;     // scenes with pairs, in job order
   std::map<std::string, std::map<std::string, double>> method_means;  // method -> key -> mean over its ok runs
   std::map<std::string, int> ok_runs;      // method -> ok runs
+  // method -> fallback cause -> frames, summed over the method's ok runs (issue: why tracking
+  // gives up; eval/sim_metrics.h FallbackCause).
+  std::map<std::string, std::map<std::string, int>> fallback_causes;
   double wall_time_s = 0.0;                // sum of the runs' wall times
 };
 

@@ -3,6 +3,7 @@
 // ATE / RPE against the true camera trajectory.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,28 @@
 #include "opo/sim/scene.h"
 
 namespace opo {
+
+// Why a tracking fallback happened, from the tracker's failed test and the frame's sensor counts
+// (docs/evaluation.md, "Tracking fallbacks by cause"):
+//   out_of_range       too few valid points, most lost to the sensor's range (the camera against
+//                      or inside furniture, or facing only what lies beyond its range)
+//   blur               too few valid points lost mostly to motion blur, or too few inliers with
+//                      most valid points blurred
+//   robot_in_view      the robot's own pixels are at least half of the valid ones
+//   few_points         too few valid points otherwise (grazing surfaces, nothing in view)
+//   low_overlap        too few ICP inliers (no overlap with the model, or gates too tight)
+//   low_overlap_after_loss  the same, on the frame after a fallback (the tracker not recovering)
+//   contradicts_map    the frame puts points in the model's free space
+//   prediction_jump    the ICP moved too far from the prediction
+//   degenerate         degenerate geometry without an odometry prior
+//   other              a fallback without a recorded test
+enum class FallbackCause {
+  kOutOfRange, kBlur, kRobotInView, kFewPoints, kLowOverlap, kLowOverlapAfterLoss, kContradictsMap,
+  kPredictionJump, kDegenerate, kOther
+};
+constexpr int kNumFallbackCauses = 10;
+const char* fallback_cause_name(FallbackCause c);
+FallbackCause classify_fallback(const SimFrameRecord& frame, bool previous_fell_back);
 
 struct SimMetrics {
   std::string scene, method, fidelity = "full";
@@ -28,6 +51,7 @@ struct SimMetrics {
   // The mapping poses (the tracker's, or the truth) against the truth: paper Table 3.
   double ate_rmse_m = 0, ate_mean_m = 0, ate_median_m = 0, ate_max_m = 0, rpe_1s_trans_m = 0, rpe_1s_rot_deg = 0;
   int tracking_fallbacks = 0, tracking_odometry_only = 0, tracking_structural_yaw = 0, tracking_wall_position = 0;
+  std::array<int, kNumFallbackCauses> fallback_causes{};  // fallback frames by FallbackCause
 };
 
 std::vector<LabelledBox> truth_boxes(const Scene& scene);
@@ -37,7 +61,8 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run);
 
 // One line per frame (header first): time, phase, round, the tracker's verdict and valid points,
 // the sensor model's pixel counts, robot pixels, image motion, target completeness, and the
-// mapping pose's and the odometry's translation errors against the truth. The failure reason is
+// mapping pose's and the odometry's translation errors against the truth, a fallback's cause
+// (fallback_cause_name). The failure reason is
 // the last column (free text without commas).
 std::string sim_frames_csv(const SimRun& run);
 

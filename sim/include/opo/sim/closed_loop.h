@@ -48,6 +48,7 @@ struct SimFrameRecord {
   bool tracking_fallback = false;  // the tracker could not place the frame: not mapped
   std::string tracking_status = "true_pose";  // true_pose | initialised | tracked | odometry_only | fallback
   std::string tracking_failure;
+  std::string tracking_failure_kind = "none";  // the tracker's failure test (track_failure_name)
   int tracking_valid_points = 0;
   SensorStats sensor;
   bool target_complete = false;  // the target's true boxes entirely inside the image

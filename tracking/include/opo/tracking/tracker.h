@@ -146,11 +146,17 @@ void write_config(ConfigWriter& w, const TrackerConfig& c);
 enum class TrackStatus { kInitialised, kTracked, kOdometryOnly, kFallback };
 const char* track_status_name(TrackStatus s);
 
+// The failure test a fallback frame failed (kNone when it did not fall back).
+enum class TrackFailure { kNone, kTooFewPoints, kLowInlierFraction, kContradictsMap, kJump, kDegenerate };
+// none, too_few_points, low_inlier_fraction, contradicts_map, jump, degenerate
+const char* track_failure_name(TrackFailure f);
+
 struct TrackResult {
   TrackStatus status = TrackStatus::kFallback;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_predicted = Eigen::Isometry3d::Identity();
   std::string failure;        // why the frame fell back (empty when tracked)
+  TrackFailure failure_kind = TrackFailure::kNone;
   int valid_points = 0;
   int inliers = 0;
   double inlier_fraction = 0.0;
