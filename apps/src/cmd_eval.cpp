@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <map>
 #include <memory>
@@ -47,13 +46,6 @@ struct Manifest {
   std::string config_yaml;  // config_used.yaml beside batch.json
 };
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
 std::string duration_text(double s) {
   const long t = std::lround(std::max(0.0, s));
   std::ostringstream os;
@@ -87,7 +79,9 @@ Result<Manifest> load_manifest(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_regular_file(dir / "config_used.yaml", ec))
     return Status::parse_error(dir.string() + ": batch.json without config_used.yaml");
-  m.config_yaml = read_text(dir / "config_used.yaml");
+  auto config = read_text_file((dir / "config_used.yaml").string());
+  if (!config) return config.status();
+  m.config_yaml = *config;
   return m;
 }
 
@@ -208,13 +202,7 @@ Result<EvalSummary> write_summary(const fs::path& dir, const Manifest& m, const 
   return s;
 }
 
-std::string fixed(double v, int decimals, bool sign = false) {
-  if (!std::isfinite(v)) return "n/a";
-  std::ostringstream os;
-  if (sign) os << std::showpos;
-  os << std::fixed << std::setprecision(decimals) << v;
-  return os.str();
-}
+std::string fixed(double v, int decimals, bool sign = false) { return format_value(v, decimals, sign, "n/a"); }
 
 void print_summary(std::ostream& out, const fs::path& dir, const EvalSummary& s) {
   if (s.fidelity != "full") out << "FIDELITY " << s.fidelity << " (reduced preset, for iteration only)\n";

@@ -11,11 +11,7 @@
 namespace opo::apps {
 namespace {
 
-std::string num(double v, int decimals) {
-  std::ostringstream os;
-  os << std::showpos << std::fixed << std::setprecision(decimals) << v;
-  return os.str();
-}
+std::string num(double v, int decimals) { return format_value(v, decimals, true); }
 
 const cv::Scalar kBetter(60, 160, 60), kWorse(50, 50, 210), kTie(150, 150, 150), kMean(200, 110, 20);
 

@@ -14,17 +14,19 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fixed(double v, int decimals, bool sign = false) {
-  if (!std::isfinite(v)) return "-";
+std::string fixed(double v, int decimals, bool sign = false) { return format_value(v, decimals, sign); }
+
+json::Json number_or_null(double v) { return std::isfinite(v) ? json::Json(v) : json::Json(nullptr); }
+
+}  // namespace
+
+std::string format_value(double v, int decimals, bool sign, const char* missing) {
+  if (!std::isfinite(v)) return missing;
   std::ostringstream os;
   if (sign) os << std::showpos;
   os << std::fixed << std::setprecision(decimals) << v;
   return os.str();
 }
-
-json::Json number_or_null(double v) { return std::isfinite(v) ? json::Json(v) : json::Json(nullptr); }
-
-}  // namespace
 
 const std::vector<EvalMetric>& eval_metrics() {
   static const std::vector<EvalMetric> metrics = {

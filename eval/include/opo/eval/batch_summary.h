@@ -74,6 +74,10 @@ json::Json summary_json(const EvalSummary& s);
 // `command` is shown as the command that regenerates the summary; `figure` is the PNG's file name.
 std::string summary_markdown(const EvalSummary& s, const std::string& command, const std::string& figure);
 
+// `v` with `decimals` digits (a sign in front when `sign`), `missing` for NaN or infinity: the
+// summary's numbers in summary.md, the figure and the terminal.
+std::string format_value(double v, int decimals, bool sign = false, const char* missing = "-");
+
 // Two-sided 95 % Student-t quantile for `dof` degrees of freedom (t_{0.975, dof}).
 double student_t_975(int dof);
 
