@@ -386,7 +386,17 @@ void CameraSpeedLimitFactor::evaluate(const double* const* s, double* r, double*
   const Eigen::Vector3d pc = ks.T_world_camera.translation();
   const FrameJacobian Jc = ctx_->kinematics->frame_jacobian(ks, kNumJoints, pc);
   const Eigen::Matrix<double, 6, 1> V = Jc * rate;
-  const double limits[2] = {robot.camera.max_linear_speed_mps, robot.camera.max_angular_speed_radps};
+  // The linear limit grows with the camera's distance to the target's box (image motion of the
+  // target, CameraModel::linear_speed_limit_mps); where it is the binding limit, its gradient
+  // (L / fx) * grad(d)^T * dc/dq enters the pose and joint columns.
+  const CameraModel& cam = robot.camera;
+  Eigen::Vector3d grad_d = Eigen::Vector3d::Zero();
+  const double d = ctx_->target_box.signed_distance(pc, &grad_d);
+  const double limits[2] = {cam.linear_speed_limit_mps(std::max(0.0, d)), cam.max_angular_speed_radps};
+  const bool distance_scaled = cam.max_target_image_speed_pxps > 0.0 && d > CameraModel::kMinTargetDistanceM &&
+                               limits[0] < cam.max_linear_speed_mps;
+  Eigen::Matrix<double, 1, kConfigDim> d_limit = Eigen::Matrix<double, 1, kConfigDim>::Zero();
+  if (distance_scaled) d_limit = (cam.max_target_image_speed_pxps / cam.intrinsics.fx) * grad_d.transpose() * Jc.topRows<3>();
   FrameJacobian D;
   bool have_D = false;
   for (int a = 0; a < 2; ++a) {
@@ -401,7 +411,7 @@ void CameraSpeedLimitFactor::evaluate(const double* const* s, double* r, double*
     }
     const Eigen::RowVector3d u = Va.transpose() / speed;
     const Eigen::Matrix<double, 1, kConfigDim> d_rate = u * Jc.middleRows<3>(3 * a);
-    const Eigen::Matrix<double, 1, kConfigDim> d_q = u * D.middleRows<3>(3 * a);
+    const Eigen::Matrix<double, 1, kConfigDim> d_q = u * D.middleRows<3>(3 * a) - (a == 0 ? d_limit : Eigen::Matrix<double, 1, kConfigDim>::Zero());
     const int row = a;
     for (int j = 0; j < 3; ++j) {
       Jm(row, kStatePose + j) = d_q[j] * is;

@@ -19,7 +19,7 @@ const char* time_limit_name(TimeLimit limit) {
 }
 
 double segment_time_s(const Kinematics& kin, const RobotConfig& a, const RobotConfig& b,
-                      int substeps, TimeByLimit* by_limit) {
+                      int substeps, TimeByLimit* by_limit, const GravityBox* view_target) {
   const RobotModel& r = kin.robot();
   double total = 0.0;
   Eigen::Isometry3d prev = kin.camera_pose(a);
@@ -35,7 +35,10 @@ double segment_time_s(const Kinematics& kin, const RobotConfig& a, const RobotCo
       need[int(TimeLimit::kJoint)] =
           std::max(need[int(TimeLimit::kJoint)], std::abs(c1[3 + k] - c0[3 + k]) / r.arm.max_joint_speed_radps[k]);
     }
-    need[int(TimeLimit::kCameraLinear)] = (cur.translation() - prev.translation()).norm() / r.camera.max_linear_speed_mps;
+    const Eigen::Vector3d mid = 0.5 * (cur.translation() + prev.translation());
+    const double limit = view_target ? r.camera.linear_speed_limit_mps(std::max(0.0, view_target->signed_distance(mid)))
+                                     : r.camera.max_linear_speed_mps;
+    need[int(TimeLimit::kCameraLinear)] = (cur.translation() - prev.translation()).norm() / limit;
     need[int(TimeLimit::kCameraAngular)] =
         rotation_angle_between(prev.linear(), cur.linear()) / r.camera.max_angular_speed_radps;
     const auto slowest = std::max_element(need.begin(), need.end());
@@ -51,7 +54,8 @@ TimedTrajectory time_parameterize(const Kinematics& kin, const Trajectory& traj,
   out.t_s.assign(traj.states.size(), 0.0);
   for (int i = 1; i < traj.size(); ++i) {
     out.t_s[i] = out.t_s[i - 1] + segment_time_s(kin, state_config(traj.states[i - 1]),
-                                                 state_config(traj.states[i]), substeps, &out.time_by_limit_s);
+                                                 state_config(traj.states[i]), substeps, &out.time_by_limit_s,
+                                                 traj.view_target ? &*traj.view_target : nullptr);
   }
   out.execution_time_s = out.t_s.empty() ? 0.0 : out.t_s.back();
   return out;

@@ -29,8 +29,13 @@ camera:
   T_ee_camera: {xyz: [0.02, -0.013, 0.07], rotation: [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]}
   intrinsics: {fx: 554.254691191187, fy: 554.254691191187, cx: 320.5, cy: 240.5, width: 640, height: 480}
   fov_margin_px: [120, 90]
-  max_linear_speed_mps: 0.5        # what the SLAM front end tolerates
+  # What the SLAM front end tolerates is image motion (docs/planner.md "Timing"): rotation moves
+  # every pixel by fx * |w| px/s; translation moves the viewed target's image by about
+  # fx * |v| / d px/s, d the camera's distance to its box. 277 px/s = fx * 0.5 rad/s: each moves
+  # the target's image at most as fast as the angular limit does (4 px in a 15 ms exposure).
+  max_linear_speed_mps: 1.0        # the cap, and the limit without a viewed target
   max_angular_speed_radps: 0.5
+  max_target_image_speed_pxps: 277
 spheres:                           # frame: chassis, arm_base or 1..7 (frame after DH row k)
   # Arm: the authors' released configuration (9 spheres).
   - {frame: 1, center: [0, 0, 0], radius: 0.15}

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -7,6 +8,12 @@
 #include "opo/robot/robot_model.h"
 
 namespace opo {
+
+double CameraModel::linear_speed_limit_mps(double target_distance_m) const {
+  if (!(max_target_image_speed_pxps > 0.0)) return max_linear_speed_mps;
+  const double d = std::max(target_distance_m, kMinTargetDistanceM);
+  return std::min(max_linear_speed_mps, max_target_image_speed_pxps * d / intrinsics.fx);
+}
 
 std::string frame_name(int frame) {
   if (frame == kChassisFrame) return "chassis";
@@ -62,6 +69,10 @@ Status RobotModel::validate() const {
   }
   if (!(camera.max_linear_speed_mps > 0.0) || !(camera.max_angular_speed_radps > 0.0)) {
     os << "camera speed limits must be positive";
+    return fail();
+  }
+  if (!(camera.max_target_image_speed_pxps >= 0.0) || !std::isfinite(camera.max_target_image_speed_pxps)) {
+    os << "camera.max_target_image_speed_pxps must be >= 0 (0 = off), got " << camera.max_target_image_speed_pxps;
     return fail();
   }
   for (std::size_t i = 0; i < spheres.size(); ++i) {
@@ -165,7 +176,7 @@ RobotModel read_robot(const Reader& root) {
 
   const Reader cam = root.child("camera");
   cam.expect_map({"T_ee_camera", "intrinsics", "fov_margin_px", "max_linear_speed_mps",
-                  "max_angular_speed_radps"});
+                  "max_angular_speed_radps", "max_target_image_speed_pxps"});
   m.camera.T_ee_camera = read_transform(cam.child("T_ee_camera"));
   const Reader in = cam.child("intrinsics");
   in.expect_map({"fx", "fy", "cx", "cy", "width", "height"});
@@ -180,6 +191,7 @@ RobotModel read_robot(const Reader& root) {
   }
   m.camera.max_linear_speed_mps = cam.get_double("max_linear_speed_mps", 0.5);
   m.camera.max_angular_speed_radps = cam.get_double("max_angular_speed_radps", 0.5);
+  m.camera.max_target_image_speed_pxps = cam.get_double("max_target_image_speed_pxps", 0.0);
 
   if (root.has("spheres")) {
     const Reader sp = root.child("spheres");
@@ -270,6 +282,7 @@ std::string robot_to_yaml(const RobotModel& m) {
     << c.fov_margin_x_px << c.fov_margin_y_px << YAML::EndSeq;
   e << YAML::Key << "max_linear_speed_mps" << YAML::Value << c.max_linear_speed_mps;
   e << YAML::Key << "max_angular_speed_radps" << YAML::Value << c.max_angular_speed_radps;
+  e << YAML::Key << "max_target_image_speed_pxps" << YAML::Value << c.max_target_image_speed_pxps;
   e << YAML::EndMap << YAML::Key << "spheres" << YAML::Value << YAML::BeginSeq;
   for (const auto& s : m.spheres) {
     e << YAML::Flow << YAML::BeginMap << YAML::Key << "frame" << YAML::Value

@@ -77,6 +77,11 @@ Trajectory SimRobot::moved_to_truth(Trajectory traj, const Eigen::Vector3d& plan
     s[2] += dyaw;
     s.segment<2>(3) = v;
   }
+  if (traj.view_target) {  // the viewed box moves with the plan
+    GravityBox& b = *traj.view_target;
+    b.center.head<2>() = R * (b.center.head<2>() - planned_from.head<2>()) + truth.head<2>();
+    b.yaw_rad += dyaw;
+  }
   return traj;
 }
 

@@ -55,6 +55,33 @@ TEST(Timing, TheTimeIsSplitByTheLimitThatSetIt) {
   EXPECT_STREQ(time_limit_name(TimeLimit::kCameraLinear), "camera_linear");
 }
 
+TEST(Timing, TheCameraMovesFasterFartherFromTheTarget) {
+  // The chassis drives 0.1 m along x; a box 10 m long in x sits at distance d right above the
+  // camera, so d holds along the motion. The camera's limit is L d / fx (L = 277 px/s, about
+  // 0.5 m/s per metre), capped at 1 m/s; the chassis' own limit is 0.5 m/s.
+  constexpr double kTimeTol = 1e-3;
+  auto kin = test::bundled_kinematics();
+  const CameraModel& cam = kin->robot().camera;
+  ASSERT_GT(cam.max_target_image_speed_pxps, 0.0);
+  RobotConfig a = RobotConfig::Zero(), b = a;
+  b[0] = 0.1;
+  const Eigen::Vector3d c = kin->camera_pose(a).translation();
+  auto time_at = [&](double d) {
+    GravityBox box;
+    box.extent = {10.0, 1.0, 0.2};
+    box.center = c + Eigen::Vector3d(0.05, 0.0, d + 0.1);
+    return segment_time_s(*kin, a, b, 10, nullptr, &box);
+  };
+  for (double d : {0.4, 0.6, 0.8}) {
+    EXPECT_NEAR(time_at(d), 0.1 / (cam.max_target_image_speed_pxps * d / cam.intrinsics.fx), kTimeTol) << d;
+    EXPECT_NEAR(cam.linear_speed_limit_mps(d), cam.max_target_image_speed_pxps * d / cam.intrinsics.fx, 1e-12);
+  }
+  EXPECT_NEAR(time_at(3.0), 0.1 / kin->robot().chassis.max_linear_speed_mps, kTimeTol);  // the chassis binds
+  EXPECT_NEAR(segment_time_s(*kin, a, b), 0.1 / kin->robot().chassis.max_linear_speed_mps, kTimeTol);  // no target
+  EXPECT_EQ(cam.linear_speed_limit_mps(100.0), cam.max_linear_speed_mps);  // the cap
+  EXPECT_EQ(cam.linear_speed_limit_mps(0.0), cam.linear_speed_limit_mps(CameraModel::kMinTargetDistanceM));
+}
+
 TEST(PlanMetrics, SidewaysStepsOfTheChassis) {
   // Heading 0: 1 m forward, then 0.3 m to the left (sideways), then 0.2 m further along +y while
   // the heading turns to pi (mean heading pi/2: forward in the robot's frame): sideways 0.3 m of

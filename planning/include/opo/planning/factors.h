@@ -186,7 +186,8 @@ class SpeedLimitFactor : public Factor {
 };
 
 // Camera linear and angular speed limits as hinges (what the SLAM front end tolerates); the
-// camera twist J(q) q̇ depends on the whole state.
+// camera twist J(q) q̇ depends on the whole state, and the linear limit on the camera's distance
+// to the target box (CameraModel::linear_speed_limit_mps).
 class CameraSpeedLimitFactor : public Factor {
  public:
   using Factor::Factor;

@@ -1,6 +1,7 @@
 // Time parameterisation shared by every method: each state interval takes the least time that
 // keeps joint, chassis and camera speeds within the robot's limits (camera limits stand for what
-// the SLAM front end tolerates). Execution time is what this executor needs.
+// the SLAM front end tolerates: the camera's linear limit grows with its distance to the viewed
+// target, CameraModel::linear_speed_limit_mps). Execution time is what this executor needs.
 #pragma once
 
 #include <array>
@@ -32,8 +33,10 @@ TimedTrajectory time_parameterize(const Kinematics& kin, const Trajectory& traj,
                                   int substeps = 10);
 
 // Least time for one interval between two configurations; *by_limit (when given) accumulates
-// each substep's time under the limit that set it.
+// each substep's time under the limit that set it. view_target (may be null): the box the
+// camera views, whose distance sets the camera's linear speed limit.
 double segment_time_s(const Kinematics& kin, const RobotConfig& a, const RobotConfig& b,
-                      int substeps = 10, TimeByLimit* by_limit = nullptr);
+                      int substeps = 10, TimeByLimit* by_limit = nullptr,
+                      const GravityBox* view_target = nullptr);
 
 }  // namespace opo

@@ -3,7 +3,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
+
+#include "opo/core/box.h"
 
 #include "opo/robot/robot_model.h"
 
@@ -26,6 +29,10 @@ StateVector make_state(const RobotConfig& config, const RobotConfig& rate);
 struct Trajectory {
   double dt_s = 0.1;
   std::vector<StateVector> states;
+  // The box the camera views along the trajectory (an observation plan's target): its distance
+  // sets the camera's speed limit (CameraModel::linear_speed_limit_mps) wherever the
+  // trajectory is timed. Without one (a look-around), the camera's cap alone applies.
+  std::optional<GravityBox> view_target;
 
   int size() const { return static_cast<int>(states.size()); }
   double duration_s() const { return states.empty() ? 0.0 : dt_s * (size() - 1); }

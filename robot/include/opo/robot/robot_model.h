@@ -63,8 +63,19 @@ struct CameraModel {
   PinholeCamera intrinsics;
   double fov_margin_x_px = 120.0;
   double fov_margin_y_px = 90.0;
-  double max_linear_speed_mps = 0.5;   // what the SLAM front end tolerates
+  // What the SLAM front end tolerates is image motion. Rotation moves every pixel alike
+  // (fx * |w| px/s), bounded by max_angular_speed_radps. Translation moves the image of a point
+  // at distance d by about fx * |v| / d px/s: while the camera views a target, its speed is
+  // limited to max_target_image_speed_pxps * d / fx with d the distance from the camera centre
+  // to the target's box, and never above max_linear_speed_mps (the cap without a target).
+  double max_linear_speed_mps = 0.5;
   double max_angular_speed_radps = 0.5;
+  double max_target_image_speed_pxps = 0.0;  // 0 = no image-motion limit: the cap alone
+  // The camera's linear speed limit at distance d (m) from the viewed target. Below
+  // kMinTargetDistanceM (inside the sensor's minimum range) the distance no longer scales it: a
+  // camera at or inside the box still moves.
+  static constexpr double kMinTargetDistanceM = 0.25;
+  double linear_speed_limit_mps(double target_distance_m) const;
 };
 
 struct RobotModel {
