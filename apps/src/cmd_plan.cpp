@@ -131,7 +131,8 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
   log::info(plan->solver.brief_report());
 
   // ---- outputs: everything is built in memory first, then each file is written atomically.
-  const std::string plan_json = plan_to_json(*kin, *plan, target, timing, metrics);
+  const PlanPhaseMetrics phases = evaluate_plan_phases(*kin, *plan, target, req.map.get());
+  const std::string plan_json = plan_to_json(*kin, *plan, target, timing, metrics, phases);
   const std::string tum = camera_trajectory_tum(*kin, plan->trajectory, timing);
   const std::vector<unsigned char> png = render_plan_png(
       *kin, *plan, target, metrics, std::string("opo plan: ") + plan_method_name(method));
@@ -150,6 +151,14 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
       << metrics.collision_count << ", chassis path " << metrics.chassis_path_length_m
       << " m (sideways " << metrics.chassis_sideways_m << " m), execution " << metrics.execution_time_s << " s ("
       << execution_limits_text(metrics) << "), planning " << metrics.planning_time_s << " s\n"
+      << "  observation phase: completeness " << phases.observation.completeness_rate << ", self-observation "
+      << phases.observation.self_observation_rate << ", collisions " << phases.observation.collision_count
+      << ", chassis path " << phases.observation.chassis_path_length_m << " m";
+  if (phases.has_approach)
+    out << "; approach (" << plan->approach_states << " states): chassis path " << phases.approach.chassis_path_length_m
+        << " m, collisions " << phases.approach.collision_count
+        << (plan->approach_crosses_blocked ? ", crosses cells where the chassis does not clear the map" : "");
+  out << "\n"
       << "wrote " << dir << "plan.json, camera.tum, plan.png, config_used.yaml\n";
   return 0;
 }

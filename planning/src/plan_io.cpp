@@ -36,7 +36,8 @@ json::Json metrics_json(const PlanMetrics& m) {
 std::string metrics_to_json_text(const PlanMetrics& m) { return json::dump(metrics_json(m)); }
 
 std::string plan_to_json(const Kinematics& kin, const Plan& plan, const ObservationTarget& t,
-                         const TimedTrajectory& timing, const PlanMetrics& metrics) {
+                         const TimedTrajectory& timing, const PlanMetrics& metrics,
+                         const PlanPhaseMetrics& phases) {
   json::Json j;
   j["method"] = plan_method_name(plan.method);
   j["robot"] = kin.robot().name;
@@ -50,10 +51,13 @@ std::string plan_to_json(const Kinematics& kin, const Plan& plan, const Observat
                    {"radii", json::from_vector(t.ellipsoid.radii)}}}};
   j["dt_s"] = plan.trajectory.dt_s;
   j["circle_radius_m"] = plan.circle_radius_m;
+  j["approach_states"] = plan.approach_states;
+  j["approach_crosses_blocked"] = plan.approach_crosses_blocked;
   j["states"] = json::Json::array();
   for (int i = 0; i < plan.trajectory.size(); ++i) {
     const StateVector& s = plan.trajectory.states[i];
     j["states"].push_back({{"t_s", i * plan.trajectory.dt_s},
+                           {"phase", plan_phase_name(state_phase(plan, i))},
                            {"base", json::from_vector(s.segment<3>(kStatePose))},
                            {"base_vel", json::from_vector(s.segment<3>(kStateVel))},
                            {"joints", json::from_vector(s.segment<kNumJoints>(kStateJoints))},
@@ -67,6 +71,8 @@ std::string plan_to_json(const Kinematics& kin, const Plan& plan, const Observat
                               {"joints", json::from_vector(s.segment<kNumJoints>(kStateJoints))}});
   }
   j["metrics"] = metrics_json(metrics);
+  j["metrics_by_phase"] = {{"observation", metrics_json(phases.observation)}};
+  if (phases.has_approach) j["metrics_by_phase"]["approach"] = metrics_json(phases.approach);
   const SolverSummary& sv = plan.solver;
   j["solver"] = {{"optimised", sv.ran},
                  {"jacobians", sv.jacobians},

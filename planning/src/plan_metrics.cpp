@@ -131,4 +131,30 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
   return m;
 }
 
+const char* plan_phase_name(PlanPhase phase) {
+  return phase == PlanPhase::kApproach ? "approach" : "observation";
+}
+
+PlanPhase state_phase(const Plan& plan, int state) {
+  return state < plan.approach_states ? PlanPhase::kApproach : PlanPhase::kObservation;
+}
+
+PlanPhaseMetrics evaluate_plan_phases(const Kinematics& kin, const Plan& plan, const ObservationTarget& target,
+                                      const DistanceField* map, int samples_per_interval) {
+  auto slice = [&](int begin, int end) {  // states [begin, end)
+    Trajectory t = plan.trajectory;
+    t.states.assign(plan.trajectory.states.begin() + begin, plan.trajectory.states.begin() + end);
+    return t;
+  };
+  auto evaluate = [&](const Trajectory& t) {
+    return evaluate_plan(kin, t, time_parameterize(kin, t), target, map, 0.0, samples_per_interval);
+  };
+  PlanPhaseMetrics out;
+  const int n = plan.trajectory.size(), a = std::clamp(plan.approach_states, 0, n);
+  out.has_approach = a > 0;
+  if (out.has_approach) out.approach = evaluate(slice(0, std::min(n, a + 1)));
+  out.observation = evaluate(slice(a, n));
+  return out;
+}
+
 }  // namespace opo

@@ -12,6 +12,7 @@
 
 #include "opo/core/geometry.h"
 #include "opo/core/log.h"
+#include "opo/planning/approach_path.h"
 #include "opo/planning/factors.h"
 #include "opo/planning/plan_metrics.h"
 #include "opo/planning/timing.h"
@@ -482,15 +483,63 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, const std::vector<d
   return blocked <= kLoopSamples / 4;
 }
 
+// Azimuth (about the box centre) of the loop's entry: toward the start pose.
+double entry_azimuth(const GravityBox& box, const Eigen::Vector3d& start) {
+  const Eigen::Vector2d d = start.head<2>() - box.center.head<2>();
+  return std::atan2(d.y(), d.x());
+}
+
+double path_length(const std::vector<Eigen::Vector2d>& p) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+// The approach's chassis poses from a path (start ... entry): turn on the spot toward each
+// segment, drive it, and at the end turn to the loop's entry heading - what a differential
+// drive does. Returns n poses spread evenly over the time this takes at the chassis limits
+// (the first is the start; the entry itself is the loop's first state and not included).
+std::vector<Eigen::Vector3d> approach_poses(const RobotModel& robot, const std::vector<Eigen::Vector2d>& path,
+                                            const Eigen::Vector3d& start, const Eigen::Vector3d& entry, int n) {
+  std::vector<Eigen::Vector3d> key{start};
+  constexpr double kMinSegmentM = 0.05;  // shorter segments keep the heading
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Eigen::Vector2d d = path[i] - path[i - 1];
+    double heading = key.back().z();
+    if (d.norm() > kMinSegmentM) heading += wrap_angle(std::atan2(d.y(), d.x()) - heading);
+    key.emplace_back(path[i - 1].x(), path[i - 1].y(), heading);
+    key.emplace_back(path[i].x(), path[i].y(), heading);
+  }
+  key.push_back(entry);  // entry.z() is unwrapped near the start's heading by the caller
+  key.back().z() = key[key.size() - 2].z() + wrap_angle(entry.z() - key[key.size() - 2].z());
+  std::vector<double> t(key.size(), 0.0);
+  for (std::size_t i = 1; i < key.size(); ++i)
+    t[i] = t[i - 1] + std::max((key[i].head<2>() - key[i - 1].head<2>()).norm() / robot.chassis.max_linear_speed_mps,
+                               std::abs(key[i].z() - key[i - 1].z()) / robot.chassis.max_angular_speed_radps);
+  std::vector<Eigen::Vector3d> out;
+  std::size_t j = 1;
+  for (int k = 0; k < n; ++k) {
+    const double tk = t.back() * k / n;
+    while (j + 1 < t.size() && t[j] < tk) ++j;
+    const double span = t[j] - t[j - 1];
+    const double a = span > 0 ? std::clamp((tk - t[j - 1]) / span, 0.0, 1.0) : 1.0;
+    out.push_back(key[j - 1] + a * (key[j] - key[j - 1]));
+  }
+  return out;
+}
+
+// Initial trajectory: the approach (when the start is off the loop) and the loop. The
+// optimised method's approach follows `approach_path` (start ... entry, found by the path
+// search), turning the camera toward the target from the first states on; without one (the
+// orbit, obstacle-blind as in the paper) it goes straight, the arm blending into the loop's
+// posture.
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
-                              int N, double* entry_phi_out, int* n_approach_out = nullptr) {
+                              int N, double* entry_phi_out, int* n_approach_out = nullptr,
+                              const std::vector<Eigen::Vector2d>* approach_path = nullptr) {
   const GravityBox& box = req.target.box;
   const double R = circle.radius_m;
   double phi0 = -kPi / 2;
-  if (req.start_pose) {
-    const Eigen::Vector2d d = req.start_pose->head<2>() - box.center.head<2>();
-    phi0 = std::atan2(d.y(), d.x());
-  }
+  if (req.start_pose) phi0 = entry_azimuth(box, *req.start_pose);
   *entry_phi_out = phi0;
   Eigen::Vector3d entry = circle_pose(box, circle.radius_at(phi0), phi0);
   std::vector<RobotConfig> configs;
@@ -500,20 +549,51 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     Eigen::Vector3d s = *req.start_pose;
     // Unwrap the entry heading to the start heading.
     entry.z() = s.z() + wrap_angle(entry.z() - s.z());
-    const double dist = (entry.head<2>() - s.head<2>()).norm();
+    const double dist = approach_path ? path_length(*approach_path) : (entry.head<2>() - s.head<2>()).norm();
     const double dyaw = std::abs(entry.z() - s.z());
     const JointVector q_start = req.start_joints.value_or(circle.joints);
     const double dq = (q_start - circle.joints).cwiseAbs().maxCoeff();
     if (dist > 0.02 || dyaw > 0.02 || dq > 0.02) {
       const double loop_len = 2 * kPi * R;
       n_approach = std::clamp(static_cast<int>(std::round(N * dist / (dist + loop_len))) + 3, 3, N / 3);
-      for (int i = 0; i < n_approach; ++i) {
-        const double a = double(i) / n_approach;
-        const double sm = a * a * (3 - 2 * a);  // smoothstep
-        RobotConfig c;
-        c.head<3>() = s + sm * (entry - s);
-        c.tail<kNumJoints>() = q_start + sm * (circle.joints - q_start);
-        configs.push_back(c);
+      if (approach_path) {
+        const std::vector<Eigen::Vector3d> poses = approach_poses(kin.robot(), *approach_path, s, entry, n_approach);
+        entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
+        // The arm: the loop's posture, joint 1 turned so the camera's azimuth points at the
+        // target (the loop sees the centre at 90 degrees left of the tangent heading), reached
+        // from the start joints as fast as the joint limit allows over the first states.
+        constexpr double kJointStepRad = 0.15;  // per state: well within 2 rad/s at the usual dt
+        const auto& l1 = kin.robot().arm.joint_limits[0];
+        std::vector<JointVector> look(poses.size(), circle.joints);
+        // The wanted joint 1 is unwrapped along the approach (it follows the bearing
+        // continuously) and only its output is clamped: where the target passes behind the
+        // joint's reach the arm waits at the limit instead of swinging through.
+        double want = q_start[0];
+        for (std::size_t k = 0; k < poses.size(); ++k) {
+          const Eigen::Vector2d to = box.center.head<2>() - poses[k].head<2>();
+          want += wrap_angle(circle.joints[0] + std::atan2(to.y(), to.x()) - poses[k].z() - kPi / 2 - want);
+          look[k][0] = std::clamp(want, l1.lower_rad + 0.03, l1.upper_rad - 0.03);
+        }
+        const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
+                                      1, std::max(1, n_approach / 2));
+        const int n_blend = std::max(1, n_approach / 4);
+        for (int i = 0; i < n_approach; ++i) {
+          const double a = std::min(1.0, double(i) / n_turn), b = std::clamp(double(i - (n_approach - n_blend)) / n_blend, 0.0, 1.0);
+          const double wa = a * a * (3 - 2 * a), wb = b * b * (3 - 2 * b);
+          RobotConfig c;
+          c.head<3>() = poses[i];
+          c.tail<kNumJoints>() = (1 - wb) * ((1 - wa) * q_start + wa * look[i]) + wb * circle.joints;
+          configs.push_back(c);
+        }
+      } else {
+        for (int i = 0; i < n_approach; ++i) {
+          const double a = double(i) / n_approach;
+          const double sm = a * a * (3 - 2 * a);  // smoothstep
+          RobotConfig c;
+          c.head<3>() = s + sm * (entry - s);
+          c.tail<kNumJoints>() = q_start + sm * (circle.joints - q_start);
+          configs.push_back(c);
+        }
       }
     }
     phi0 = entry.z() - kPi / 2;  // continue the unwrapped heading
@@ -563,8 +643,8 @@ void set_timing(double dt, Trajectory* traj) {
 double required_dt(const Kinematics& kin, const Trajectory& traj) {
   double dt = 0.05;
   for (int i = 1; i < traj.size(); ++i) {
-    dt = std::max(dt, 1.05 * segment_time_s(kin, state_config(traj.states[i - 1]),
-                                            state_config(traj.states[i]), 4));
+    dt = std::max(dt, 1.05 * segment_time_s(kin, state_config(traj.states[i - 1]), state_config(traj.states[i]), 4,
+                                            nullptr, traj.view_target ? &*traj.view_target : nullptr));
   }
   return dt;
 }
@@ -688,11 +768,33 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   auto orbit_circle = make_circle(PlanMethod::kOrbit, circle_radius(robot, req.target, cfg, PlanMethod::kOrbit));
   if (!orbit_circle) return orbit_circle.status();
 
+  // The optimised method's approach: a path search from the start to the loop's entry around
+  // the map's obstacles and the target (approach_path.h).
+  std::vector<Eigen::Vector2d> approach;
+  bool approach_blocked = false;
+  if (opo_circle && req.start_pose) {
+    const double phi = entry_azimuth(box, *req.start_pose);
+    const Eigen::Vector3d entry = circle_pose(box, opo_circle->radius_at(phi), phi);
+    ApproachGridConfig grid;
+    grid.chassis_clearance_m = robot.chassis.footprint_radius_m + cfg.obstacle_safety_m;
+    // The loop keeps footprint + object safety from the box's faces; half the safety here, so
+    // the loop's own entry is not a blocked cell.
+    grid.object_clearance_m = robot.chassis.footprint_radius_m + 0.5 * cfg.object_safety_m;
+    const ApproachPath path = plan_approach_path(req.start_pose->head<2>(), entry.head<2>(), box, req.map.get(), grid);
+    approach = path.points;
+    approach_blocked = path.crosses_blocked;
+    if (approach_blocked)
+      log::info(log::cat("the approach path (", path.length_m, " m) crosses cells where the chassis does not clear the map"));
+  }
   double phi_opo = 0, phi_orbit = 0;
-  Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, cfg.num_states, &phi_orbit);
-  int n_approach_opo = 0;
-  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo, &n_approach_opo)
+  int n_approach_orbit = 0, n_approach_opo = 0;
+  Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, cfg.num_states, &phi_orbit, &n_approach_orbit);
+  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo, &n_approach_opo,
+                                                        approach.empty() ? nullptr : &approach)
                                    : init_orbit;
+  // Both are timed with the target's distance setting the camera's speed limit.
+  init_opo.view_target = box;
+  init_orbit.view_target = box;
   // Same N and Δt for both methods; Δt keeps both initial circles within the speed limits.
   const double dt = std::max(required_dt(*kin, init_opo), required_dt(*kin, init_orbit));
   set_timing(dt, &init_opo);
@@ -702,11 +804,14 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   plan.method = method;
   if (method == PlanMethod::kOrbit) {
     plan.trajectory = init_orbit;
+    plan.approach_states = n_approach_orbit;
     plan.circle_radius_m = orbit_circle->radius_m;
     plan.planning_time_s = std::chrono::duration<double>(Clock::now() - t_begin).count();
     return plan;
   }
   plan.circle_radius_m = opo_circle->radius_m;
+  plan.approach_states = n_approach_opo;
+  plan.approach_crosses_blocked = approach_blocked;
 
   // ---- factor graph
   auto ctx = std::make_shared<PlanningContext>();
@@ -835,7 +940,10 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   }
   // Joint limits are hinges in the graph; make them hard on the result.
   auto clamped = [&](const Trajectory& t) {
-    Trajectory out = t;
+    Trajectory out;
+    out.dt_s = t.dt_s;
+    out.states = t.states;
+    out.view_target = box;
     for (auto& st : out.states)
       for (int k = 0; k < kNumJoints; ++k) {
         const auto& l = robot.arm.joint_limits[k];

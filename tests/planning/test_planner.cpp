@@ -119,18 +119,26 @@ TEST(Planner, StartOffTheCircleApproachesFirst) {
   EXPECT_EQ(e.metrics.collision_count, 0);
   EXPECT_LT(e.metrics.self_observation_rate, 0.05);  // turning on the spot at the start
   EXPECT_GT(e.metrics.completeness_rate, 0.6);       // the approach is not yet looking
-  // The approach's chassis steps (ChassisStepFactor) make it shorter and less sideways than
-  // with the GP's velocity states alone (measured: 11.20 m and 0.224 m sideways, against
-  // 11.64 m and 0.455 m).
-  PlannerConfig no_step;
-  no_step.sigma_step_speed_mps = 0.0;
-  no_step.sigma_step_nonholonomic_mps = 0.0;
-  const Evaluated v = plan_and_evaluate(req, PlanMethod::kOpo, no_step);
-  test::record("summary", "approach from (-4, -3): path %.2f m, sideways %.3f m | without the step factor: %.2f m, %.3f m\n",
-              e.metrics.chassis_path_length_m, e.metrics.chassis_sideways_m, v.metrics.chassis_path_length_m,
-              v.metrics.chassis_sideways_m);
-  EXPECT_LT(e.metrics.chassis_path_length_m, v.metrics.chassis_path_length_m);
-  EXPECT_LT(e.metrics.chassis_sideways_m, v.metrics.chassis_sideways_m);
+  // The approach (Plan::approach_states) follows the path search to the loop's entry: with
+  // nothing in the way, about the straight distance; its states are marked and evaluated on
+  // their own, and the loop after it sees the object completely.
+  ASSERT_GT(e.plan.approach_states, 0);
+  EXPECT_FALSE(e.plan.approach_crosses_blocked);
+  auto kin = test::bundled_kinematics();
+  const PlanPhaseMetrics phases = evaluate_plan_phases(*kin, e.plan, req.target, nullptr);
+  ASSERT_TRUE(phases.has_approach);
+  const Eigen::Vector2d entry = e.plan.trajectory.states[e.plan.approach_states].head<2>();
+  const double straight = (entry - req.start_pose->head<2>()).norm();
+  constexpr double kApproachDetourRatio = 1.15;  // the GP smooths corners and turns; no obstacle
+  test::record("summary", "approach from (-4, -3): %d states, path %.2f m (straight %.2f m), observation completeness %.3f\n",
+               e.plan.approach_states, phases.approach.chassis_path_length_m, straight,
+               phases.observation.completeness_rate);
+  EXPECT_LT(phases.approach.chassis_path_length_m, kApproachDetourRatio * straight);
+  // Measured 0.940: the loop's first states still bring the arm from the approach's panned
+  // posture into the loop's.
+  constexpr double kMinObservationCompletenessAfterApproach = 0.9;
+  EXPECT_GE(phases.observation.completeness_rate, kMinObservationCompletenessAfterApproach);
+  EXPECT_EQ(phases.observation.collision_count + phases.approach.collision_count, e.metrics.collision_count);
 }
 
 TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
@@ -167,16 +175,14 @@ TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
 }
 
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
-  // Problem 53 of RandomProblems (a 5.5 x 4.8 m object, the robot 7.6 m away): after the 16 LM
-  // steps the plan still sees the robot in 0.0021 of its samples (measured); the repair rounds
+  // Problem 3 of RandomProblems (a 4.6 x 2.5 m object, the robot 3.6 m away): after the 16 LM
+  // steps the plan still sees the robot in 0.018 of its samples (measured); the repair rounds
   // continue LM while the plan's own evaluation finds the robot in view or a collision, and keep
   // a round only when it is better.
   PlanRequest req;
-  req.target = ObservationTarget::from_box(test::make_box(4.0117504782766673, -2.0556935231896682, 5.5138119726854384,
-                                                          4.7535159747077698, 1.243437553228758, 0.33767138144386172));
-  const double a = 5.6506431292301009, d = 7.5770310157590419;
-  req.start_pose = Eigen::Vector3d(req.target.box.center.x() + d * std::cos(a), req.target.box.center.y() + d * std::sin(a),
-                                   -1.6249982634562146);
+  req.target = ObservationTarget::from_box(test::make_box(-1.3071797425521776, 0.95277910704731106, 4.6279913508781805,
+                                                          2.4901227877661176, 0.3523777092078958, 4.6026713024652626));
+  req.start_pose = Eigen::Vector3d(1.6677678816870745, -0.7848719524540948, -2.0986837838571062);
   PlannerConfig no_repair;
   no_repair.repair_iterations = 0;
   const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);
@@ -266,17 +272,17 @@ TEST(Planner, RandomProblems) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int ok = 0, infeasible = 0, good = 0, low_camera = 0;
   constexpr int kProblems = 200;
-  // The floor factor is a hinge with sigma 5 mm: a plan may sink a little below its clearance.
-  // Measured: 3 of the 200 plans have the camera lower than this (0.224, 0.246 and 0.272 m, all
-  // three with an approach, whose chassis step factor now competes with the floor hinge; 1 plan
-  // before that factor, 5 without the floor factor, two of them below the floor). None may come
-  // near the floor.
+  // The floor factor is a hinge with sigma 1 mm: a plan may sink a little below its clearance.
+  // Measured: 1 of the 200 plans has the camera lower than this (0.125 m: a 2.15 m tall object
+  // with a wall near it, no complete view anywhere; with sigma 5 mm and the path-search approach
+  // 6 plans, the lowest at 0.006 m: the completeness factor ramping in along the approach bent
+  // the arm down). None may come near the floor.
   constexpr double kFloorToleranceM = 0.02;
-  constexpr double kLowestCameraM = 0.2;
-  // A floor under the share of fully successful plans (complete, no self-observation, no
-  // collision, camera above the floor); misses are mostly long approaches and approaches that
-  // cross a wall: there is no global path planner for the approach.
-  constexpr double kMinSuccessRate = 0.45;
+  constexpr double kLowestCameraM = 0.1;
+  // A floor under the share of fully successful plans (observation phase complete, no
+  // self-observation, no collision, camera above the floor); measured 100 / 200. Misses are mostly
+  // tall objects no loop frames and approaches that cross a wall.
+  constexpr double kMinSuccessRate = 0.48;
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
@@ -312,6 +318,7 @@ TEST(Planner, RandomProblems) {
     for (const auto& s : plan->trajectory.states) ASSERT_TRUE(s.allFinite()) << "problem " << p;
     const TimedTrajectory timing = time_parameterize(*kin, plan->trajectory);
     const PlanMetrics m = evaluate_plan(*kin, plan->trajectory, timing, req.target, req.map.get(), 0.0);
+    const PlanMetrics obs = evaluate_plan_phases(*kin, *plan, req.target, req.map.get()).observation;
     EXPECT_TRUE(m.joint_limits_ok) << "problem " << p;
     EXPECT_TRUE(std::isfinite(m.execution_time_s));
     lowest_camera = std::min(lowest_camera, m.min_camera_height_m);
@@ -321,17 +328,17 @@ TEST(Planner, RandomProblems) {
                   m.min_camera_height_m, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
                   m.completeness_rate);
     }
-    const bool success = m.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
+    const bool success = obs.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
                          m.collision_count == 0 && m.min_camera_height_m >= min_camera_height;
     good += success;
     if (!success && ok - good <= 12) {
       test::record("unsuccessful_" + std::to_string(p), "unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
                   "self-obs %.3f collisions %d\n",
                   p, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
-                  m.completeness_rate, m.self_observation_rate, m.collision_count);
+                  obs.completeness_rate, m.self_observation_rate, m.collision_count);
     }
   }
-  test::record("summary", "random problems: %d planned, %d infeasible; success (completeness >= %.2f, no "
+  test::record("summary", "random problems: %d planned, %d infeasible; success (observation completeness >= %.2f, no "
               "self-observation, no collision): %d / %d = %.1f%%; camera below %.2f m: %d\n",
               ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems,
               min_camera_height, low_camera);

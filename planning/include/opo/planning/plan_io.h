@@ -9,8 +9,11 @@
 
 namespace opo {
 
+// plan.json: the object, every state with its phase, the executed timing, the metrics whole
+// and per phase (metrics_by_phase), the solver's summary.
 std::string plan_to_json(const Kinematics& kin, const Plan& plan, const ObservationTarget& target,
-                         const TimedTrajectory& timing, const PlanMetrics& metrics);
+                         const TimedTrajectory& timing, const PlanMetrics& metrics,
+                         const PlanPhaseMetrics& phases);
 // Camera trajectory at executed times, TUM format (t tx ty tz qx qy qz qw).
 std::string camera_trajectory_tum(const Kinematics& kin, const Trajectory& traj,
                                   const TimedTrajectory& timing);

@@ -41,6 +41,20 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
                           const DistanceField* map, double planning_time_s,
                           int samples_per_interval = 10);
 
+// The two phases of a plan (Plan::approach_states): the approach, states [0, approach_states]
+// (up to the loop's entry), and the observation loop, states [approach_states, N). Each is
+// evaluated on its own, timed as part of the whole; a plan without an approach has only the
+// observation phase (has_approach false, approach empty).
+enum class PlanPhase { kApproach, kObservation };
+const char* plan_phase_name(PlanPhase phase);  // "approach", "observation"
+PlanPhase state_phase(const Plan& plan, int state);
+struct PlanPhaseMetrics {
+  bool has_approach = false;
+  PlanMetrics approach, observation;
+};
+PlanPhaseMetrics evaluate_plan_phases(const Kinematics& kin, const Plan& plan, const ObservationTarget& target,
+                                      const DistanceField* map, int samples_per_interval = 10);
+
 // Single-pose checks used by the evaluator (exposed for tests and the simulator).
 bool object_completely_in_view(const PinholeCamera& cam, const ImageBox& fov,
                                const Eigen::Isometry3d& T_world_camera,

@@ -53,6 +53,11 @@ struct Plan {
   PlanMethod method = PlanMethod::kOpo;
   Trajectory trajectory;
   double circle_radius_m = 0.0;  // radius of the (initial) circle
+  // Phases: states [0, approach_states) approach the loop from the start; the rest observe.
+  int approach_states = 0;
+  // The approach's path search had to cross cells where the chassis does not clear the map
+  // (e.g. a start inside an obstacle's safety margin).
+  bool approach_crosses_blocked = false;
   SolverSummary solver;
   double planning_time_s = 0.0;
 };

@@ -80,7 +80,7 @@ struct PlannerConfig {
   // keeps the arm off the floor.
   double floor_safety_m = 0.1;
   double min_camera_height_m = 0.3;
-  double sigma_floor_m = 0.005;
+  double sigma_floor_m = 0.001;  // stiffer than the completeness factor can bend
 
   // Optional: camera x axis horizontal (authors' extra factor).
   bool camera_horizontal = false;
