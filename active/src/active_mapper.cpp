@@ -72,6 +72,7 @@ Status ActiveMapper::look_around() {
   auto done = execute(trajectory_from_configs(cs), start.head<3>(), cfg_.look_around_min_duration_s,
                       ActivePhase::kLookAround, -1);
   if (!done) return done.status();
+  if (!done->contact.empty()) say("the look-around stopped: " + done->contact);
   run_.look_around_time_s = done->execution_time_s;
   return Status::ok();
 }
@@ -127,6 +128,11 @@ Result<bool> ActiveMapper::observe_next(int round) {
   rec.execution_time_s = done->execution_time_s;
   rec.frames = done->frames;
   rec.chassis_path_length_m = done->chassis_path_length_m;
+  if (!done->contact.empty()) {  // a failure of this plan; the loop goes on from where the robot stopped
+    rec.contact = done->contact;
+    rec.status = "contact: " + done->contact;
+    say("  the robot stopped: " + done->contact + " after " + std::to_string(rec.execution_time_s) + " s");
+  }
   run_.planning_time_s += rec.planning_time_s;
   run_.execution_time_s += rec.execution_time_s;
   run_.chassis_path_length_m += rec.chassis_path_length_m;

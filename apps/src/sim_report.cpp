@@ -89,14 +89,14 @@ std::vector<unsigned char> render_sim_png(const Scene& scene, const std::vector<
 std::string sim_summary_table(const std::vector<SimMetrics>& ms) {
   std::ostringstream os;
   os << "method  size IoU  3D IoU  trans err m  rot err deg  missed  path m  plan s  exec s  self-obs  complete  "
-        "collisions  ATE m\n";
+        "collisions  contacts  ATE m\n";
   for (const auto& m : ms) {
     os << std::left << std::setw(8) << m.method << std::right << std::setw(8) << fmt(m.score.mean_size_iou)
        << std::setw(8) << fmt(m.score.mean_iou_3d) << std::setw(13) << fmt(m.score.mean_trans_err_m)
        << std::setw(13) << fmt(m.score.mean_rot_err_rad * kRadToDeg, 1) << std::setw(8) << m.score.missed
        << std::setw(8) << fmt(m.chassis_path_length_m, 2) << std::setw(8) << fmt(m.planning_time_s, 1)
        << std::setw(8) << fmt(m.execution_time_s, 1) << std::setw(10) << fmt(m.self_observation_frame_rate)
-       << std::setw(10) << fmt(m.complete_view_frame_rate) << std::setw(12) << m.collision_frames << std::setw(7)
+       << std::setw(10) << fmt(m.complete_view_frame_rate) << std::setw(12) << m.collision_frames << std::setw(10) << m.contacts << std::setw(7)
        << fmt(m.ate_rmse_m, 3) << "\n";
   }
   return os.str();
@@ -157,7 +157,9 @@ std::string sim_report_markdown(const Scene& scene, const std::vector<SimMetrics
        << fmt(orbit->self_observation_frame_rate) << " | | | | |\n";
     os << "| frames with the target entirely in the image | " << fmt(ours->complete_view_frame_rate) << " | "
        << fmt(orbit->complete_view_frame_rate) << " | | | | |\n";
-    os << "| frames with the chassis inside furniture (no physics here) | " << ours->collision_frames << " | "
+    os << "| plans stopped by contact with a wall or furniture | " << ours->contacts << " | " << orbit->contacts
+       << " | | | | |\n";
+    os << "| frames with the chassis inside furniture | " << ours->collision_frames << " | "
        << orbit->collision_frames << " | | | | |\n";
     os << "| frames with the arm or camera through the floor | " << ours->floor_contact_frames << " | "
        << orbit->floor_contact_frames << " | | | | |\n\n";

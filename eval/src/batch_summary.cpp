@@ -39,6 +39,7 @@ const std::vector<EvalMetric>& eval_metrics() {
       {"self_observation_frames", "self-observation frames", false, 1},
       {"tracking_fallback_frames", "tracking fallback frames", false, 1},
       {"ate_rmse_m", "ATE RMSE (m)", false, 4},
+      {"contacts", "plans stopped by contact", false, 2},
       {"collision_frames", "collision frames", false, 1},
       {"floor_contact_frames", "floor contact frames", false, 1},
       {"objects_missed", "objects missed", false, 2},

@@ -95,6 +95,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.look_around_time_s = run.look_around_time_s;
   m.true_poses = run.true_poses;
   m.frames = static_cast<int>(run.frames.size());
+  for (const auto& t : run.targets) m.contacts += !t.contact.empty();
   int self = 0, complete = 0;
   for (const auto& f : run.frames) {
     m.collision_frames += f.collision;
@@ -168,6 +169,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["frames"] = m.frames;
   j["observation_frames"] = m.observation_frames;
   j["collision_frames"] = m.collision_frames;
+  j["contacts"] = m.contacts;
   j["floor_contact_frames"] = m.floor_contact_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
   j["ate_rmse_m"] = m.ate_rmse_m;
@@ -193,6 +195,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
                             {"extent", json::from_vector(t.cluster_box.extent)},
                             {"true_objects", ids},
                             {"status", t.status},
+                            {"contact", t.contact},
                             {"planning_time_s", t.planning_time_s},
                             {"execution_time_s", t.execution_time_s},
                             {"chassis_path_length_m", t.chassis_path_length_m},

@@ -559,20 +559,25 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
       if (approach_path) {
         const std::vector<Eigen::Vector3d> poses = approach_poses(kin.robot(), *approach_path, s, entry, n_approach);
         entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
-        // The arm: the loop's posture, joint 1 turned so the camera's azimuth points at the
-        // target (the loop sees the centre at 90 degrees left of the tangent heading), reached
-        // from the start joints as fast as the joint limit allows over the first states.
-        constexpr double kJointStepRad = 0.15;  // per state: well within 2 rad/s at the usual dt
+        // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop
+        // sees the centre 90 degrees left of the tangent heading), reached from the start joints
+        // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
+        // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
+        // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
+        // target behind the chassis, the camera looked across the robot's own body (50
+        // self-observation frames in 2 of 29 closed-loop runs).
+        constexpr double kJointStepRad = 0.15;
+        constexpr double kMaxPanRad = kPi / 2;
         const auto& l1 = kin.robot().arm.joint_limits[0];
+        const double lo = std::max(l1.lower_rad + 0.03, circle.joints[0] - kMaxPanRad);
+        const double hi = std::min(l1.upper_rad - 0.03, circle.joints[0] + kMaxPanRad);
         std::vector<JointVector> look(poses.size(), circle.joints);
-        // The wanted joint 1 is unwrapped along the approach (it follows the bearing
-        // continuously) and only its output is clamped: where the target passes behind the
-        // joint's reach the arm waits at the limit instead of swinging through.
-        double want = q_start[0];
+        double pan = 0.0;
         for (std::size_t k = 0; k < poses.size(); ++k) {
           const Eigen::Vector2d to = box.center.head<2>() - poses[k].head<2>();
-          want += wrap_angle(circle.joints[0] + std::atan2(to.y(), to.x()) - poses[k].z() - kPi / 2 - want);
-          look[k][0] = std::clamp(want, l1.lower_rad + 0.03, l1.upper_rad - 0.03);
+          const double bearing = std::atan2(to.y(), to.x()) - poses[k].z() - kPi / 2;
+          pan = k == 0 ? wrap_angle(bearing) : pan + wrap_angle(bearing - pan);
+          look[k][0] = std::clamp(circle.joints[0] + pan, lo, hi);
         }
         const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
                                       1, std::max(1, n_approach / 2));

@@ -60,6 +60,7 @@ SimRun assemble(const Scene& scene, const SimConfig& cfg, const ActiveRun& a, co
     rec.truth_ids = truth_inside(scene, t.cluster_box, cfg.active.explored_margin_m);
     rec.planned = t.planned;
     rec.status = t.status;
+    rec.contact = t.contact;
     rec.planning_time_s = t.planning_time_s;
     rec.execution_time_s = t.execution_time_s;
     rec.chassis_path_length_m = t.chassis_path_length_m;

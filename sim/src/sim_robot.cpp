@@ -42,6 +42,7 @@ void visit_sim_robot(C& c, V& v) {
   v("executor", c.executor);
   v("self_filter", c.self_filter);
   v("self_filter_padding_px", c.self_filter_padding_px, config::non_negative());
+  v("physics", c.physics);
 }
 
 }  // namespace
@@ -102,6 +103,34 @@ SimTruthFrame SimRobot::truth_of(const ExecutedFrame& ef, const SensorStats& sta
   return t;
 }
 
+SimContact sim_contact(const Scene& scene, const Kinematics& kin, const RobotConfig& c) {
+  SimContact worst;
+  auto consider = [&](double depth, const char* body, const std::string& what) {
+    if (depth > worst.depth_m) worst = {depth, std::string(body) + " into " + what};
+  };
+  // Signed distance to the walls (negative outside the room).
+  auto wall_distance = [&](const Eigen::Vector2d& p) {
+    const double d = scene.distance_to_walls(p);
+    return scene.in_room(p) ? d : -d;
+  };
+  const bool walls = scene.room_polygon.size() >= 3;
+  const double r = scene.robot.chassis.footprint_radius_m;
+  const Eigen::Vector2d p = c.head<2>();
+  if (walls) consider(r - wall_distance(p), "the chassis", "the wall");
+  for (const auto& o : scene.objects)
+    consider(r - o.truth.signed_distance(Eigen::Vector3d(p.x(), p.y(), std::min(0.1, o.truth.center.z()))), "the chassis",
+             "the " + o.label);
+  const KinematicState ks = kin.compute(c);
+  for (std::size_t i = 0; i < scene.robot.spheres.size(); ++i) {
+    const AvoidanceSphere& sp = scene.robot.spheres[i];
+    if (!sp.on_arm()) continue;
+    const Eigen::Vector3d& w = ks.sphere_centers_world[i];
+    if (walls && w.z() - sp.radius_m < scene.wall_height_m) consider(sp.radius_m - wall_distance(w.head<2>()), "the arm", "the wall");
+    for (const auto& o : scene.objects) consider(sp.radius_m - o.truth.signed_distance(w), "the arm", "the " + o.label);
+  }
+  return worst;
+}
+
 Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::Vector3d& planned_from,
                                     double min_duration_s, const RobotFrameHandler& on_frame) {
   using Clock = std::chrono::steady_clock;
@@ -113,11 +142,31 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
     for (double& t : timing.t_s) t *= k;
     timing.execution_time_s = min_duration_s;
   }
-  const std::vector<ExecutedFrame> frames =
-      execute_plan(*kin_, traj, timing, clock_, &next_frame_t_, cfg_.executor, &odom_);
+  const ChassisOdometry odom_before = odom_;
+  const double clock_before = clock_;
+  std::vector<ExecutedFrame> frames = execute_plan(*kin_, traj, timing, clock_, &next_frame_t_, cfg_.executor, &odom_);
   clock_ += timing.execution_time_s;
   Execution out;
   out.execution_time_s = timing.execution_time_s;
+  if (cfg_.physics) {
+    // The robot stops before the first frame that would go deeper into a wall or an object than
+    // where it starts (a start already touching may back out); the frames after it never happen
+    // and the odometry is replayed up to it.
+    constexpr double kContactToleranceM = 1e-3;
+    const double allowed = std::max(0.0, sim_contact(scene_, *kin_, current_).depth_m) + kContactToleranceM;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const SimContact c = sim_contact(scene_, *kin_, frames[k].config_true);
+      if (c.depth_m <= allowed) continue;
+      out.contact = c.what;
+      next_frame_t_ = frames[k].t_s;
+      frames.resize(k);
+      odom_ = odom_before;
+      for (const ExecutedFrame& ef : frames) odom_.update(ef.config_true.head<3>());
+      clock_ = frames.empty() ? clock_before : frames.back().t_s;
+      out.execution_time_s = clock_ - clock_before;
+      break;
+    }
+  }
   const double path_before = path_m_;
   const PinholeCamera& K = camera();
   for (const ExecutedFrame& ef : frames) {

@@ -11,6 +11,7 @@
 
 #include "opo/apps/cli.h"
 #include "opo/core/json.h"
+#include "opo/eval/batch_summary.h"
 
 namespace opo {
 namespace {
@@ -89,7 +90,7 @@ TEST(CliEval, BatchResumesAfterAKilledRunAndShardsMergeToTheSameSummary) {
   EXPECT_EQ(s["finished"], 4);
   EXPECT_EQ(s["failed"], 0);
   ASSERT_EQ(s["scenes"].size(), 2u);
-  ASSERT_EQ(s["paired"].size(), 12u);
+  ASSERT_EQ(s["paired"].size(), eval_metrics().size());
   EXPECT_EQ(s["paired"][0]["metric"], "mean_size_iou");
   EXPECT_EQ(s["paired"][0]["scenes"], 2);
   EXPECT_TRUE(s["paired"][0]["ci95"][0].is_number());

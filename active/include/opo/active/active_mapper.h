@@ -59,7 +59,8 @@ struct ActiveFrame {
 struct ActiveTarget {
   GravityBox cluster_box;  // the estimated cluster box the plan was made for
   bool planned = false;
-  std::string status;      // "ok" or the planner's message
+  std::string status;      // "ok", the planner's message, or "contact: " and what the robot touched
+  std::string contact;     // the robot stopped at an obstacle (Execution::contact); empty: none
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };

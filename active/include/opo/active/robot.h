@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "opo/core/camera.h"
 #include "opo/core/status.h"
@@ -31,6 +32,9 @@ struct Execution {
   double execution_time_s = 0.0;
   double chassis_path_length_m = 0.0;  // as the robot measured it
   int frames = 0;
+  // The robot met an obstacle and stopped there, short of the trajectory's end: what it touched
+  // ("the chassis into the wall"). Empty: the whole trajectory was executed.
+  std::string contact;
 };
 
 class Robot {

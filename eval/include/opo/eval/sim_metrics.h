@@ -43,7 +43,9 @@ struct SimMetrics {
   double self_observation_frame_rate = 0, complete_view_frame_rate = 0;
   int observation_frames = 0, frames = 0;
   int self_observation_frames = 0;  // observation frames with robot pixels in the image
-  int collision_frames = 0;  // chassis footprint inside a true object box (the simulator has no physics)
+  int collision_frames = 0;  // chassis footprint inside a true object box
+  // Plans the robot stopped short of their end because it met a wall or an object (sim.physics).
+  int contacts = 0;
   int floor_contact_frames = 0;  // an arm sphere or the camera through the floor
   bool true_poses = true;
   // Odometry-only camera trajectory against the truth (what tracking has to improve on).

@@ -60,7 +60,8 @@ struct SimTargetRecord {
   GravityBox cluster_box;              // estimated cluster box the plan was made for
   std::vector<std::string> truth_ids;  // true objects inside it
   bool planned = false;
-  std::string status;                  // "ok" or the planner's message
+  std::string status;                  // "ok", the planner's message or the contact
+  std::string contact;                 // the robot stopped at an obstacle; empty: none
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };

@@ -33,6 +33,9 @@ struct SimRobotConfig {
   int self_filter_padding_px = 2;
   // The robot reports its true chassis pose as drift-free (mapping with the true poses).
   bool localised = false;
+  // Collision physics: a chassis footprint or an arm sphere that would enter a wall or an
+  // object's true box stops the robot there; the execution reports the contact (Execution).
+  bool physics = true;
   Status validate() const;
 };
 void read_config(const yaml::Reader& r, SimRobotConfig* c);
@@ -51,6 +54,14 @@ struct SimTruthFrame {
   bool collision = false;      // the chassis footprint overlaps a true object box
   bool floor_contact = false;  // an arm sphere reaches below the floor (z < r) or the camera below z = 0
 };
+
+// How far the robot reaches into the room's walls or the objects' true boxes (m; <= 0: free), and
+// what the deepest contact is: the chassis footprint disc (at floor level) and every arm sphere.
+struct SimContact {
+  double depth_m = -1e9;
+  std::string what;  // "the wall", "the chassis into the bed", ...
+};
+SimContact sim_contact(const Scene& scene, const Kinematics& kin, const RobotConfig& config);
 
 class SimRobot : public Robot {
  public:

@@ -1,0 +1,103 @@
+// Collision physics of the simulated robot: a chassis that would enter a wall or an object, or an
+// arm that would reach into one, stops there; the execution says what it met.
+#include "opo/sim/sim_robot.h"
+
+#include <gtest/gtest.h>
+
+#include "opo/robot/kinematics.h"
+
+namespace opo {
+namespace {
+
+const std::string kScene = std::string(OPO_DATASETS_DIR) + "/scenes/bed_only.yaml";
+
+// A straight chassis drive from the scene's start to (x, y), the arm held, in 40 states.
+Trajectory drive(const Scene& sc, double x, double y) {
+  Trajectory t;
+  RobotConfig a;
+  a << sc.start, sc.start_joints;
+  RobotConfig b = a;
+  b[0] = x;
+  b[1] = y;
+  for (int i = 0; i < 40; ++i) t.states.push_back(make_state(a + (b - a) * (i / 39.0), RobotConfig::Zero()));
+  return t;
+}
+
+struct Driven {
+  Execution exec;
+  Eigen::Vector3d final_pose;
+  int frames = 0;
+};
+
+Driven run(const Scene& sc, const Trajectory& t, bool physics) {
+  SimRobotConfig cfg;
+  cfg.physics = physics;
+  SimRobot robot(sc, cfg);
+  Driven d;
+  auto e = robot.execute(t, sc.start, 0.0, [&](RobotFrame&) {
+    ++d.frames;
+    return Status::ok();
+  });
+  EXPECT_TRUE(e.is_ok()) << e.status().message();
+  if (e) d.exec = *e;
+  d.final_pose = robot.chassis_pose();
+  return d;
+}
+
+TEST(SimPhysics, TheChassisStopsAtTheWall) {
+  auto sc = load_scene(kScene);
+  ASSERT_TRUE(sc.is_ok()) << sc.status().message();
+  // The start is at (-2.2, -1.8); the wall at y = -2.5; the footprint's radius 0.3 m.
+  const Trajectory t = drive(*sc, sc->start.x(), -3.2);
+  const Driven free_run = run(*sc, t, false);
+  const Driven stopped = run(*sc, t, true);
+  EXPECT_TRUE(free_run.exec.contact.empty());
+  EXPECT_EQ(stopped.exec.contact, "the chassis into the wall");
+  const double r = sc->robot.chassis.footprint_radius_m;
+  // Stopped at the last frame before the contact: within one frame's step (0.5 m/s at 10 Hz).
+  constexpr double kFrameStepM = 0.05 + 1e-6;
+  EXPECT_GE(stopped.final_pose.y(), -2.5 + r - 1e-3);
+  EXPECT_LT(stopped.final_pose.y(), -2.5 + r + kFrameStepM);
+  EXPECT_LT(stopped.frames, free_run.frames);
+  EXPECT_LT(stopped.exec.execution_time_s, free_run.exec.execution_time_s);
+  EXPECT_NEAR(free_run.final_pose.y(), -3.2, 1e-9);  // without physics it drives through
+  // From where it stopped, a plan away from the wall runs in full (a start touching may back out).
+  SimRobotConfig cfg;
+  SimRobot robot(*sc, cfg);
+  ASSERT_TRUE(robot.execute(t, sc->start, 0.0, [](RobotFrame&) { return Status::ok(); }).is_ok());
+  Trajectory back;
+  RobotConfig a;
+  a << robot.chassis_pose(), robot.joints();
+  RobotConfig b = a;
+  b[1] += 0.5;
+  for (int i = 0; i < 10; ++i) back.states.push_back(make_state(a + (b - a) * (i / 9.0), RobotConfig::Zero()));
+  auto e = robot.execute(back, robot.chassis_pose(), 0.0, [](RobotFrame&) { return Status::ok(); });
+  ASSERT_TRUE(e.is_ok());
+  EXPECT_TRUE(e->contact.empty());
+}
+
+TEST(SimPhysics, TheChassisStopsAtTheBedAndTheArmAtItsBox) {
+  auto sc = load_scene(kScene);
+  ASSERT_TRUE(sc.is_ok());
+  const GravityBox& bed = sc->objects.at(0).truth;
+  // Toward the bed's centre: the footprint meets the bed's box first.
+  const Driven d = run(*sc, drive(*sc, bed.center.x(), bed.center.y()), true);
+  EXPECT_EQ(d.exec.contact, "the chassis into the bed");
+  const double r = sc->robot.chassis.footprint_radius_m;
+  EXPECT_GE(bed.signed_distance(Eigen::Vector3d(d.final_pose.x(), d.final_pose.y(), 0.1)), r - 1e-3);
+  // The contact model itself: an arm sphere inside the bed's box is a contact of the arm.
+  const Kinematics kin(sc->robot);
+  RobotConfig c;
+  c << sc->start, sc->start_joints;
+  EXPECT_LE(sim_contact(*sc, kin, c).depth_m, 0.0);  // the start is free
+  c[0] = bed.center.x() - 0.5 * bed.extent.x() - r - 0.05;  // the chassis just clear of the bed's foot end
+  c[1] = bed.center.y();
+  c[2] = 0.0;  // facing the bed
+  c.tail<kNumJoints>() << 0.0, 1.2, 0.0, 0.3, 0.0, 0.0, 0.0;  // shoulder forward: the arm reaches over the bed
+  const SimContact arm = sim_contact(*sc, kin, c);
+  EXPECT_GT(arm.depth_m, 0.0);
+  EXPECT_EQ(arm.what, "the arm into the bed");
+}
+
+}  // namespace
+}  // namespace opo
