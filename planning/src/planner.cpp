@@ -32,7 +32,22 @@ std::string SolverSummary::brief_report() const {
   std::ostringstream os;
   os << "LM (" << jacobians << " Jacobians): " << iterations << " iterations, cost "
      << initial_cost << " -> " << final_cost << ", " << time_s * 1e3 << " ms, " << termination;
+  const auto [factor, share] = dominant_final_factor();
+  if (termination != "CONVERGENCE" && !factor.empty())
+    os << " (largest remaining cost: " << factor << ", " << static_cast<int>(std::round(100.0 * share)) << " %)";
   return os.str();
+}
+
+std::pair<std::string, double> SolverSummary::dominant_final_factor() const {
+  std::pair<std::string, double> best{"", 0.0};
+  double total = 0.0;
+  for (const auto& [name, cost] : final_factor_cost) {
+    total += cost;
+    if (cost > best.second) best = {name, cost};
+  }
+  if (!(total > 0.0)) return {"", 0.0};
+  best.second /= total;
+  return best;
 }
 
 double paper_circle_radius(const RobotModel& robot, const GravityBox& box) {

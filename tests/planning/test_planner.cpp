@@ -174,6 +174,31 @@ TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
   EXPECT_GE(e.metrics.completeness_rate, kMinCompleteness);
 }
 
+TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
+  // The SUV from an off-loop start (opo plan --object "6 0 1.1 0 5.0 2.6 2.2" --start "0 0 0")
+  // ends at the 16-iteration cap.
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(6.0, 0.0, 5.0, 2.6, 2.2));
+  req.start_pose = Eigen::Vector3d::Zero();
+  const Evaluated e = plan_and_evaluate(req, PlanMethod::kOpo);
+  const SolverSummary& sv = e.plan.solver;
+  ASSERT_FALSE(sv.final_factor_cost.empty());
+  const auto [factor, share] = sv.dominant_final_factor();
+  double largest = 0.0, total = 0.0;
+  for (const auto& [name, cost] : sv.final_factor_cost) {
+    largest = std::max(largest, cost);
+    total += cost;
+  }
+  EXPECT_DOUBLE_EQ(sv.final_factor_cost.at(factor), largest);
+  EXPECT_NEAR(share, largest / total, 1e-12);
+  if (sv.termination != "CONVERGENCE") {
+    EXPECT_NE(sv.brief_report().find("largest remaining cost: " + factor), std::string::npos) << sv.brief_report();
+  } else {
+    EXPECT_EQ(sv.brief_report().find("largest remaining cost"), std::string::npos);
+  }
+  test::record("summary", "SUV from the origin: %s\n", sv.brief_report().c_str());
+}
+
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
   // Problem 3 of RandomProblems (a 4.6 x 2.5 m object, the robot 3.6 m away): after the 16 LM
   // steps the plan still sees the robot in 0.018 of its samples (measured); the repair rounds

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "opo/core/box.h"
 #include "opo/core/ellipsoid.h"
@@ -46,7 +47,11 @@ struct SolverSummary {
   double time_s = 0.0;
   std::string termination;
   std::string jacobians;  // analytic | numeric
+  // One line; when LM stopped without converging it names the factor that holds the most of
+  // the remaining cost (what keeps it from converging).
   std::string brief_report() const;
+  // The factor with the largest share of final_factor_cost, and that share (empty: no cost).
+  std::pair<std::string, double> dominant_final_factor() const;
 };
 
 struct Plan {
