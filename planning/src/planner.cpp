@@ -579,8 +579,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
         // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
         // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
         // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
-        // target behind the chassis, the camera looked across the robot's own body (50
-        // self-observation frames in 2 of 29 closed-loop runs).
+        // target behind the chassis, the camera looks across the robot's own body.
         constexpr double kJointStepRad = 0.15;
         constexpr double kMaxPanRad = kPi / 2;
         const auto& l1 = kin.robot().arm.joint_limits[0];

@@ -25,8 +25,7 @@ constexpr double kMinSizeIou = 0.6;      // a nightstand observed from every sid
 constexpr double kMaxTransErrM = 0.08;
 constexpr double kMaxAteM = 0.1;          // tracked camera vs truth over the run (m)
 // Plan from the estimated pose, executed from the true one; the round's frames include its
-// approach, which turns on the spot to the path search's first segment (measured 0.280; 0.30+
-// with the straight approach).
+// approach, which turns on the spot to the path search's first segment before it looks.
 constexpr double kMinCompleteViewRate = 0.25;
 
 fs::path small_scene() {

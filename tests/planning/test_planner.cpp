@@ -134,8 +134,8 @@ TEST(Planner, StartOffTheCircleApproachesFirst) {
                e.plan.approach_states, phases.approach.chassis_path_length_m, straight,
                phases.observation.completeness_rate);
   EXPECT_LT(phases.approach.chassis_path_length_m, kApproachDetourRatio * straight);
-  // Measured 0.940: the loop's first states still bring the arm from the approach's panned
-  // posture into the loop's.
+  // Below the loop's usual floor: the loop's first states still bring the arm from the
+  // approach's panned posture into the loop's.
   constexpr double kMinObservationCompletenessAfterApproach = 0.9;
   EXPECT_GE(phases.observation.completeness_rate, kMinObservationCompletenessAfterApproach);
   EXPECT_EQ(phases.observation.collision_count + phases.approach.collision_count, e.metrics.collision_count);
@@ -201,7 +201,7 @@ TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
 
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
   // Problem 3 of RandomProblems (a 4.6 x 2.5 m object, the robot 3.6 m away): after the 16 LM
-  // steps the plan still sees the robot in 0.018 of its samples (measured); the repair rounds
+  // steps the plan still sees the robot (asserted below); the repair rounds
   // continue LM while the plan's own evaluation finds the robot in view or a collision, and keep
   // a round only when it is better.
   PlanRequest req;
@@ -297,16 +297,15 @@ TEST(Planner, RandomProblems) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int ok = 0, infeasible = 0, good = 0, low_camera = 0;
   constexpr int kProblems = 200;
-  // The floor factor is a hinge with sigma 1 mm: a plan may sink a little below its clearance.
-  // Measured: 1 of the 200 plans has the camera lower than this (0.125 m: a 2.15 m tall object
-  // with a wall near it, no complete view anywhere; with sigma 5 mm and the path-search approach
-  // 6 plans, the lowest at 0.006 m: the completeness factor ramping in along the approach bent
-  // the arm down). None may come near the floor.
+  // The floor factor is a hinge with sigma 1 mm: a plan may sink a little below its clearance,
+  // where no posture frames the object and the completeness factor pulls the camera down (a tall
+  // object with a wall near it). None may come near the floor (docs/results.md: the counts).
   constexpr double kFloorToleranceM = 0.02;
   constexpr double kLowestCameraM = 0.1;
   // A floor under the share of fully successful plans (observation phase complete, no
-  // self-observation, no collision, camera above the floor); measured 100 / 200. Misses are mostly
-  // tall objects no loop frames and approaches that cross a wall.
+  // self-observation, no collision, camera above the floor; the measured share is in
+  // docs/results.md). Misses are mostly tall objects no loop frames and approaches that cross a
+  // wall.
   constexpr double kMinSuccessRate = 0.48;
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
