@@ -9,6 +9,17 @@ namespace opo {
 
 namespace {
 
+// How much the chassis disc at p clears the map (at every body height) and the target beyond the
+// required clearances (m; < 0: blocked).
+double clearance_excess(const Eigen::Vector2d& p, const GravityBox& target, const DistanceField* map,
+                        const ApproachGridConfig& cfg) {
+  double excess = target.signed_distance(Eigen::Vector3d(p.x(), p.y(), target.center.z())) - cfg.object_clearance_m;
+  if (map)
+    for (double z : cfg.body_heights_m)
+      excess = std::min(excess, map->distance(Eigen::Vector3d(p.x(), p.y(), z)) - cfg.chassis_clearance_m);
+  return excess;
+}
+
 // The grid over the start, the goal and a margin; costs evaluated lazily per cell.
 class Grid {
  public:
@@ -36,17 +47,9 @@ class Grid {
     if (c < 0) c = static_cast<float>(evaluate(centre(x, y)));
     return c;
   }
-  double clearance_excess(const Eigen::Vector2d& p) const {
-    double excess = target_.signed_distance(Eigen::Vector3d(p.x(), p.y(), target_.center.z())) - cfg_.object_clearance_m;
-    if (map_)
-      for (double z : cfg_.body_heights_m)
-        excess = std::min(excess, map_->distance(Eigen::Vector3d(p.x(), p.y(), z)) - cfg_.chassis_clearance_m);
-    return excess;
-  }
-
  private:
   double evaluate(const Eigen::Vector2d& p) const {
-    const double e = clearance_excess(p);
+    const double e = clearance_excess(p, target_, map_, cfg_);
     if (e < 0) return kBlockedCostFactor;
     if (cfg_.comfort_margin_m > 0 && e < cfg_.comfort_margin_m) return 2.0 - e / cfg_.comfort_margin_m;
     return 1.0;
@@ -105,8 +108,7 @@ double search(const Grid& g, int start, int goal, double heuristic_weight, std::
 
 bool approach_cell_free(const Eigen::Vector2d& p, const GravityBox& target, const DistanceField* map,
                         const ApproachGridConfig& cfg) {
-  const Grid g(p, p, target, map, cfg);
-  return g.clearance_excess(p) >= 0;
+  return clearance_excess(p, target, map, cfg) >= 0;
 }
 
 ApproachPath plan_approach_path(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, const GravityBox& target,

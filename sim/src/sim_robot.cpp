@@ -86,16 +86,22 @@ Trajectory SimRobot::moved_to_truth(Trajectory traj, const Eigen::Vector3d& plan
   return traj;
 }
 
+namespace {
+// The chassis footprint disc's distance to an object's true box at floor level (m; < the
+// footprint radius: the chassis overlaps it).
+double chassis_to_object_m(const SceneObject& o, const Eigen::Vector2d& chassis_xy) {
+  return o.truth.signed_distance(Eigen::Vector3d(chassis_xy.x(), chassis_xy.y(), std::min(0.1, o.truth.center.z())));
+}
+}  // namespace
+
 SimTruthFrame SimRobot::truth_of(const ExecutedFrame& ef, const SensorStats& stats) const {
   SimTruthFrame t;
   t.config = ef.config_true;
   t.T_world_camera = ef.T_world_camera_true;
   t.T_world_camera_odom = ef.T_world_camera_odom;
   t.sensor = stats;
-  for (const auto& o : scene_.objects) {
-    const Eigen::Vector3d c(ef.config_true.x(), ef.config_true.y(), std::min(0.1, o.truth.center.z()));
-    if (o.truth.signed_distance(c) < scene_.robot.chassis.footprint_radius_m) t.collision = true;
-  }
+  for (const auto& o : scene_.objects)
+    if (chassis_to_object_m(o, ef.config_true.head<2>()) < scene_.robot.chassis.footprint_radius_m) t.collision = true;
   const KinematicState ks = kin_->compute(ef.config_true);
   t.floor_contact = ks.T_world_camera.translation().z() < 0.0;
   for (std::size_t i = 0; i < scene_.robot.spheres.size(); ++i)
@@ -118,8 +124,7 @@ SimContact sim_contact(const Scene& scene, const Kinematics& kin, const RobotCon
   const Eigen::Vector2d p = c.head<2>();
   if (walls) consider(r - wall_distance(p), "the chassis", "the wall");
   for (const auto& o : scene.objects)
-    consider(r - o.truth.signed_distance(Eigen::Vector3d(p.x(), p.y(), std::min(0.1, o.truth.center.z()))), "the chassis",
-             "the " + o.label);
+    consider(r - chassis_to_object_m(o, p), "the chassis", "the " + o.label);
   const KinematicState ks = kin.compute(c);
   for (std::size_t i = 0; i < scene.robot.spheres.size(); ++i) {
     const AvoidanceSphere& sp = scene.robot.spheres[i];
