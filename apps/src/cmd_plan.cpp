@@ -158,8 +158,9 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
     out << "; approach (" << plan->approach_states << " states): chassis path " << phases.approach.chassis_path_length_m
         << " m, collisions " << phases.approach.collision_count
         << (plan->approach_crosses_blocked ? ", crosses cells where the chassis does not clear the map" : "");
-  out << "\n"
-      << "wrote " << dir << "plan.json, camera.tum, plan.png, config_used.yaml\n";
+  out << "\n";
+  if (!plan->complete) out << "  incomplete: " << plan->incomplete_reason << "\n";
+  out << "wrote " << dir << "plan.json, camera.tum, plan.png, config_used.yaml\n";
   return 0;
 }
 

@@ -53,6 +53,17 @@ std::string plan_to_json(const Kinematics& kin, const Plan& plan, const Observat
   j["circle_radius_m"] = plan.circle_radius_m;
   j["approach_states"] = plan.approach_states;
   j["approach_crosses_blocked"] = plan.approach_crosses_blocked;
+  // "complete", or "incomplete" with the reason (Plan::incomplete_reason).
+  j["status"] = plan.complete ? "complete" : "incomplete";
+  j["observation_complete_rate"] = plan.observation_complete_rate;
+  if (!plan.complete) {
+    j["incomplete_reason"] = plan.incomplete_reason;
+    if (plan.feasibility.directions > 0)
+      j["feasibility"] = {{"directions", plan.feasibility.directions},
+                          {"blocked", plan.feasibility.blocked},
+                          {"unframed", plan.feasibility.unframed},
+                          {"max_radius_m", plan.feasibility.max_radius_m}};
+  }
   j["states"] = json::Json::array();
   for (int i = 0; i < plan.trajectory.size(); ++i) {
     const StateVector& s = plan.trajectory.states[i];

@@ -259,6 +259,22 @@ double circle_radius(const RobotModel& robot, const ObservationTarget& t, const 
   return std::max({cfg.initial_radius_scale * R_paper, std::min(d_needed, 1.3 * R_paper), footprint});
 }
 
+// The chassis radius (from the box's centre) beyond which a camera at a reachable height sees
+// the whole box: vertically, its top and bottom edges on the near face within the shrunk FOV;
+// horizontally, the box's half-diagonal within it. A bound for the circle search, not a loop.
+double framing_radius(const RobotModel& robot, const GravityBox& box) {
+  const PinholeCamera& cam = robot.camera.intrinsics;
+  const double tan_y = (cam.height - 2.0 * robot.camera.fov_margin_y_px) / (2.0 * cam.fy);
+  const double tan_x = (cam.width - 2.0 * robot.camera.fov_margin_x_px) / (2.0 * cam.fx);
+  constexpr double kLowestCameraM = 0.6, kHighestCameraM = 1.3;  // the arm's comfortable range
+  const double z_lo = box.center.z() - 0.5 * box.extent.z(), z_hi = box.center.z() + 0.5 * box.extent.z();
+  const double h = std::clamp(0.5 * (z_lo + z_hi), kLowestCameraM, kHighestCameraM);
+  const double half_diag = 0.5 * box.extent.head<2>().norm();
+  const double d_vertical = std::max(z_hi - h, h - z_lo) / tan_y + half_diag;
+  const double d_horizontal = half_diag / tan_x + half_diag;
+  return std::max(d_vertical, d_horizontal);
+}
+
 // A configuration whose camera sees the target completely, sees none of the robot (spheres
 // inflated by half the self-observation margin) and, with a map, keeps every sphere clear.
 bool good_view(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
@@ -433,27 +449,6 @@ double loop_length(const std::vector<double>& shape) {
   return len;
 }
 
-// Path budget: when the loop is longer than `budget`, shrink it toward the object (radius s * r,
-// never below r_min) until it fits; views there may be incomplete, which the optimiser trades
-// against the loop bound. Returns the scale applied (1 = unchanged).
-double fit_loop_budget(const std::vector<double>& r_min, double budget, Circle* circle) {
-  if (circle->shape.empty()) circle->shape.assign(kLoopSamples, circle->radius_m);
-  const std::vector<double> full = circle->shape;
-  auto scaled = [&](double sc) {
-    std::vector<double> r(kLoopSamples);
-    for (int k = 0; k < kLoopSamples; ++k) r[k] = std::max(r_min[k], sc * full[k]);
-    return r;
-  };
-  if (loop_length(full) <= budget) return 1.0;
-  double lo = 0.0, hi = 1.0;  // length grows with the scale
-  for (int it = 0; it < 30; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (loop_length(scaled(mid)) <= budget ? lo : hi) = mid;
-  }
-  circle->shape = scaled(lo);
-  return lo;
-}
-
 // Bends the loop around obstacles: every azimuth whose pose on the circle collides with the map
 // gets the nearest free radius (inward first, down to r_min, then outward up to 1.3 R); the view
 // there may be incomplete, which the optimiser then improves. Azimuths without any free radius
@@ -570,7 +565,12 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     const double dq = (q_start - circle.joints).cwiseAbs().maxCoeff();
     if (dist > 0.02 || dyaw > 0.02 || dq > 0.02) {
       const double loop_len = 2 * kPi * R;
-      n_approach = std::clamp(static_cast<int>(std::round(N * dist / (dist + loop_len))) + 3, 3, N / 3);
+      // Enough states for the drive's share of the trajectory, and for the arm and the chassis to
+      // turn at kTurnStepRad per state (a short approach with a long turn otherwise makes the
+      // ramping completeness factor swing the camera toward the floor).
+      constexpr double kTurnStepRad = 0.15;
+      const int n_turn_states = static_cast<int>(std::ceil(std::max(dq, dyaw) / kTurnStepRad)) + 4;
+      n_approach = std::clamp(std::max(static_cast<int>(std::round(N * dist / (dist + loop_len))) + 3, n_turn_states), 3, N / 3);
       if (approach_path) {
         const std::vector<Eigen::Vector3d> poses = approach_poses(kin.robot(), *approach_path, s, entry, n_approach);
         entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
@@ -698,6 +698,88 @@ Status validate_request(const Kinematics& kin, const PlanRequest& req, const Pla
 
 }  // namespace
 
+// Share of the observation states (from `first`) whose camera frames the whole object.
+double complete_state_rate(const Kinematics& kin, const Trajectory& traj, int first, const ObservationTarget& t) {
+  const RobotModel& robot = kin.robot();
+  const ImageBox fov = fov_box(robot.camera.intrinsics, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
+  int n = 0, complete = 0;
+  for (int i = std::max(0, first); i < traj.size(); ++i, ++n)
+    complete += object_completely_in_view(robot.camera.intrinsics, fov, kin.camera_pose(state_config(traj.states[i])), t);
+  return n > 0 ? double(complete) / n : 0.0;
+}
+
+// Whether the map leaves the lines of sight from the camera to the box's centre and corners
+// open: sphere tracing along each, up to the target's own box (the map holds the target too).
+bool lines_of_sight_open(const DistanceField& map, const Eigen::Vector3d& camera, const GravityBox& box) {
+  const double hit = 0.5 * map.resolution();
+  const auto corners = box.corners();
+  std::vector<Eigen::Vector3d> targets(corners.begin(), corners.end());
+  targets.push_back(box.center);
+  for (const Eigen::Vector3d& q : targets) {
+    const Eigen::Vector3d to = q - camera;
+    const double len = to.norm();
+    const Eigen::Vector3d u = to / std::max(len, 1e-9);
+    for (double s = 0.0; s < len;) {
+      const Eigen::Vector3d p = camera + s * u;
+      if (box.signed_distance(p) < map.resolution()) break;  // reached the object
+      const double d = map.distance(p);
+      if (d < hit) return false;
+      s += std::max(d, hit);
+    }
+  }
+  return true;
+}
+
+// Direction by direction, whether some pose with the loop's posture frames the whole object
+// without seeing the robot (ViewFeasibility), and whether the map leaves one of those free and
+// in sight of the object.
+ViewFeasibility scan_view_feasibility(const Kinematics& kin, const ObservationTarget& t, const PlannerConfig& cfg,
+                                      const std::vector<double>& r_min, double max_radius, const JointVector& joints,
+                                      const DistanceField* map, std::vector<bool>* no_view = nullptr) {
+  if (no_view) no_view->assign(kLoopSamples, false);
+  constexpr int kRadii = 40;
+  ViewFeasibility f;
+  f.directions = kLoopSamples;
+  f.max_radius_m = max_radius;
+  for (int k = 0; k < kLoopSamples; ++k) {
+    const double phi = 2 * kPi * k / kLoopSamples;
+    const double step = std::max(0.05, (max_radius - r_min[k]) / kRadii);
+    bool framed = false, free = false;
+    for (double r = r_min[k]; r <= max_radius + 1e-9 && !free; r += step) {
+      RobotConfig c;
+      c << circle_pose(t.box, r, phi), joints;
+      if (!good_view(kin, t, cfg, c, nullptr)) continue;
+      framed = true;
+      free = !map || map->empty() ||
+             (good_view(kin, t, cfg, c, map) && lines_of_sight_open(*map, kin.camera_pose(c).translation(), t.box));
+    }
+    f.unframed += !framed;
+    f.blocked += framed && !free;
+    if (no_view) (*no_view)[k] = !free;
+  }
+  return f;
+}
+
+std::string incomplete_reason(const Plan& plan, const PlannerConfig& cfg, const GravityBox& box) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "the observation phase frames the whole object in " << 100.0 * plan.observation_complete_rate
+     << " % of its states (complete: " << 100.0 * cfg.complete_view_rate << " %): ";
+  const ViewFeasibility& f = plan.feasibility;
+  if (plan.method == PlanMethod::kOrbit) {
+    os << "the orbiting baseline keeps its circle and posture";
+  } else if (f.infeasible()) {
+    if (f.blocked > 0) os << "from " << f.blocked << " of " << f.directions << " directions the map blocks or hides every pose that frames it";
+    if (f.blocked > 0 && f.unframed > 0) os << ", and ";
+    if (f.unframed > 0)
+      os << "from " << f.unframed << " of " << f.directions << " directions no pose within " << f.max_radius_m
+         << " m of its centre frames it (" << box.extent.x() << " x " << box.extent.y() << " x " << box.extent.z() << " m)";
+  } else {
+    os << "a complete view exists from every direction, but the optimiser did not reach it (" << plan.solver.brief_report() << ")";
+  }
+  return os.str();
+}
+
 Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanRequest& req,
                               const PlannerConfig& cfg, PlanMethod method) {
   const auto t_begin = Clock::now();
@@ -724,20 +806,18 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   };
   // Both circles are computed for either method: they share N and Δt.
   Result<Circle> opo_circle = Status::internal("unset");
+  bool bent_loop = false;  // the map blocks the loop's shape somewhere; it bends around obstacles
+  // Per azimuth: no closer than the footprint's clearance from the box's faces.
+  const std::vector<double> r_min = box_clearance_radii(box, robot.chassis.footprint_radius_m + cfg.object_safety_m);
   {
     const double R_paper = paper_circle_radius(robot, box);
     const double R_min = 0.5 * box.extent.head<2>().norm() + robot.chassis.footprint_radius_m +
                          cfg.object_safety_m;
     auto searched = search_initial_circle(*kin, req.target, cfg,
                                           std::max(R_min, cfg.initial_radius_scale * R_paper),
-                                          std::max(R_min, 2.5 * R_paper));
-    // Per azimuth: no closer than the footprint's clearance from the box's faces; in all no
-    // longer than a fraction of the orbit's circle (paper: 0.85 R vs 0.95 R), so the loop is
-    // shorter than the orbit's; where complete views need more distance the optimiser trades.
-    const std::vector<double> r_min =
-        box_clearance_radii(box, robot.chassis.footprint_radius_m + cfg.object_safety_m);
-    const double budget_m =
-        cfg.max_loop_length_orbit_ratio * 2 * kPi * circle_radius(robot, req.target, cfg, PlanMethod::kOrbit);
+                                          std::max({R_min, 2.5 * R_paper, 1.2 * framing_radius(robot, box)}));
+    // The loop is not held to the orbit's length: shrinking it below the nearest complete views
+    // would trade completeness for path.
     auto loop_is_free = [&](const Circle& c) {
       for (int k = 0; k < kLoopSamples; ++k) {
         const double phi = 2 * kPi * k / kLoopSamples;
@@ -748,18 +828,16 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     };
     if (searched) {
       Circle loop = *searched;
-      // Shape (per azimuth the smallest radius with a complete, collision-free view), hold it to
-      // the path budget, then bend what is still blocked around the obstacles.
+      // Shape (per azimuth the smallest radius with a complete, collision-free view), then bend
+      // what is still blocked around the obstacles.
       shape_loop(*kin, req.target, cfg, r_min, req.map.get(), &loop);
-      const double shaped_len = loop_length(loop.shape);
-      const double scale = fit_loop_budget(r_min, budget_m, &loop);
       loop.radius_m = *std::max_element(loop.shape.begin(), loop.shape.end());
-      log::debug(log::cat("loop: searched R = ", searched->radius_m, " m, shaped length ", shaped_len,
-                          " m, budget ", budget_m, " m, scale ", scale, ", R ",
+      log::debug(log::cat("loop: searched R = ", searched->radius_m, " m, shaped length ", loop_length(loop.shape), " m, R ",
                           *std::min_element(loop.shape.begin(), loop.shape.end()), " .. ", loop.radius_m, " m"));
       if (loop_is_free(loop)) {
         opo_circle = loop;
       } else if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &loop)) {
+        bent_loop = true;
         log::info(log::cat("no free loop around the object; it bends around obstacles (R <= ", loop.radius_m, " m)"));
         opo_circle = loop;
       } else {
@@ -776,6 +854,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
         bent.joints = look_at_joints(*kin, circle_pose(box, bent.radius_m, -kPi / 2), box.center, default_posture(),
                                      nullptr, nullptr);
         if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &bent)) {
+          bent_loop = true;
           log::info(log::cat("no free circle around the object; the loop bends around obstacles (R = ", bent.radius_m, " m)"));
           opo_circle = bent;
         }
@@ -825,6 +904,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     plan.trajectory = init_orbit;
     plan.approach_states = n_approach_orbit;
     plan.circle_radius_m = orbit_circle->radius_m;
+    plan.observation_complete_rate = complete_state_rate(*kin, plan.trajectory, plan.approach_states, req.target);
+    plan.complete = plan.observation_complete_rate >= cfg.complete_view_rate;
+    if (!plan.complete) plan.incomplete_reason = incomplete_reason(plan, cfg, box);
     plan.planning_time_s = std::chrono::duration<double>(Clock::now() - t_begin).count();
     return plan;
   }
@@ -841,6 +923,24 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   ctx->config = cfg;
   ctx->obstacles = req.map;
   ctx->sphere_fixed_in_camera = spheres_fixed_in_camera(*kin);
+
+  // A loop bent around obstacles: the directions from which no free pose frames (and sees) the
+  // whole object get a weak completeness factor, which then cannot push the robot into what
+  // blocks the view there; the plan reports them (Plan::incomplete_reason).
+  const double feasibility_radius = std::max(1.3 * framing_radius(robot, box), 1.3 * opo_circle->radius_m);
+  std::vector<bool> no_view;
+  if (bent_loop)
+    plan.feasibility = scan_view_feasibility(*kin, req.target, cfg, r_min, feasibility_radius, opo_circle->joints,
+                                             req.map.get(), &no_view);
+  auto completeness_weight = [&](const StateVector& st) {
+    if (no_view.empty()) return 1.0;
+    const double phi = std::atan2(st[kStatePose + 1] - box.center.y(), st[kStatePose] - box.center.x());
+    const int k = static_cast<int>(std::lround(phi / (2 * kPi) * kLoopSamples));
+    for (int d = -1; d <= 1; ++d)
+      if (no_view[static_cast<std::size_t>(((k + d) % kLoopSamples + kLoopSamples) % kLoopSamples)])
+        return cfg.blocked_view_completeness_weight;
+    return 1.0;
+  };
 
   Trajectory traj = init_opo;
   const int N = traj.size();
@@ -865,8 +965,10 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       // The approach turns the camera toward the object: completeness ramps in along it
       // (demanded in full from the first state, it makes the optimiser jerk the arm around).
       const double a = static_cast<double>(i) / n_approach_opo;
-      const double w = a * a * (3 - 2 * a);
+      const double w = a * a * (3 - 2 * a) * completeness_weight(traj.states[i]);
       if (w > 0) add(std::make_shared<ScaledFactor>(std::make_shared<CompletenessFactor>(ctx), w), {s});
+    } else if (const double w = completeness_weight(traj.states[i]); w < 1.0) {
+      add(std::make_shared<ScaledFactor>(std::make_shared<CompletenessFactor>(ctx), w), {s});
     } else {
       add(std::make_shared<CompletenessFactor>(ctx), {s});
     }
@@ -1010,6 +1112,15 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   for (const auto& st : result.states)
     if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
   plan.trajectory = result;
+  plan.observation_complete_rate = complete_state_rate(*kin, plan.trajectory, plan.approach_states, req.target);
+  plan.complete = plan.observation_complete_rate >= cfg.complete_view_rate;
+  if (!plan.complete) {
+    if (!bent_loop)
+      plan.feasibility = scan_view_feasibility(*kin, req.target, cfg, r_min, feasibility_radius, opo_circle->joints,
+                                               req.map.get());
+    plan.incomplete_reason = incomplete_reason(plan, cfg, box);
+    log::info(plan.incomplete_reason);
+  }
   plan.planning_time_s = std::chrono::duration<double>(Clock::now() - t_begin).count();
   return plan;
 }

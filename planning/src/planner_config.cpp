@@ -16,7 +16,6 @@ void visit_planner(C& c, V& v) {
   v("initial_radius_scale", c.initial_radius_scale, greater_than(0.1));
   v("orbit_radius_scale", c.orbit_radius_scale, greater_than(0.1));
   v("min_clearance_m", c.min_clearance_m, non_negative());
-  v("max_loop_length_orbit_ratio", c.max_loop_length_orbit_ratio, greater_than(0.1));
   v("loop_bound_slack_m", c.loop_bound_slack_m, non_negative());
   v("sigma_loop_bound_m", c.sigma_loop_bound_m, positive());
   v.choice("completeness_mode", c.completeness_mode, {"aspect_fit", "hinge"});
@@ -51,6 +50,8 @@ void visit_planner(C& c, V& v) {
   v("sigma_camera_horizontal", c.sigma_camera_horizontal, positive());
   v("max_iterations", c.max_iterations, non_negative());
   v("repair_iterations", c.repair_iterations, non_negative());
+  v("complete_view_rate", c.complete_view_rate, Range{0.0, 1.0, true, false});
+  v("blocked_view_completeness_weight", c.blocked_view_completeness_weight, Range{0.0, 1.0, false, false});
   v("function_tolerance", c.function_tolerance, positive());
   v.choice("jacobians", c.jacobians, {"analytic", "numeric"});
 }

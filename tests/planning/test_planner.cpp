@@ -15,7 +15,6 @@ namespace opo {
 namespace {
 
 constexpr double kMinCompleteness = 0.95;
-constexpr double kMinCompletenessShrunkLoop = 0.75;
 
 struct Evaluated {
   Plan plan;
@@ -36,10 +35,6 @@ Evaluated plan_and_evaluate(const PlanRequest& req, PlanMethod method,
 struct ObjectCase {
   const char* name;
   double l, w, h;
-  // The loop is held to 0.9 of the orbit's circle length (max_loop_length_orbit_ratio); where
-  // complete views need a longer loop (the SUV: 31.1 m vs the orbit's 33.4 m circle) it is
-  // shrunk and may trade completeness for the shorter path (measured 0.81 with 8 LM steps, 0.989
-  // with 16).
   double min_completeness;
 };
 
@@ -71,31 +66,26 @@ TEST_P(PlannerBeatsOrbit, CompleteNoSelfObservationShorterPath) {
 
 INSTANTIATE_TEST_SUITE_P(Objects, PlannerBeatsOrbit,
                          ::testing::Values(ObjectCase{"bed", 2.04, 2.00, 1.26, kMinCompleteness},
-                                           ObjectCase{"suv", 5.0, 2.6, 2.2, kMinCompletenessShrunkLoop},
+                                           ObjectCase{"suv", 5.0, 2.6, 2.2, kMinCompleteness},
                                            ObjectCase{"chair", 0.5, 0.5, 0.5, kMinCompleteness}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-TEST(Planner, PathBudgetHoldsALowLongObjectsLoopInsideTheOrbitsCircle) {
-  // The bedroom's nightstand pair (1.63 x 0.47 x 0.67 m), start on the loop, no map: the
-  // complete-view loop is longer than the budget (0.9 x the orbit's circle), so it is shrunk
-  // toward the box's faces, never closer than the footprint's clearance. Measured: 8.60 m and
-  // completeness 0.996 with the budget, 8.97 m and 1.000 without, the orbit 9.23 m.
-  constexpr double kClearanceTolM = 0.05;  // the optimiser's hinges are soft
+TEST(Planner, ALowLongObjectsLoopHugsItsFaces) {
+  // The bedroom's nightstand pair (1.63 x 0.47 x 0.67 m), start on the loop, no map: the loop is
+  // shaped per direction to the nearest complete, robot-free view (never closer than the
+  // footprint's clearance to the box's faces), so it is about as long as the orbit's circle
+  // although it sees the whole object, where the orbit sees it rarely.
+  constexpr double kClearanceTolM = 0.05;     // the optimiser's hinges are soft
+  constexpr double kPathRatioToOrbit = 1.05;  // the loop's detours around the box's corners
   PlanRequest req;
   req.target = ObservationTarget::from_box(test::make_box(1.0, -2.0, 1.63, 0.47, 0.67, 0.3));
   const Evaluated opo = plan_and_evaluate(req, PlanMethod::kOpo);
   const Evaluated orbit = plan_and_evaluate(req, PlanMethod::kOrbit);
-  PlannerConfig unlimited;
-  unlimited.max_loop_length_orbit_ratio = 10.0;
-  const Evaluated free_loop = plan_and_evaluate(req, PlanMethod::kOpo, unlimited);
-  test::record("summary", "budget: path %.2f m, completeness %.3f | no budget: %.2f m, %.3f | orbit %.2f m\n",
-              opo.metrics.chassis_path_length_m, opo.metrics.completeness_rate,
-              free_loop.metrics.chassis_path_length_m, free_loop.metrics.completeness_rate,
-              orbit.metrics.chassis_path_length_m);
-  EXPECT_LT(opo.metrics.chassis_path_length_m, 0.95 * orbit.metrics.chassis_path_length_m);
-  EXPECT_LT(opo.metrics.chassis_path_length_m, 0.98 * free_loop.metrics.chassis_path_length_m);
-  EXPECT_GE(free_loop.metrics.completeness_rate, opo.metrics.completeness_rate);
+  test::record("summary", "path %.2f m, completeness %.3f | orbit %.2f m, %.3f\n", opo.metrics.chassis_path_length_m,
+               opo.metrics.completeness_rate, orbit.metrics.chassis_path_length_m, orbit.metrics.completeness_rate);
+  EXPECT_LT(opo.metrics.chassis_path_length_m, kPathRatioToOrbit * orbit.metrics.chassis_path_length_m);
   EXPECT_GE(opo.metrics.completeness_rate, kMinCompleteness);
+  EXPECT_GT(opo.metrics.completeness_rate, orbit.metrics.completeness_rate);
   EXPECT_EQ(opo.metrics.self_observation_rate, 0.0);
   EXPECT_EQ(opo.metrics.collision_count, 0);
   const RobotModel& robot = test::bundled_kinematics()->robot();
@@ -171,7 +161,8 @@ TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
   EXPECT_LT(max_step, kMaxJointStepRad);
   EXPECT_EQ(e.metrics.self_observation_rate, 0.0);
   EXPECT_EQ(e.metrics.collision_count, 0);
-  EXPECT_GE(e.metrics.completeness_rate, kMinCompleteness);
+  const PlanPhaseMetrics phases = evaluate_plan_phases(*test::bundled_kinematics(), e.plan, req.target, nullptr);
+  EXPECT_GE(phases.observation.completeness_rate, kMinCompleteness);
 }
 
 TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
@@ -200,14 +191,14 @@ TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
 }
 
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
-  // Problem 3 of RandomProblems (a 4.6 x 2.5 m object, the robot 3.6 m away): after the 16 LM
+  // Problem 129 of RandomProblems (a 2.8 x 2.2 m object, the robot 5.5 m away): after the 16 LM
   // steps the plan still sees the robot (asserted below); the repair rounds
   // continue LM while the plan's own evaluation finds the robot in view or a collision, and keep
   // a round only when it is better.
   PlanRequest req;
-  req.target = ObservationTarget::from_box(test::make_box(-1.3071797425521776, 0.95277910704731106, 4.6279913508781805,
-                                                          2.4901227877661176, 0.3523777092078958, 4.6026713024652626));
-  req.start_pose = Eigen::Vector3d(1.6677678816870745, -0.7848719524540948, -2.0986837838571062);
+  req.target = ObservationTarget::from_box(test::make_box(0.44789912475031635, -4.5368200813501245, 2.7897853012549341,
+                                                          2.2270554328011332, 0.65635014935222979, 0.75252705630861105));
+  req.start_pose = Eigen::Vector3d(2.7513852712079587, -9.5417484458659416, -0.86764210186345103);
   PlannerConfig no_repair;
   no_repair.repair_iterations = 0;
   const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);
@@ -295,7 +286,7 @@ TEST(Planner, RandomProblems) {
   auto kin = test::bundled_kinematics();
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  int ok = 0, infeasible = 0, good = 0, low_camera = 0;
+  int ok = 0, infeasible = 0, good = 0, low_camera = 0, reported_infeasible = 0;
   constexpr int kProblems = 200;
   // The floor factor is a hinge with sigma 1 mm: a plan may sink a little below its clearance,
   // where no posture frames the object and the completeness factor pulls the camera down (a tall
@@ -304,9 +295,9 @@ TEST(Planner, RandomProblems) {
   constexpr double kLowestCameraM = 0.1;
   // A floor under the share of fully successful plans (observation phase complete, no
   // self-observation, no collision, camera above the floor; the measured share is in
-  // docs/results.md). Misses are mostly tall objects no loop frames and approaches that cross a
-  // wall.
-  constexpr double kMinSuccessRate = 0.48;
+  // docs/results.md). Misses are mostly loops pushed into the wall segment, and views of the
+  // robot.
+  constexpr double kMinSuccessRate = 0.88;
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
@@ -342,29 +333,38 @@ TEST(Planner, RandomProblems) {
     for (const auto& s : plan->trajectory.states) ASSERT_TRUE(s.allFinite()) << "problem " << p;
     const TimedTrajectory timing = time_parameterize(*kin, plan->trajectory);
     const PlanMetrics m = evaluate_plan(*kin, plan->trajectory, timing, req.target, req.map.get(), 0.0);
-    const PlanMetrics obs = evaluate_plan_phases(*kin, *plan, req.target, req.map.get()).observation;
+    const PlanPhaseMetrics phases = evaluate_plan_phases(*kin, *plan, req.target, req.map.get());
+    const PlanMetrics& obs = phases.observation;
     EXPECT_TRUE(m.joint_limits_ok) << "problem " << p;
     EXPECT_TRUE(std::isfinite(m.execution_time_s));
     lowest_camera = std::min(lowest_camera, m.min_camera_height_m);
     if (m.min_camera_height_m < min_camera_height) {
       ++low_camera;
-      test::record("camera_low_" + std::to_string(p), "camera low %3d: %.3f m, box %.2f x %.2f x %.2f, start %s, map %s, completeness %.3f\n", p,
+      test::record("camera_low_" + std::to_string(p), "camera low %3d: %.3f m, box %.2f x %.2f x %.2f, start %s, map %s, completeness %.3f; object \"%.3f %.3f %.3f %.4f %.3f %.3f %.3f\" start \"%.3f %.3f %.3f\"\n", p,
                   m.min_camera_height_m, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
-                  m.completeness_rate);
+                  m.completeness_rate, req.target.box.center.x(), req.target.box.center.y(), req.target.box.center.z(), req.target.box.yaw_rad, l, w, h,
+                  req.start_pose ? req.start_pose->x() : 0.0, req.start_pose ? req.start_pose->y() : 0.0, req.start_pose ? req.start_pose->z() : 0.0);
     }
-    const bool success = obs.completeness_rate >= kMinCompleteness && m.self_observation_rate == 0.0 &&
-                         m.collision_count == 0 && m.min_camera_height_m >= min_camera_height;
+    // Complete, or incomplete with a reason that is an infeasibility the planner found (not the
+    // optimiser falling short); either way free of the robot's own view and of collisions.
+    EXPECT_EQ(plan->complete, plan->incomplete_reason.empty()) << "problem " << p;
+    const bool complete = obs.completeness_rate >= kMinCompleteness;
+    const bool reported = !plan->complete && plan->feasibility.infeasible();
+    const bool success = (complete || reported) && m.self_observation_rate == 0.0 && m.collision_count == 0 &&
+                         m.min_camera_height_m >= min_camera_height;
     good += success;
-    if (!success && ok - good <= 12) {
+    reported_infeasible += success && !complete;
+    if (!success) {
       test::record("unsuccessful_" + std::to_string(p), "unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
-                  "self-obs %.3f collisions %d\n",
+                  "self-obs %.3f collisions %d (approach %d); %s\n",
                   p, l, w, h, req.start_pose ? "given" : "on circle", req.map ? "wall" : "none",
-                  obs.completeness_rate, m.self_observation_rate, m.collision_count);
+                  obs.completeness_rate, m.self_observation_rate, m.collision_count, phases.approach.collision_count,
+                  plan->complete ? "complete" : plan->incomplete_reason.c_str());
     }
   }
-  test::record("summary", "random problems: %d planned, %d infeasible; success (observation completeness >= %.2f, no "
-              "self-observation, no collision): %d / %d = %.1f%%; camera below %.2f m: %d\n",
-              ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems,
+  test::record("summary", "random problems: %d planned, %d infeasible; success (collision-free, robot-free, and observation "
+              "completeness >= %.2f or an infeasibility reported): %d / %d = %.1f%% (%d of them reported); camera below %.2f m: %d\n",
+              ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems, reported_infeasible,
               min_camera_height, low_camera);
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);

@@ -54,6 +54,18 @@ struct SolverSummary {
   std::pair<std::string, double> dominant_final_factor() const;
 };
 
+// Whether a complete view of the object exists around it, direction by direction: the planner's
+// answer when its observation phase is not complete. Each of `directions` azimuths about the
+// object's centre is scanned outward from the footprint's clearance to max_radius_m with the
+// loop's arm posture.
+struct ViewFeasibility {
+  int directions = 0;
+  int blocked = 0;      // some pose frames the whole object, but the map blocks or hides every one
+  int unframed = 0;     // no pose up to max_radius_m frames it (too tall or too large for the FOV)
+  double max_radius_m = 0.0;
+  bool infeasible() const { return blocked + unframed > 0; }
+};
+
 struct Plan {
   PlanMethod method = PlanMethod::kOpo;
   Trajectory trajectory;
@@ -65,6 +77,14 @@ struct Plan {
   bool approach_crosses_blocked = false;
   SolverSummary solver;
   double planning_time_s = 0.0;
+  // The observation phase's share of states that frame the whole object; it is complete at
+  // PlannerConfig::complete_view_rate. An incomplete plan says why in incomplete_reason (the
+  // directions from which no free pose frames the object, or that the optimiser fell short) and
+  // is still the plan that frames the most the optimiser found.
+  double observation_complete_rate = 0.0;
+  bool complete = false;
+  std::string incomplete_reason;
+  ViewFeasibility feasibility;  // scanned for an incomplete optimised plan only
 };
 
 // Shrunk-FOV circle radius of the paper: R = ((l + w) / 4) / sin(theta_x / 2).

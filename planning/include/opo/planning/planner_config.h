@@ -20,9 +20,6 @@ struct PlannerConfig {
   double initial_radius_scale = 0.85;   // optimised method's initial circle (paper)
   double orbit_radius_scale = 0.95;     // orbiting baseline's circle (paper)
   double min_clearance_m = 0.15;        // chassis footprint to object box, for any circle
-  // The optimised loop is at most this fraction of the orbit's circle long (paper: initial
-  // circle 0.85 R vs the orbit's 0.95 R); a longer complete-view loop is shrunk toward the object.
-  double max_loop_length_orbit_ratio = 0.9;
   // The optimiser keeps the chassis within the initial loop's outer radius plus this slack
   // (hinge with sigma_loop_bound_m); the approach from the start pose is exempt.
   double loop_bound_slack_m = 0.05;
@@ -93,6 +90,12 @@ struct PlannerConfig {
   // from it for up to this many more iterations (in rounds of max_iterations), keeping the
   // better of the two (0 = never).
   int repair_iterations = 32;
+  // The observation phase counts as complete when at least this share of its states frames the
+  // whole object (Plan::complete).
+  double complete_view_rate = 0.95;
+  // Scale of the completeness factor on states whose direction has no free complete view (a
+  // loop bent around obstacles), so it does not outweigh the obstacle and floor hinges there.
+  double blocked_view_completeness_weight = 0.1;
   double function_tolerance = 1e-6;
   JacobianMode jacobians = JacobianMode::kAnalytic;
 
