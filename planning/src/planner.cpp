@@ -962,9 +962,13 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     double* s = traj.states[i].data();
     for (int p = 0; p < 4; ++p) problem.AddParameterBlock(s + kStatePartOffset[p], kStatePartSize[p]);
     if (i < n_approach_opo) {
-      // The approach turns the camera toward the object: completeness ramps in along it
-      // (demanded in full from the first state, it makes the optimiser jerk the arm around).
-      const double a = static_cast<double>(i) / n_approach_opo;
+      // Completeness ramps in over the approach's last kCompletenessRampStates states (demanded
+      // in full from the first state, it makes the optimiser jerk the arm around; over a long
+      // approach, it pulls the arm toward an object still far away to make it fill the view).
+      // Until then the initial guess's pan keeps the camera turned to the object.
+      constexpr int kCompletenessRampStates = 24;
+      const int ramp = std::min(n_approach_opo, kCompletenessRampStates);
+      const double a = std::max(0.0, static_cast<double>(i - (n_approach_opo - ramp)) / ramp);
       const double w = a * a * (3 - 2 * a) * completeness_weight(traj.states[i]);
       if (w > 0) add(std::make_shared<ScaledFactor>(std::make_shared<CompletenessFactor>(ctx), w), {s});
     } else if (const double w = completeness_weight(traj.states[i]); w < 1.0) {
