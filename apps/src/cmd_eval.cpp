@@ -1,6 +1,7 @@
 // opo eval: every (scene, seed, method) of a batch as an independent simulator run, resumable and
 // shardable, then the paired comparison over scenes (docs/evaluation.md). opo eval merge
-// combines the folders of shards run apart.
+// combines the folders of shards run apart; opo eval compare judges a change between two batches.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -37,6 +38,7 @@ struct EvalOptions {
   bool retry_failed = false;
   std::vector<std::string> merge_inputs;
   std::string merge_out;
+  std::string compare_before, compare_after, compare_method = "opo", compare_out;
 };
 
 // The batch folder's manifest: the whole (unsharded) job list, what produced it, and the config.
@@ -392,13 +394,54 @@ int run_merge(const EvalOptions& o, std::ostream& out, std::ostream& err) {
   return kExitOk;
 }
 
+// Every finished run in a batch folder's runs/.
+std::vector<EvalRunRecord> read_runs(const fs::path& dir) {
+  std::vector<EvalRunRecord> out;
+  std::error_code ec;
+  std::vector<fs::path> run_dirs;
+  for (const auto& e : fs::directory_iterator(dir / "runs", ec))
+    if (e.is_directory(ec) && e.path().filename().string().rfind(kPartialPrefix, 0) != 0) run_dirs.push_back(e.path());
+  std::sort(run_dirs.begin(), run_dirs.end());
+  for (const fs::path& p : run_dirs)
+    if (auto r = read_run(p)) out.push_back(*r);
+  return out;
+}
+
+int run_compare(const EvalOptions& o, std::ostream& out, std::ostream& err) {
+  const std::string cmd = "eval compare";
+  auto before = load_manifest(o.compare_before);
+  if (!before) return report_error(err, cmd, before.status());
+  auto after = load_manifest(o.compare_after);
+  if (!after) return report_error(err, cmd, after.status());
+  if (before->fidelity != after->fidelity)
+    return report_error(err, cmd, Status::invalid_argument("the batches ran at different fidelities (" + o.compare_before + ": " +
+                                                           before->fidelity + ", " + o.compare_after + ": " +
+                                                           after->fidelity + "); compare like with like"));
+  const EvalComparison c = compare_batches(read_runs(o.compare_before), read_runs(o.compare_after), o.compare_method);
+  if (c.pairs == 0)
+    return report_error(err, cmd, Status::invalid_argument("no run of " + o.compare_method + " finished in both " +
+                                                           o.compare_before + " and " + o.compare_after +
+                                                           " with the same scene and seed"));
+  std::string command = "opo eval compare " + o.compare_before + " " + o.compare_after + " --method " + o.compare_method;
+  if (!o.compare_out.empty()) command += " --out " + o.compare_out;
+  std::string md = comparison_markdown(c, command);
+  if (before->config_yaml != after->config_yaml) md += "\nThe batches' config_used.yaml differ.\n";
+  if (!o.compare_out.empty()) {
+    if (Status s = write_file_atomic(o.compare_out, md); !s) return report_error(err, cmd, s);
+    err << "opo eval compare: wrote " << o.compare_out << "\n";
+  }
+  out << md;
+  return kExitOk;
+}
+
 }  // namespace
 
 Command make_eval_command() {
   auto o = std::make_shared<EvalOptions>();
   auto merge = std::make_shared<CLI::App*>(nullptr);
+  auto compare = std::make_shared<CLI::App*>(nullptr);
   Command c;
-  c.setup = [o, merge](CLI::App& app) {
+  c.setup = [o, merge, compare](CLI::App& app) {
     CLI::App* sub = app.add_subcommand(
         "eval", "Batch evaluation: every (scene, seed, method) as its own simulator run, then the paired comparison "
                 "ours - orbiting over scenes (docs/evaluation.md)");
@@ -419,10 +462,19 @@ Command make_eval_command() {
     m->add_option("inputs", o->merge_inputs, "batch folders of the same batch (same jobs and config)")->required();
     m->add_option("--out", o->merge_out, "the merged batch folder")->required();
     *merge = m;
+    CLI::App* cmp = sub->add_subcommand(
+        "compare", "One method's change between two batches (same scenes and seeds): after - before per metric, with "
+                   "95 % CIs over scenes");
+    cmp->add_option("before", o->compare_before, "batch folder before the change")->required();
+    cmp->add_option("after", o->compare_after, "batch folder after the change")->required();
+    cmp->add_option("--method", o->compare_method, "the method compared (default opo)")->check(CLI::IsMember({"opo", "orbit"}));
+    cmp->add_option("--out", o->compare_out, "also write the table to this Markdown file");
+    *compare = cmp;
     return sub;
   };
-  c.run = [o, merge](std::ostream& out, std::ostream& err) {
+  c.run = [o, merge, compare](std::ostream& out, std::ostream& err) {
     if (*merge && (*merge)->parsed()) return run_merge(*o, out, err);
+    if (*compare && (*compare)->parsed()) return run_compare(*o, out, err);
     if (o->scenes.empty() || o->out.empty()) {
       err << "opo eval: --scenes and --out are required (or: opo eval merge DIR... --out DIR)\n";
       return kExitUsage;

@@ -84,6 +84,45 @@ Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* 
   return r;
 }
 
+// Per metric over the scenes' paired differences: means, Student-t 95 % CI, wins / ties / losses.
+std::vector<EvalPairedStat> paired_stats(const std::vector<EvalSceneResult>& scenes) {
+  std::vector<EvalPairedStat> stats;
+  for (const EvalMetric& m : eval_metrics()) {
+    EvalPairedStat st;
+    st.metric = m;
+    st.scenes = static_cast<int>(scenes.size());
+    if (st.scenes == 0) {
+      st.mean_ours = st.mean_orbit = st.mean_diff = st.ci_low = st.ci_high = st.win_rate = kNaN;
+      stats.push_back(st);
+      continue;
+    }
+    for (const EvalSceneResult& sr : scenes) {
+      const double d = sr.diff.at(m.key);
+      st.mean_ours += sr.ours.at(m.key);
+      st.mean_orbit += sr.orbit.at(m.key);
+      st.mean_diff += d;
+      if (d == 0.0) ++st.ties;
+      else if ((d > 0) == m.higher_is_better) ++st.wins;
+      else ++st.losses;
+    }
+    const double n = st.scenes;
+    st.mean_ours /= n;
+    st.mean_orbit /= n;
+    st.mean_diff /= n;
+    st.win_rate = (st.wins + 0.5 * st.ties) / n;
+    st.ci_low = st.ci_high = kNaN;
+    if (st.scenes >= 2) {
+      double ss = 0.0;
+      for (const EvalSceneResult& sr : scenes) ss += std::pow(sr.diff.at(m.key) - st.mean_diff, 2);
+      const double half = student_t_975(st.scenes - 1) * std::sqrt(ss / (n - 1) / n);
+      st.ci_low = st.mean_diff - half;
+      st.ci_high = st.mean_diff + half;
+    }
+    stats.push_back(st);
+  }
+  return stats;
+}
+
 EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<EvalRunRecord>& records,
                             const std::string& fidelity) {
   EvalSummary s;
@@ -146,39 +185,7 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
     }
     s.scenes.push_back(sr);
   }
-  for (const EvalMetric& m : eval_metrics()) {
-    EvalPairedStat st;
-    st.metric = m;
-    st.scenes = static_cast<int>(s.scenes.size());
-    if (st.scenes == 0) {
-      st.mean_ours = st.mean_orbit = st.mean_diff = st.ci_low = st.ci_high = st.win_rate = kNaN;
-      s.stats.push_back(st);
-      continue;
-    }
-    for (const EvalSceneResult& sr : s.scenes) {
-      const double d = sr.diff.at(m.key);
-      st.mean_ours += sr.ours.at(m.key);
-      st.mean_orbit += sr.orbit.at(m.key);
-      st.mean_diff += d;
-      if (d == 0.0) ++st.ties;
-      else if ((d > 0) == m.higher_is_better) ++st.wins;
-      else ++st.losses;
-    }
-    const double n = st.scenes;
-    st.mean_ours /= n;
-    st.mean_orbit /= n;
-    st.mean_diff /= n;
-    st.win_rate = (st.wins + 0.5 * st.ties) / n;
-    st.ci_low = st.ci_high = kNaN;
-    if (st.scenes >= 2) {
-      double ss = 0.0;
-      for (const EvalSceneResult& sr : s.scenes) ss += std::pow(sr.diff.at(m.key) - st.mean_diff, 2);
-      const double half = student_t_975(st.scenes - 1) * std::sqrt(ss / (n - 1) / n);
-      st.ci_low = st.mean_diff - half;
-      st.ci_high = st.mean_diff + half;
-    }
-    s.stats.push_back(st);
-  }
+  s.stats = paired_stats(s.scenes);
   return s;
 }
 
@@ -303,6 +310,60 @@ std::string summary_markdown(const EvalSummary& s, const std::string& command, c
   if (!s.missing.empty()) {
     os << "\n## Not run\n\n";
     for (const std::string& id : s.missing) os << "- " << id << "\n";
+  }
+  return os.str();
+}
+
+EvalComparison compare_batches(const std::vector<EvalRunRecord>& before, const std::vector<EvalRunRecord>& after,
+                               const std::string& method) {
+  EvalComparison c;
+  c.method = method;
+  std::map<std::string, const EvalRunRecord*> by_id;
+  for (const EvalRunRecord& r : before)
+    if (r.ok && r.job.method == method) by_id[r.job.id()] = &r;
+  std::vector<std::string> scene_order;
+  std::map<std::string, EvalSceneResult> by_scene;
+  for (const EvalRunRecord& a : after) {
+    if (!a.ok || a.job.method != method) continue;
+    const auto b = by_id.find(a.job.id());
+    if (b == by_id.end()) continue;
+    if (!by_scene.count(a.job.scene)) scene_order.push_back(a.job.scene);
+    EvalSceneResult& sr = by_scene[a.job.scene];
+    sr.scene = a.job.scene;
+    ++sr.pairs;
+    ++c.pairs;
+    for (const EvalMetric& m : eval_metrics()) {
+      sr.ours[m.key] += a.metrics.at(m.key);
+      sr.orbit[m.key] += b->second->metrics.at(m.key);
+    }
+  }
+  for (const std::string& scene : scene_order) {
+    EvalSceneResult sr = by_scene.at(scene);
+    for (const EvalMetric& m : eval_metrics()) {
+      sr.ours[m.key] /= sr.pairs;
+      sr.orbit[m.key] /= sr.pairs;
+      sr.diff[m.key] = sr.ours[m.key] - sr.orbit[m.key];
+    }
+    c.scenes.push_back(sr);
+  }
+  c.stats = paired_stats(c.scenes);
+  return c;
+}
+
+std::string comparison_markdown(const EvalComparison& c, const std::string& command) {
+  std::ostringstream os;
+  os << "# opo eval compare: " << c.method << ", after - before\n\n```\n" << command << "\n```\n\n"
+     << c.pairs << " runs of " << c.method << " finished in both batches (same scene and seed), over " << c.scenes.size()
+     << " scenes. Each scene's value is the mean over its seeds; the difference is after - before, with a Student-t 95 % "
+        "confidence interval over scenes. Win rate: the share of scenes where after is better (ties count half).\n\n"
+     << "| metric | better | after | before | after - before [95 % CI] | win rate (W/T/L) |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const EvalPairedStat& st : c.stats) {
+    const int d = st.metric.decimals;
+    os << "| " << st.metric.label << " | " << (st.metric.higher_is_better ? "higher" : "lower") << " | "
+       << fixed(st.mean_ours, d) << " | " << fixed(st.mean_orbit, d) << " | " << fixed(st.mean_diff, d, true) << " ["
+       << fixed(st.ci_low, d, true) << ", " << fixed(st.ci_high, d, true) << "] | " << fixed(st.win_rate, 2) << " ("
+       << st.wins << "/" << st.ties << "/" << st.losses << ") |\n";
   }
   return os.str();
 }

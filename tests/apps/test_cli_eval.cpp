@@ -131,6 +131,15 @@ TEST(CliEval, BatchResumesAfterAKilledRunAndShardsMergeToTheSameSummary) {
   EXPECT_EQ(comparable(load(merged / "summary.json")), comparable(s));
   // A shard alone pairs nothing across methods it did not run, and says what is not run there.
   EXPECT_EQ(load(s1 / "summary.json")["jobs"], 2);
+  // opo eval compare: the same runs before and after change nothing; a batch without the
+  // method's runs pairs nothing and is an error.
+  const fs::path table = temp("compare.md");
+  fs::remove(table);
+  ASSERT_EQ(eval({"compare", whole.string(), merged.string(), "--method", "opo", "--out", table.string()}, &err), 0) << err;
+  const std::string md = file_text(table);
+  EXPECT_NE(md.find("2 runs of opo finished in both batches"), std::string::npos) << md;
+  EXPECT_NE(md.find("| size IoU | higher |"), std::string::npos) << md;
+  EXPECT_NE(md.find("+0.000 [+0.000, +0.000]"), std::string::npos) << md;
 
   // Merging folders of different batches, or resuming into one with another config, is refused.
   const fs::path other = temp("other");
@@ -141,6 +150,8 @@ TEST(CliEval, BatchResumesAfterAKilledRunAndShardsMergeToTheSameSummary) {
       << err;
   EXPECT_EQ(eval({"merge", s1.string(), other.string(), "--out", temp("bad_merge").string()}, &err), 2);
   EXPECT_NE(err.find("different batch"), std::string::npos) << err;
+  EXPECT_EQ(eval({"compare", whole.string(), other.string()}, &err), 2);
+  EXPECT_NE(err.find("no run of opo finished in both"), std::string::npos) << err;
   EXPECT_EQ(eval({"--scenes", scenes(), "--out", whole.string()}, &err), 2);  // full fidelity into a quick batch
   EXPECT_NE(err.find("another configuration"), std::string::npos) << err;
 }

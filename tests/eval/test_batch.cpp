@@ -185,6 +185,35 @@ TEST(EvalBatch, MissingRunsAndSingleMethodBatches) {
   EXPECT_NE(summary_markdown(s, "x", "").find("b_seed1_opo"), std::string::npos);
 }
 
+TEST(EvalBatch, ComparisonPairsOneMethodAcrossBatchesBySceneAndSeed) {
+  // Before / after of opo: scene a's seeds change by +1 and +3 (scene mean +2), scene b's by -1;
+  // orbit runs, runs missing from one batch and failed runs are left out.
+  const std::vector<EvalRunRecord> before = {ok_run("a", 1, "opo", 10), ok_run("a", 2, "opo", 5), ok_run("b", 1, "opo", 5),
+                                             ok_run("a", 1, "orbit", 50), ok_run("c", 1, "opo", 7)};
+  EvalRunRecord failed;
+  failed.job = {"b", 2, "opo"};
+  std::vector<EvalRunRecord> after = {ok_run("a", 1, "opo", 11), ok_run("a", 2, "opo", 8), ok_run("b", 1, "opo", 4),
+                                      ok_run("a", 1, "orbit", 0), ok_run("d", 1, "opo", 1)};
+  after.push_back(failed);
+  const EvalComparison c = compare_batches(before, after, "opo");
+  EXPECT_EQ(c.pairs, 3);
+  ASSERT_EQ(c.scenes.size(), 2u);
+  EXPECT_EQ(c.scenes[0].scene, "a");
+  EXPECT_EQ(c.scenes[0].pairs, 2);
+  const double mean = (2.0 - 1.0) / 2.0, sd = std::sqrt(((2.0 - mean) * (2.0 - mean) + (-1.0 - mean) * (-1.0 - mean)) / 1.0);
+  const double half = 12.706204736174698 * sd / std::sqrt(2.0);  // t_{0.975, 1}
+  ASSERT_EQ(c.stats.size(), eval_metrics().size());
+  for (const EvalPairedStat& st : c.stats) {
+    EXPECT_NEAR(st.mean_diff, mean, kTightTol) << st.metric.key;
+    EXPECT_NEAR(st.mean_ours, (9.5 + 4.0) / 2.0, kTightTol);   // after
+    EXPECT_NEAR(st.mean_orbit, (7.5 + 5.0) / 2.0, kTightTol);  // before
+    EXPECT_NEAR(st.ci_high - st.ci_low, 2 * half, 1e-9);
+  }
+  const std::string md = comparison_markdown(c, "opo eval compare B A --method opo");
+  EXPECT_NE(md.find("after - before [95 % CI]"), std::string::npos) << md;
+  EXPECT_EQ(compare_batches(before, after, "orbit").pairs, 1);
+}
+
 TEST(EvalBatch, RunRecordsRoundTripAndRejectMalformedOnes) {
   EvalRunRecord r = ok_run("generated:3", 2, "orbit", 1.5);
   json::Json metrics = json::Json::object();

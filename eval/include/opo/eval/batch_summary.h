@@ -74,6 +74,22 @@ json::Json summary_json(const EvalSummary& s);
 // `command` is shown as the command that regenerates the summary; `figure` is the PNG's file name.
 std::string summary_markdown(const EvalSummary& s, const std::string& command, const std::string& figure);
 
+// Per metric over scenes' paired differences (EvalSceneResult::diff): the summary's statistics.
+std::vector<EvalPairedStat> paired_stats(const std::vector<EvalSceneResult>& scenes);
+
+// One method's runs in two batches, paired by scene and seed: the change after - before, per
+// metric with the batch summary's statistics - how a method change is judged. In `scenes`, ours
+// holds the after batch's means and orbit the before batch's.
+struct EvalComparison {
+  std::string method;
+  int pairs = 0;  // runs finished in both batches
+  std::vector<EvalSceneResult> scenes;
+  std::vector<EvalPairedStat> stats;  // mean_ours = after, mean_orbit = before
+};
+EvalComparison compare_batches(const std::vector<EvalRunRecord>& before, const std::vector<EvalRunRecord>& after,
+                               const std::string& method);
+std::string comparison_markdown(const EvalComparison& c, const std::string& command);
+
 // `v` with `decimals` digits (a sign in front when `sign`), `missing` for NaN or infinity: the
 // summary's numbers in summary.md, the figure and the terminal.
 std::string format_value(double v, int decimals, bool sign = false, const char* missing = "-");
