@@ -374,7 +374,8 @@ void SpeedLimitFactor::evaluate(const double* const* s, double* r, double** J) c
 
 void CameraSpeedLimitFactor::evaluate(const double* const* s, double* r, double** J) const {
   const RobotModel& robot = ctx_->kinematics->robot();
-  const double is = 1.0 / ctx_->config.sigma_speed;
+  const bool time = mode_ == Mode::kTime;
+  const double is = 1.0 / (time ? ctx_->config.sigma_camera_time : ctx_->config.sigma_speed);
   const bool want_J = J && J[0];
   Eigen::Map<RowJ> Jm(want_J ? J[0] : nullptr, want_J ? num_residuals() : 0, kStateDim);
   if (want_J) Jm.setZero();
@@ -403,15 +404,25 @@ void CameraSpeedLimitFactor::evaluate(const double* const* s, double* r, double*
     const Eigen::Vector3d Va = V.segment<3>(3 * a);
     const double speed = Va.norm();
     const double over = speed - limits[a];
-    r[a] = over > 0 ? over * is : 0.0;
-    if (!want_J || !(over > 0) || !(speed > 0)) continue;
+    if (time) {
+      r[a] = speed / limits[a] * is;
+      if (!want_J || !(speed > 1e-12)) continue;
+    } else {
+      r[a] = over > 0 ? over * is : 0.0;
+      if (!want_J || !(over > 0) || !(speed > 0)) continue;
+    }
     if (!have_D) {
       D = ctx_->kinematics->twist_config_derivative(ks, kNumJoints, pc, rate);
       have_D = true;
     }
     const Eigen::RowVector3d u = Va.transpose() / speed;
-    const Eigen::Matrix<double, 1, kConfigDim> d_rate = u * Jc.middleRows<3>(3 * a);
-    const Eigen::Matrix<double, 1, kConfigDim> d_q = u * D.middleRows<3>(3 * a) - (a == 0 ? d_limit : Eigen::Matrix<double, 1, kConfigDim>::Zero());
+    const Eigen::Matrix<double, 1, kConfigDim> d_limit_a = a == 0 ? d_limit : Eigen::Matrix<double, 1, kConfigDim>::Zero();
+    Eigen::Matrix<double, 1, kConfigDim> d_rate = u * Jc.middleRows<3>(3 * a);
+    Eigen::Matrix<double, 1, kConfigDim> d_q = u * D.middleRows<3>(3 * a) - d_limit_a;
+    if (time) {  // d(speed / limit) = d speed / limit - speed / limit^2 d limit
+      d_rate /= limits[a];
+      d_q = u * D.middleRows<3>(3 * a) / limits[a] - speed / (limits[a] * limits[a]) * d_limit_a;
+    }
     const int row = a;
     for (int j = 0; j < 3; ++j) {
       Jm(row, kStatePose + j) = d_q[j] * is;

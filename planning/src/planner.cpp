@@ -981,6 +981,8 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     add(std::make_shared<JointLimitFactor>(ctx), {s});
     add(std::make_shared<SpeedLimitFactor>(ctx), {s});
     add(std::make_shared<CameraSpeedLimitFactor>(ctx), {s});
+    if (cfg.sigma_camera_time > 0)
+      add(std::make_shared<CameraSpeedLimitFactor>(ctx, CameraSpeedLimitFactor::Mode::kTime), {s});
     add(std::make_shared<NonholonomicFactor>(ctx), {s});
     add(std::make_shared<ObstacleFactor>(ctx), {s});
     add(std::make_shared<FloorFactor>(ctx), {s});

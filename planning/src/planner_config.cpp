@@ -37,6 +37,7 @@ void visit_planner(C& c, V& v) {
   v("joint_limit_margin_rad", c.joint_limit_margin_rad, non_negative());
   v("sigma_joint_limit_rad", c.sigma_joint_limit_rad, positive());
   v("sigma_speed", c.sigma_speed, positive());
+  v("sigma_camera_time", c.sigma_camera_time, non_negative());
   v("sigma_nonholonomic_mps", c.sigma_nonholonomic_mps, positive());
   v("obstacle_safety_m", c.obstacle_safety_m, non_negative());
   v("object_safety_m", c.object_safety_m, non_negative());

@@ -254,6 +254,7 @@ TEST(Factors, LimitAndConstraintJacobians) {
   JointLimitFactor jl(ctx);
   SpeedLimitFactor sl(ctx);
   CameraSpeedLimitFactor cs(ctx);
+  CameraSpeedLimitFactor ct(ctx, CameraSpeedLimitFactor::Mode::kTime);
   NonholonomicFactor nh(ctx);
   CameraHorizontalFactor ch(ctx);
   int rows_jl = 0, rows_sl = 0;
@@ -263,11 +264,26 @@ TEST(Factors, LimitAndConstraintJacobians) {
     rows_jl += check_jacobian(jl, {s});
     rows_sl += check_jacobian(sl, {s});
     rows_sl += check_jacobian(cs, {s});
+    check_jacobian(ct, {s}, false);
     check_jacobian(nh, {s}, false);
     check_jacobian(ch, {s}, false);
   }
   EXPECT_GT(rows_jl, 30);
   EXPECT_GT(rows_sl, 30);
+  {
+    // Motion time: a chassis turning on the spot at w turns the camera at w, a share w / limit
+    // of the angular limit.
+    constexpr double kTol = 1e-9;
+    constexpr double kTurnRadps = 0.2;
+    StateVector s = StateVector::Zero();
+    s[kStateVel + 2] = kTurnRadps;
+    double r[2];
+    const double* p[1] = {s.data()};
+    ct.evaluate(p, r, nullptr);
+    const RobotModel& robot = ctx->kinematics->robot();
+    EXPECT_NEAR(r[1], kTurnRadps / robot.camera.max_angular_speed_radps / PlannerConfig().sigma_camera_time, kTol);
+    EXPECT_STREQ(ct.name(), "camera_time");
+  }
   StatePriorFactor pr(ctx, StateVector::Ones(), true, 0.1);
   check_jacobian(pr, {StateVector::Zero()}, false);
   ChassisSpeedPriorFactor sp(ctx);

@@ -185,15 +185,24 @@ class SpeedLimitFactor : public Factor {
   void evaluate(const double* const* s, double* r, double** J) const override;
 };
 
-// Camera linear and angular speed limits as hinges (what the SLAM front end tolerates); the
-// camera twist J(q) q̇ depends on the whole state, and the linear limit on the camera's distance
-// to the target box (CameraModel::linear_speed_limit_mps).
+// The camera's linear and angular speed against its limits (what the SLAM front end
+// tolerates); the camera twist J(q) q̇ depends on the whole state, and the linear limit on the
+// camera's distance to the target box (CameraModel::linear_speed_limit_mps).
+//   kLimit: hinges max(0, |v| - limit) / sigma_speed, one per part;
+//   kTime:  |v| / limit / sigma_camera_time, one per part - the share of the limit used, which
+//           is the execution time per unit of planned time where that part binds
+//           (time_parameterize), so its sum of squares prefers quick, evenly paced motion.
 class CameraSpeedLimitFactor : public Factor {
  public:
-  using Factor::Factor;
-  const char* name() const override { return "camera_speed"; }
+  enum class Mode { kLimit, kTime };
+  explicit CameraSpeedLimitFactor(std::shared_ptr<const PlanningContext> ctx, Mode mode = Mode::kLimit)
+      : Factor(std::move(ctx)), mode_(mode) {}
+  const char* name() const override { return mode_ == Mode::kLimit ? "camera_speed" : "camera_time"; }
   int num_residuals() const override { return 2; }
   void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  Mode mode_;
 };
 
 // Differential drive: no lateral velocity in the body frame.
