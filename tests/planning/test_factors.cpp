@@ -254,7 +254,12 @@ TEST(Factors, LimitAndConstraintJacobians) {
   JointLimitFactor jl(ctx);
   SpeedLimitFactor sl(ctx);
   CameraSpeedLimitFactor cs(ctx);
-  CameraSpeedLimitFactor ct(ctx, CameraSpeedLimitFactor::Mode::kTime);
+  constexpr double kCameraTimeSigma = 0.5;  // the candidate (off by default)
+  PlannerConfig time_cfg;
+  time_cfg.sigma_camera_time = kCameraTimeSigma;
+  auto time_ctx = std::make_shared<PlanningContext>(*ctx);
+  time_ctx->config = time_cfg;
+  CameraSpeedLimitFactor ct(time_ctx, CameraSpeedLimitFactor::Mode::kTime);
   NonholonomicFactor nh(ctx);
   CameraHorizontalFactor ch(ctx);
   int rows_jl = 0, rows_sl = 0;
@@ -281,7 +286,7 @@ TEST(Factors, LimitAndConstraintJacobians) {
     const double* p[1] = {s.data()};
     ct.evaluate(p, r, nullptr);
     const RobotModel& robot = ctx->kinematics->robot();
-    EXPECT_NEAR(r[1], kTurnRadps / robot.camera.max_angular_speed_radps / PlannerConfig().sigma_camera_time, kTol);
+    EXPECT_NEAR(r[1], kTurnRadps / robot.camera.max_angular_speed_radps / kCameraTimeSigma, kTol);
     EXPECT_STREQ(ct.name(), "camera_time");
   }
   StatePriorFactor pr(ctx, StateVector::Ones(), true, 0.1);
