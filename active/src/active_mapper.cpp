@@ -123,6 +123,8 @@ Result<bool> ActiveMapper::observe_next(int round) {
   rec.planned = true;
   rec.status = "ok";
   rec.planning_time_s = plan->planning_time_s;
+  rec.plan_complete = plan->complete;
+  rec.incomplete_reason = plan->incomplete_reason;
   if (!plan->complete) say("  " + plan->incomplete_reason);
   auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
   if (!done) return done.status();

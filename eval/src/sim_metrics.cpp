@@ -95,7 +95,11 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
   m.look_around_time_s = run.look_around_time_s;
   m.true_poses = run.true_poses;
   m.frames = static_cast<int>(run.frames.size());
-  for (const auto& t : run.targets) m.contacts += !t.contact.empty();
+  for (const auto& t : run.targets) {
+    m.contacts += !t.contact.empty();
+    m.planned += t.planned;
+    m.plans_complete += t.planned && t.plan_complete;
+  }
   int self = 0, complete = 0;
   for (const auto& f : run.frames) {
     m.collision_frames += f.collision;
@@ -170,6 +174,8 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["observation_frames"] = m.observation_frames;
   j["collision_frames"] = m.collision_frames;
   j["contacts"] = m.contacts;
+  j["plans"] = m.planned;
+  j["plans_complete"] = m.plans_complete;  // by the plan's own verdict (Plan::complete)
   j["floor_contact_frames"] = m.floor_contact_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
   j["ate_rmse_m"] = m.ate_rmse_m;
@@ -196,6 +202,8 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
                             {"true_objects", ids},
                             {"status", t.status},
                             {"contact", t.contact},
+                            {"plan_complete", t.plan_complete},
+                            {"incomplete_reason", t.incomplete_reason},
                             {"planning_time_s", t.planning_time_s},
                             {"execution_time_s", t.execution_time_s},
                             {"chassis_path_length_m", t.chassis_path_length_m},

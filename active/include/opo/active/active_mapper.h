@@ -61,6 +61,9 @@ struct ActiveTarget {
   bool planned = false;
   std::string status;      // "ok", the planner's message, or "contact: " and what the robot touched
   std::string contact;     // the robot stopped at an obstacle (Execution::contact); empty: none
+  // The plan's own verdict (Plan::complete, Plan::incomplete_reason), before execution.
+  bool plan_complete = false;
+  std::string incomplete_reason;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };

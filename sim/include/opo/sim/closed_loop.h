@@ -62,6 +62,8 @@ struct SimTargetRecord {
   bool planned = false;
   std::string status;                  // "ok", the planner's message or the contact
   std::string contact;                 // the robot stopped at an obstacle; empty: none
+  bool plan_complete = false;          // ActiveTarget::plan_complete
+  std::string incomplete_reason;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };
