@@ -16,6 +16,35 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string fixed(double v, int decimals, bool sign = false) { return format_value(v, decimals, sign); }
 
+// A scene's pair of runs (ours / after, orbit / before) added to its sums; finish_scene turns
+// the sums into means and differences.
+void add_pair(const std::map<std::string, double>& a, const std::map<std::string, double>& b, EvalSceneResult* sr) {
+  ++sr->pairs;
+  for (const EvalMetric& m : eval_metrics()) {
+    sr->ours[m.key] += a.at(m.key);
+    sr->orbit[m.key] += b.at(m.key);
+  }
+}
+
+void finish_scene(EvalSceneResult* sr) {
+  for (const EvalMetric& m : eval_metrics()) {
+    sr->ours[m.key] /= sr->pairs;
+    sr->orbit[m.key] /= sr->pairs;
+    sr->diff[m.key] = sr->ours[m.key] - sr->orbit[m.key];
+  }
+}
+
+// The paired table's rows: metric, better, both means, difference [CI], win rate (W/T/L).
+void stats_rows(const std::vector<EvalPairedStat>& stats, std::ostream& os) {
+  for (const EvalPairedStat& st : stats) {
+    const int d = st.metric.decimals;
+    os << "| " << st.metric.label << " | " << (st.metric.higher_is_better ? "higher" : "lower") << " | "
+       << fixed(st.mean_ours, d) << " | " << fixed(st.mean_orbit, d) << " | " << fixed(st.mean_diff, d, true) << " ["
+       << fixed(st.ci_low, d, true) << ", " << fixed(st.ci_high, d, true) << "] | " << fixed(st.win_rate, 2) << " ("
+       << st.wins << "/" << st.ties << "/" << st.losses << ") |\n";
+  }
+}
+
 json::Json number_or_null(double v) { return std::isfinite(v) ? json::Json(v) : json::Json(nullptr); }
 
 }  // namespace
@@ -171,18 +200,10 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
       const auto a = by_id.find(EvalJob{scene, seed, "opo"}.id());
       const auto b = by_id.find(EvalJob{scene, seed, "orbit"}.id());
       if (a == by_id.end() || b == by_id.end() || !a->second->ok || !b->second->ok) continue;
-      ++sr.pairs;
-      for (const EvalMetric& m : eval_metrics()) {
-        sr.ours[m.key] += a->second->metrics.at(m.key);
-        sr.orbit[m.key] += b->second->metrics.at(m.key);
-      }
+      add_pair(a->second->metrics, b->second->metrics, &sr);
     }
     if (sr.pairs == 0) continue;
-    for (const EvalMetric& m : eval_metrics()) {
-      sr.ours[m.key] /= sr.pairs;
-      sr.orbit[m.key] /= sr.pairs;
-      sr.diff[m.key] = sr.ours[m.key] - sr.orbit[m.key];
-    }
+    finish_scene(&sr);
     s.scenes.push_back(sr);
   }
   s.stats = paired_stats(s.scenes);
@@ -240,13 +261,7 @@ std::string summary_markdown(const EvalSummary& s, const std::string& command, c
           "with wins / ties / losses.\n\n"
        << "| metric | better | ours | orbiting | ours - orbiting [95 % CI] | win rate (W/T/L) |\n"
        << "|---|---|---|---|---|---|\n";
-    for (const EvalPairedStat& st : s.stats) {
-      const int d = st.metric.decimals;
-      os << "| " << st.metric.label << " | " << (st.metric.higher_is_better ? "higher" : "lower") << " | "
-         << fixed(st.mean_ours, d) << " | " << fixed(st.mean_orbit, d) << " | " << fixed(st.mean_diff, d, true) << " ["
-         << fixed(st.ci_low, d, true) << ", " << fixed(st.ci_high, d, true) << "] | " << fixed(st.win_rate, 2) << " ("
-         << st.wins << "/" << st.ties << "/" << st.losses << ") |\n";
-    }
+    stats_rows(s.stats, os);
     os << "\n## Per scene: ours - orbiting\n\n| # | scene | pairs |";
     const std::size_t shown = 9;  // the nine headline metrics
     for (std::size_t i = 0; i < shown; ++i) os << " " << eval_metrics()[i].label << " |";
@@ -330,20 +345,12 @@ EvalComparison compare_batches(const std::vector<EvalRunRecord>& before, const s
     if (!by_scene.count(a.job.scene)) scene_order.push_back(a.job.scene);
     EvalSceneResult& sr = by_scene[a.job.scene];
     sr.scene = a.job.scene;
-    ++sr.pairs;
+    add_pair(a.metrics, b->second->metrics, &sr);
     ++c.pairs;
-    for (const EvalMetric& m : eval_metrics()) {
-      sr.ours[m.key] += a.metrics.at(m.key);
-      sr.orbit[m.key] += b->second->metrics.at(m.key);
-    }
   }
   for (const std::string& scene : scene_order) {
     EvalSceneResult sr = by_scene.at(scene);
-    for (const EvalMetric& m : eval_metrics()) {
-      sr.ours[m.key] /= sr.pairs;
-      sr.orbit[m.key] /= sr.pairs;
-      sr.diff[m.key] = sr.ours[m.key] - sr.orbit[m.key];
-    }
+    finish_scene(&sr);
     c.scenes.push_back(sr);
   }
   c.stats = paired_stats(c.scenes);
@@ -358,13 +365,7 @@ std::string comparison_markdown(const EvalComparison& c, const std::string& comm
         "confidence interval over scenes. Win rate: the share of scenes where after is better (ties count half).\n\n"
      << "| metric | better | after | before | after - before [95 % CI] | win rate (W/T/L) |\n"
      << "|---|---|---|---|---|---|\n";
-  for (const EvalPairedStat& st : c.stats) {
-    const int d = st.metric.decimals;
-    os << "| " << st.metric.label << " | " << (st.metric.higher_is_better ? "higher" : "lower") << " | "
-       << fixed(st.mean_ours, d) << " | " << fixed(st.mean_orbit, d) << " | " << fixed(st.mean_diff, d, true) << " ["
-       << fixed(st.ci_low, d, true) << ", " << fixed(st.ci_high, d, true) << "] | " << fixed(st.win_rate, 2) << " ("
-       << st.wins << "/" << st.ties << "/" << st.losses << ") |\n";
-  }
+  stats_rows(c.stats, os);
   return os.str();
 }
 

@@ -166,8 +166,8 @@ TEST(Planner, FromAnArmLookingElsewhereTheArmTurnsWithoutFlailing) {
 }
 
 TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
-  // The SUV from an off-loop start (opo plan --object "6 0 1.1 0 5.0 2.6 2.2" --start "0 0 0")
-  // ends at the 16-iteration cap.
+  // The SUV from an off-loop start (opo plan --object "6 0 1.1 0 5.0 2.6 2.2" --start "0 0 0"):
+  // whether or not LM converges, the report says what it must.
   PlanRequest req;
   req.target = ObservationTarget::from_box(test::make_box(6.0, 0.0, 5.0, 2.6, 2.2));
   req.start_pose = Eigen::Vector3d::Zero();
