@@ -538,11 +538,40 @@ std::vector<Eigen::Vector3d> approach_poses(const RobotModel& robot, const std::
   return out;
 }
 
+// The loop's configurations: n states once around the box from azimuth phi0 (unwrapped: the
+// heading continues from phi0 + pi/2), headings along the path; joint 1 turns the other way by
+// the heading's deviation from the circle's tangent, so the arm (and the camera) keeps the
+// orientation it has on the circle.
+std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& box, const Circle& circle, double phi0,
+                                      int n) {
+  std::vector<Eigen::Vector2d> pts(n);
+  for (int i = 0; i < n; ++i) {
+    const double phi = phi0 + 2 * kPi * i / (n - 1);
+    const double r = circle.radius_at(phi);
+    pts[i] = box.center.head<2>() + r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+  }
+  std::vector<RobotConfig> out;
+  out.reserve(n);
+  const auto& l1 = kin.robot().arm.joint_limits[0];
+  for (int i = 0; i < n; ++i) {
+    const double phi = phi0 + 2 * kPi * i / (n - 1);
+    const Eigen::Vector2d d = pts[(i + 1) % (n - 1)] - pts[(i + n - 2) % (n - 1)];
+    const double tangent = phi + kPi / 2;
+    const double heading = circle.shape.empty() ? tangent
+                                                : tangent + wrap_angle(std::atan2(d.y(), d.x()) - tangent);
+    RobotConfig c;
+    c << pts[i], heading, circle.joints;
+    c[3] = std::clamp(c[3] - (heading - tangent), l1.lower_rad + 0.03, l1.upper_rad - 0.03);
+    out.push_back(c);
+  }
+  return out;
+}
+
 // Initial trajectory: the approach (when the start is off the loop) and the loop. The
 // optimised method's approach follows `approach_path` (start ... entry, found by the path
 // search), turning the camera toward the target from the first states on; without one (the
-// orbit, obstacle-blind as in the paper) it goes straight, the arm blending into the loop's
-// posture.
+// orbit, obstacle-blind as in the paper) it turns, drives straight and turns onto the loop, the
+// arm blending into the loop's posture.
 Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
                               int N, double* entry_phi_out, int* n_approach_out = nullptr,
                               const std::vector<Eigen::Vector2d>* approach_path = nullptr) {
@@ -576,11 +605,11 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
         entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
         // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop
         // sees the centre 90 degrees left of the tangent heading), reached from the start joints
-        // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
-        // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
+        // over the approach's first half (so the camera's turn overlaps the drive instead of
+        // preceding it at the camera's angular limit), then into the loop's own posture over
+        // the last quarter. The wanted pan is unwrapped along the approach (it follows the bearing
         // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
         // target behind the chassis, the camera looks across the robot's own body.
-        constexpr double kJointStepRad = 0.15;
         constexpr double kMaxPanRad = kPi / 2;
         const auto& l1 = kin.robot().arm.joint_limits[0];
         const double lo = std::max(l1.lower_rad + 0.03, circle.joints[0] - kMaxPanRad);
@@ -593,8 +622,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
           pan = k == 0 ? wrap_angle(bearing) : pan + wrap_angle(bearing - pan);
           look[k][0] = std::clamp(circle.joints[0] + pan, lo, hi);
         }
-        const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
-                                      1, std::max(1, n_approach / 2));
+        const int n_turn = std::max(1, n_approach / 2);
         const int n_blend = std::max(1, n_approach / 4);
         for (int i = 0; i < n_approach; ++i) {
           const double a = std::min(1.0, double(i) / n_turn), b = std::clamp(double(i - (n_approach - n_blend)) / n_blend, 0.0, 1.0);
@@ -605,11 +633,17 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
           configs.push_back(c);
         }
       } else {
+        // Obstacle-blind, but what a differential drive can do: turn toward the entry, drive
+        // straight to it, turn onto the loop (blending the heading along the way would slide
+        // the chassis sideways).
+        const std::vector<Eigen::Vector2d> straight{s.head<2>(), entry.head<2>()};
+        const std::vector<Eigen::Vector3d> poses = approach_poses(kin.robot(), straight, s, entry, n_approach);
+        entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
         for (int i = 0; i < n_approach; ++i) {
           const double a = double(i) / n_approach;
           const double sm = a * a * (3 - 2 * a);  // smoothstep
           RobotConfig c;
-          c.head<3>() = s + sm * (entry - s);
+          c.head<3>() = poses[i];
           c.tail<kNumJoints>() = q_start + sm * (circle.joints - q_start);
           configs.push_back(c);
         }
@@ -618,27 +652,8 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     phi0 = entry.z() - kPi / 2;  // continue the unwrapped heading
   }
   if (n_approach_out) *n_approach_out = n_approach;
-  const int n_loop = N - n_approach;
-  // Loop points, then headings along the path; joint 1 turns the other way by the same angle,
-  // so the arm (and the camera) keeps the orientation it has on the circle.
-  std::vector<Eigen::Vector2d> pts(n_loop);
-  for (int i = 0; i < n_loop; ++i) {
-    const double phi = phi0 + 2 * kPi * i / (n_loop - 1);
-    const double r = circle.radius_at(phi);
-    pts[i] = box.center.head<2>() + r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
-  }
-  for (int i = 0; i < n_loop; ++i) {
-    const double phi = phi0 + 2 * kPi * i / (n_loop - 1);
-    const Eigen::Vector2d d = pts[(i + 1) % (n_loop - 1)] - pts[(i + n_loop - 2) % (n_loop - 1)];
-    const double tangent = phi + kPi / 2;
-    const double heading = circle.shape.empty() ? tangent
-                                                : tangent + wrap_angle(std::atan2(d.y(), d.x()) - tangent);
-    RobotConfig c;
-    c << pts[i], heading, circle.joints;
-    const auto& l1 = kin.robot().arm.joint_limits[0];
-    c[3] = std::clamp(c[3] - (heading - tangent), l1.lower_rad + 0.03, l1.upper_rad - 0.03);
-    configs.push_back(c);
-  }
+  const std::vector<RobotConfig> loop = loop_configs(kin, box, circle, phi0, N - n_approach);
+  configs.insert(configs.end(), loop.begin(), loop.end());
   Trajectory traj;
   traj.states.resize(configs.size());
   for (std::size_t i = 0; i < configs.size(); ++i) traj.states[i] = make_state(configs[i], RobotConfig::Zero());
@@ -898,12 +913,25 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   set_timing(dt, &init_opo);
   set_timing(dt, &init_orbit);
 
+  // Execution time of the approach and of the loop (debug log).
+  auto phase_times = [&](const Trajectory& t, int n_approach) {
+    const TimedTrajectory tt = time_parameterize(*kin, t);
+    const double t_approach = tt.t_s[std::max(0, n_approach - 1)];
+    std::ostringstream os;
+    os << t_approach << " + " << tt.execution_time_s - t_approach << " s (";
+    for (int k = 0; k < kNumTimeLimits; ++k)
+      os << time_limit_name(TimeLimit(k)) << " " << tt.time_by_limit_s[k] << (k + 1 < kNumTimeLimits ? ", " : ")");
+    return os.str();
+  };
+  const bool debug = log::level() == log::Level::kDebug;
+
   Plan plan;
   plan.method = method;
   if (method == PlanMethod::kOrbit) {
     plan.trajectory = init_orbit;
     plan.approach_states = n_approach_orbit;
     plan.circle_radius_m = orbit_circle->radius_m;
+    if (debug) log::debug("execution, approach + loop: " + phase_times(plan.trajectory, n_approach_orbit));
     plan.observation_complete_rate = complete_state_rate(*kin, plan.trajectory, plan.approach_states, req.target);
     plan.complete = plan.observation_complete_rate >= cfg.complete_view_rate;
     if (!plan.complete) plan.incomplete_reason = incomplete_reason(plan, cfg, box);
@@ -1118,6 +1146,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   for (const auto& st : result.states)
     if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
   plan.trajectory = result;
+  if (debug)
+    log::debug("execution, approach + loop: initial " + phase_times(init_opo, n_approach_opo) + "; optimised " +
+               phase_times(result, n_approach_opo));
   plan.observation_complete_rate = complete_state_rate(*kin, plan.trajectory, plan.approach_states, req.target);
   plan.complete = plan.observation_complete_rate >= cfg.complete_view_rate;
   if (!plan.complete) {

@@ -32,6 +32,41 @@ Evaluated plan_and_evaluate(const PlanRequest& req, PlanMethod method,
                                plan->planning_time_s)};
 }
 
+// The 200 seeded random requests of RandomProblems: objects of 0.3-6 m at any yaw, half of
+// them with a start pose 0.5-4.5 m off the object, 30 % with a 3 x 1.4 m wall segment near it.
+std::vector<PlanRequest> random_problems(const Kinematics& kin) {
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<PlanRequest> out;
+  constexpr int kProblems = 200;
+  for (int p = 0; p < kProblems; ++p) {
+    const double l = 0.3 + 5.7 * u(rng), w = 0.3 + (l - 0.3) * u(rng), h = 0.3 + 1.9 * u(rng);
+    PlanRequest req;
+    req.target = ObservationTarget::from_box(
+        test::make_box(10 * u(rng) - 5, 10 * u(rng) - 5, l, w, h, 2 * kPi * u(rng)));
+    if (u(rng) < 0.5) {
+      const double a = 2 * kPi * u(rng), d = 0.5 * std::hypot(l, w) + 0.5 + 4 * u(rng);
+      req.start_pose = Eigen::Vector3d(req.target.box.center.x() + d * std::cos(a),
+                                       req.target.box.center.y() + d * std::sin(a),
+                                       2 * kPi * u(rng) - kPi);
+    }
+    if (u(rng) < 0.3) {  // a wall segment near the object
+      std::vector<Eigen::Vector3d> pts;
+      const double a = 2 * kPi * u(rng), d = 0.5 * std::hypot(l, w) + 1.0 + 3 * u(rng);
+      const Eigen::Vector2d c = req.target.box.center.head<2>() + d * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const Eigen::Vector2d t(-std::sin(a), std::cos(a));
+      for (double s = -1.5; s <= 1.5; s += 0.05)
+        for (double z = 0.1; z <= 1.5; z += 0.05) pts.emplace_back(c.x() + s * t.x(), c.y() + s * t.y(), z);
+      const Eigen::Vector3d ctr = req.target.box.center;
+      const double R = 2.5 * paper_circle_radius(kin.robot(), req.target.box) + 3.0;
+      req.map = std::make_shared<DistanceField>(pts, Eigen::Vector3d(ctr.x() - R, ctr.y() - R, -0.2),
+                                                Eigen::Vector3d(ctr.x() + R, ctr.y() + R, 2.5), 0.1);
+    }
+    out.push_back(std::move(req));
+  }
+  return out;
+}
+
 struct ObjectCase {
   const char* name;
   double l, w, h;
@@ -191,14 +226,12 @@ TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
 }
 
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
-  // Problem 129 of RandomProblems (a 2.8 x 2.2 m object, the robot 5.5 m away): after the 16 LM
-  // steps the plan still sees the robot (asserted below); the repair rounds
-  // continue LM while the plan's own evaluation finds the robot in view or a collision, and keep
-  // a round only when it is better.
-  PlanRequest req;
-  req.target = ObservationTarget::from_box(test::make_box(0.44789912475031635, -4.5368200813501245, 2.7897853012549341,
-                                                          2.2270554328011332, 0.65635014935222979, 0.75252705630861105));
-  req.start_pose = Eigen::Vector3d(2.7513852712079587, -9.5417484458659416, -0.86764210186345103);
+  // Problem 43 of RandomProblems (a 5.2 x 2.6 m object with a wall segment near it, the robot
+  // 4.2 m away): after the 16 LM steps the plan still sees the robot (asserted below); the repair
+  // rounds continue LM while the plan's own evaluation finds the robot in view or a collision,
+  // and keep a round only when it is better.
+  auto kin = test::bundled_kinematics();
+  const PlanRequest req = random_problems(*kin)[43];
   PlannerConfig no_repair;
   no_repair.repair_iterations = 0;
   const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);
@@ -213,7 +246,8 @@ TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
   EXPECT_EQ(after.metrics.collision_count, 0);
   EXPECT_GT(after.plan.solver.iterations, before.plan.solver.iterations);  // the kept round is reported
   EXPECT_LE(after.plan.solver.iterations, no_repair.max_iterations + PlannerConfig().repair_iterations);
-  EXPECT_GE(after.metrics.completeness_rate, kMinCompleteness);
+  // Complete, or short of it for the reason the plan reports (the wall hides some directions).
+  EXPECT_TRUE(after.plan.complete || after.plan.feasibility.infeasible()) << after.plan.incomplete_reason;
   // The repair only continues the same problem: the first 16 steps are those of the plain solve,
   // so a plan without violations comes out unchanged.
   PlanRequest clean;
@@ -284,10 +318,9 @@ TEST(Planner, Deterministic) {
 // 200 seeded random problems: sizes 0.3-6 m, positions, start poses, obstacles nearby.
 TEST(Planner, RandomProblems) {
   auto kin = test::bundled_kinematics();
-  std::mt19937 rng(2026);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<PlanRequest> problems = random_problems(*kin);
   int ok = 0, infeasible = 0, good = 0, low_camera = 0, reported_infeasible = 0;
-  constexpr int kProblems = 200;
+  const int kProblems = static_cast<int>(problems.size());
   // The floor factor is a hinge with sigma 1 mm: a plan may sink a little below its clearance,
   // where no posture frames the object and the completeness factor pulls the camera down (a tall
   // object with a wall near it). None may come near the floor (docs/results.md: the counts).
@@ -301,28 +334,8 @@ TEST(Planner, RandomProblems) {
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
-    const double l = 0.3 + 5.7 * u(rng), w = 0.3 + (l - 0.3) * u(rng), h = 0.3 + 1.9 * u(rng);
-    PlanRequest req;
-    req.target = ObservationTarget::from_box(
-        test::make_box(10 * u(rng) - 5, 10 * u(rng) - 5, l, w, h, 2 * kPi * u(rng)));
-    if (u(rng) < 0.5) {
-      const double a = 2 * kPi * u(rng), d = 0.5 * std::hypot(l, w) + 0.5 + 4 * u(rng);
-      req.start_pose = Eigen::Vector3d(req.target.box.center.x() + d * std::cos(a),
-                                       req.target.box.center.y() + d * std::sin(a),
-                                       2 * kPi * u(rng) - kPi);
-    }
-    if (u(rng) < 0.3) {  // a wall segment near the object
-      std::vector<Eigen::Vector3d> pts;
-      const double a = 2 * kPi * u(rng), d = 0.5 * std::hypot(l, w) + 1.0 + 3 * u(rng);
-      const Eigen::Vector2d c = req.target.box.center.head<2>() + d * Eigen::Vector2d(std::cos(a), std::sin(a));
-      const Eigen::Vector2d t(-std::sin(a), std::cos(a));
-      for (double s = -1.5; s <= 1.5; s += 0.05)
-        for (double z = 0.1; z <= 1.5; z += 0.05) pts.emplace_back(c.x() + s * t.x(), c.y() + s * t.y(), z);
-      const Eigen::Vector3d ctr = req.target.box.center;
-      const double R = 2.5 * paper_circle_radius(kin->robot(), req.target.box) + 3.0;
-      req.map = std::make_shared<DistanceField>(pts, Eigen::Vector3d(ctr.x() - R, ctr.y() - R, -0.2),
-                                                Eigen::Vector3d(ctr.x() + R, ctr.y() + R, 2.5), 0.1);
-    }
+    const PlanRequest& req = problems[p];
+    const double l = req.target.box.extent.x(), w = req.target.box.extent.y(), h = req.target.box.extent.z();
     auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
     if (!plan) {
       EXPECT_EQ(plan.status().code(), StatusCode::kInfeasible) << plan.status().message();
