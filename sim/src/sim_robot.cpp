@@ -43,6 +43,7 @@ void visit_sim_robot(C& c, V& v) {
   v("self_filter", c.self_filter);
   v("self_filter_padding_px", c.self_filter_padding_px, config::non_negative());
   v("physics", c.physics);
+  v("contact_back_off_m", c.contact_back_off_m, config::in(0.0, 5.0));
 }
 
 }  // namespace
@@ -168,6 +169,25 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
       odom_ = odom_before;
       for (const ExecutedFrame& ef : frames) odom_.update(ef.config_true.head<3>());
       clock_ = frames.empty() ? clock_before : frames.back().t_s;
+      // Back out: retrace the executed configurations (free by the check above), last first.
+      if (cfg_.contact_back_off_m > 0 && !frames.empty()) {
+        Trajectory back;
+        back.view_target = traj.view_target;
+        double backed_m = 0.0;
+        back.states.push_back(make_state(frames.back().config_true, RobotConfig::Zero()));
+        for (int j = static_cast<int>(frames.size()) - 2; j >= -1 && backed_m < cfg_.contact_back_off_m; --j) {
+          const RobotConfig& c = j >= 0 ? frames[j].config_true : current_;
+          backed_m += (c.head<2>() - state_config(back.states.back()).head<2>()).norm();
+          back.states.push_back(make_state(c, RobotConfig::Zero()));
+        }
+        if (back.states.size() > 1) {
+          const TimedTrajectory back_timing = time_parameterize(*kin_, back);
+          std::vector<ExecutedFrame> more =
+              execute_plan(*kin_, back, back_timing, clock_, &next_frame_t_, cfg_.executor, &odom_);
+          clock_ += back_timing.execution_time_s;
+          frames.insert(frames.end(), more.begin(), more.end());
+        }
+      }
       out.execution_time_s = clock_ - clock_before;
       break;
     }

@@ -29,9 +29,10 @@ struct Driven {
   int frames = 0;
 };
 
-Driven run(const Scene& sc, const Trajectory& t, bool physics) {
+Driven run(const Scene& sc, const Trajectory& t, bool physics, double back_off_m = 0.0) {
   SimRobotConfig cfg;
   cfg.physics = physics;
+  cfg.contact_back_off_m = back_off_m;
   SimRobot robot(sc, cfg);
   Driven d;
   auto e = robot.execute(t, sc.start, 0.0, [&](RobotFrame&) {
@@ -61,8 +62,19 @@ TEST(SimPhysics, TheChassisStopsAtTheWall) {
   EXPECT_LT(stopped.frames, free_run.frames);
   EXPECT_LT(stopped.exec.execution_time_s, free_run.exec.execution_time_s);
   EXPECT_NEAR(free_run.final_pose.y(), -3.2, 1e-9);  // without physics it drives through
+  // With the bumper recovery it backs out along the way it came, by the back-off distance (to
+  // within a frame's step), and the frames of the way back are rendered too.
+  constexpr double kBackOffM = 0.3;
+  const Driven backed = run(*sc, t, true, kBackOffM);
+  EXPECT_EQ(backed.exec.contact, "the chassis into the wall");
+  EXPECT_NEAR(backed.final_pose.y(), stopped.final_pose.y() + kBackOffM, kFrameStepM);
+  EXPECT_NEAR(backed.final_pose.x(), stopped.final_pose.x(), 1e-6);
+  EXPECT_GT(backed.frames, stopped.frames);
+  EXPECT_GT(backed.exec.execution_time_s, stopped.exec.execution_time_s);
+  EXPECT_NEAR(backed.exec.chassis_path_length_m, stopped.exec.chassis_path_length_m + kBackOffM, kFrameStepM);
   // From where it stopped, a plan away from the wall runs in full (a start touching may back out).
   SimRobotConfig cfg;
+  cfg.contact_back_off_m = 0.0;
   SimRobot robot(*sc, cfg);
   ASSERT_TRUE(robot.execute(t, sc->start, 0.0, [](RobotFrame&) { return Status::ok(); }).is_ok());
   Trajectory back;

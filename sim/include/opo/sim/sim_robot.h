@@ -36,6 +36,10 @@ struct SimRobotConfig {
   // Collision physics: a chassis footprint or an arm sphere that would enter a wall or an
   // object's true box stops the robot there; the execution reports the contact (Execution).
   bool physics = true;
+  // After a contact the robot backs out along the way it came (the plan's executed
+  // configurations in reverse) for up to this chassis distance, or to the plan's start, as a
+  // bumper recovery does: the next plan starts from a free pose (0 = stay where it stopped).
+  double contact_back_off_m = 0.3;
   Status validate() const;
 };
 void read_config(const yaml::Reader& r, SimRobotConfig* c);
