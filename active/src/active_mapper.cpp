@@ -125,6 +125,7 @@ Result<bool> ActiveMapper::observe_next(int round) {
   rec.planning_time_s = plan->planning_time_s;
   rec.plan_complete = plan->complete;
   rec.incomplete_reason = plan->incomplete_reason;
+  rec.plan_infeasible = !plan->complete && plan->feasibility.infeasible();
   if (!plan->complete) say("  " + plan->incomplete_reason);
   auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
   if (!done) return done.status();

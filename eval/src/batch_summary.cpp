@@ -105,6 +105,18 @@ Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* 
   if (metrics->contains("tracking_fallback_causes") && (*metrics)["tracking_fallback_causes"].is_object())
     for (const auto& [cause, n] : (*metrics)["tracking_fallback_causes"].items())
       if (n.is_number_integer()) r.fallback_causes[cause] = n.get<int>();
+  if (metrics->contains("targets") && (*metrics)["targets"].is_array())
+    for (const auto& t : (*metrics)["targets"]) {
+      auto flag = [&](const char* key) { return t.contains(key) && t[key].is_boolean() && t[key].get<bool>(); };
+      const bool planned = t.contains("status") && t["status"].is_string() &&
+                           (t["status"].get<std::string>() == "ok" || t["status"].get<std::string>().rfind("contact: ", 0) == 0);
+      if (!planned) continue;
+      ++r.plans.plans;
+      r.plans.contacts += t.contains("contact") && t["contact"].is_string() && !t["contact"].get<std::string>().empty();
+      if (flag("plan_complete")) ++r.plans.complete;
+      else if (flag("plan_infeasible")) ++r.plans.infeasible;
+      else ++r.plans.short_of_complete;
+    }
   for (const EvalMetric& m : eval_metrics()) {
     auto v = json::get_number(*metrics, m.key, where + " metrics.json");
     if (!v) return v.status();
@@ -180,6 +192,12 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
     }
     ++s.ok_runs[j.method];
     for (const auto& [cause, n] : r.fallback_causes) s.fallback_causes[j.method][cause] += n;
+    EvalRunRecord::PlanCounts& pc = s.plans[j.method];
+    pc.plans += r.plans.plans;
+    pc.complete += r.plans.complete;
+    pc.infeasible += r.plans.infeasible;
+    pc.short_of_complete += r.plans.short_of_complete;
+    pc.contacts += r.plans.contacts;
     for (const auto& [k, v] : r.metrics) {
       sums[j.method][k].first += v;
       ++sums[j.method][k].second;
@@ -240,6 +258,10 @@ json::Json summary_json(const EvalSummary& s) {
   for (const EvalSceneResult& sr : s.scenes)
     j["scenes"].push_back({{"scene", sr.scene}, {"pairs", sr.pairs}, {"ours", sr.ours}, {"orbit", sr.orbit}, {"diff", sr.diff}});
   j["fallback_causes"] = s.fallback_causes;
+  j["plans"] = json::Json::object();
+  for (const auto& [method, pc] : s.plans)
+    j["plans"][method] = {{"plans", pc.plans}, {"complete", pc.complete}, {"infeasible_reported", pc.infeasible},
+                          {"short_of_complete", pc.short_of_complete}, {"stopped_by_contact", pc.contacts}};
   j["runs_wall_time_s"] = s.wall_time_s;
   return j;
 }
@@ -313,6 +335,29 @@ std::string summary_markdown(const EvalSummary& s, const std::string& command, c
       }
       os << "\n";
     }
+  }
+  if (!s.plans.empty()) {
+    os << "\n## Observation plans\n\nEach plan by the planner's own verdict on the cluster box it was made for "
+          "(complete: the observation phase frames the whole object in at least 95 % of its states), summed over "
+          "each method's finished runs.\n\n| plans |";
+    for (const auto& [method, pc] : s.plans) os << " " << method << " |";
+    os << "\n|---|";
+    for (std::size_t i = 0; i < s.plans.size(); ++i) os << "---|";
+    os << "\n";
+    auto row = [&](const char* label, int EvalRunRecord::PlanCounts::*field) {
+      os << "| " << label << " |";
+      for (const auto& [method, pc] : s.plans) {
+        os << " " << pc.*field;
+        if (field != &EvalRunRecord::PlanCounts::plans && pc.plans > 0) os << " (" << fixed(100.0 * (pc.*field) / pc.plans, 1) << " %)";
+        os << " |";
+      }
+      os << "\n";
+    };
+    row("planned", &EvalRunRecord::PlanCounts::plans);
+    row("complete", &EvalRunRecord::PlanCounts::complete);
+    row("incomplete, infeasibility reported", &EvalRunRecord::PlanCounts::infeasible);
+    row("incomplete, optimiser short of complete (or baseline)", &EvalRunRecord::PlanCounts::short_of_complete);
+    row("stopped by a contact", &EvalRunRecord::PlanCounts::contacts);
   }
   if (!s.failures.empty()) {
     os << "\n## Failed runs\n\n| run | reason |\n|---|---|\n";

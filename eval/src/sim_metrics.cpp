@@ -99,6 +99,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
     m.contacts += !t.contact.empty();
     m.planned += t.planned;
     m.plans_complete += t.planned && t.plan_complete;
+    m.plans_infeasible += t.planned && t.plan_infeasible;
   }
   int self = 0, complete = 0;
   for (const auto& f : run.frames) {
@@ -176,6 +177,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["contacts"] = m.contacts;
   j["plans"] = m.planned;
   j["plans_complete"] = m.plans_complete;  // by the plan's own verdict (Plan::complete)
+  j["plans_infeasible"] = m.plans_infeasible;  // incomplete, with the infeasibility found
   j["floor_contact_frames"] = m.floor_contact_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
   j["ate_rmse_m"] = m.ate_rmse_m;
@@ -204,6 +206,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
                             {"contact", t.contact},
                             {"plan_complete", t.plan_complete},
                             {"incomplete_reason", t.incomplete_reason},
+                            {"plan_infeasible", t.plan_infeasible},
                             {"planning_time_s", t.planning_time_s},
                             {"execution_time_s", t.execution_time_s},
                             {"chassis_path_length_m", t.chassis_path_length_m},

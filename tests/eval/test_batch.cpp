@@ -214,6 +214,39 @@ TEST(EvalBatch, ComparisonPairsOneMethodAcrossBatchesBySceneAndSeed) {
   EXPECT_EQ(compare_batches(before, after, "orbit").pairs, 1);
 }
 
+TEST(EvalBatch, PlansAreCountedByThePlannersVerdict) {
+  // Four targets: complete; incomplete with the infeasibility reported and stopped by a contact;
+  // incomplete without (the optimiser fell short); not planned (the planner's message).
+  EvalRunRecord r = ok_run("a", 1, "opo", 1.0);
+  json::Json metrics = json::Json::object();
+  for (const auto& [k, v] : r.metrics) metrics[k] = v;
+  metrics["targets"] = json::Json::array();
+  metrics["targets"].push_back({{"status", "ok"}, {"contact", ""}, {"plan_complete", true}, {"plan_infeasible", false}});
+  metrics["targets"].push_back({{"status", "contact: the arm into the wall"}, {"contact", "the arm into the wall"},
+                                {"plan_complete", false}, {"plan_infeasible", true}});
+  metrics["targets"].push_back({{"status", "ok"}, {"contact", ""}, {"plan_complete", false}, {"plan_infeasible", false}});
+  metrics["targets"].push_back({{"status", "no free space for a loop around the object"}, {"contact", ""},
+                                {"plan_complete", false}, {"plan_infeasible", false}});
+  auto back = parse_run_record(run_record_json(r), &metrics, "run.json");
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_EQ(back->plans.plans, 3);
+  EXPECT_EQ(back->plans.complete, 1);
+  EXPECT_EQ(back->plans.infeasible, 1);
+  EXPECT_EQ(back->plans.short_of_complete, 1);
+  EXPECT_EQ(back->plans.contacts, 1);
+  // Summed per method in the summary, and tabled with shares.
+  auto jobs = make_jobs({{"a", {}}, {"b", {}}}, {1}, {"opo"});
+  ASSERT_TRUE(jobs.is_ok());
+  EvalRunRecord b = *back;
+  b.job.scene = "b";
+  const EvalSummary s = summarize_batch(*jobs, {*back, b}, "full");
+  EXPECT_EQ(s.plans.at("opo").plans, 6);
+  EXPECT_EQ(s.plans.at("opo").complete, 2);
+  const std::string md = summary_markdown(s, "x", "");
+  EXPECT_NE(md.find("| complete | 2 (33.3 %) |"), std::string::npos) << md;
+  EXPECT_EQ(summary_json(s)["plans"]["opo"]["infeasible_reported"].get<int>(), 2);
+}
+
 TEST(EvalBatch, RunRecordsRoundTripAndRejectMalformedOnes) {
   EvalRunRecord r = ok_run("generated:3", 2, "orbit", 1.5);
   json::Json metrics = json::Json::object();

@@ -64,6 +64,9 @@ struct ActiveTarget {
   // The plan's own verdict (Plan::complete, Plan::incomplete_reason), before execution.
   bool plan_complete = false;
   std::string incomplete_reason;
+  // Incomplete because the planner found no free pose that frames the object from some
+  // directions (Plan::feasibility.infeasible()), not because the optimiser fell short.
+  bool plan_infeasible = false;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };

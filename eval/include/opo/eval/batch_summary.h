@@ -30,6 +30,13 @@ struct EvalRunRecord {
   std::string reason;                     // why it failed
   std::map<std::string, double> metrics;  // eval_metrics() keys (ok runs)
   std::map<std::string, int> fallback_causes;  // metrics.json tracking_fallback_causes, when present
+  // The run's observation plans by the planner's own verdict (metrics.json targets): complete,
+  // incomplete with an infeasibility reported, incomplete because the optimiser fell short; and
+  // those the robot stopped short of their end at a contact.
+  struct PlanCounts {
+    int plans = 0, complete = 0, infeasible = 0, short_of_complete = 0, contacts = 0;
+  };
+  PlanCounts plans;
   double wall_time_s = 0.0;
 };
 // run.json's content for a finished job (metrics.json is the run's own file beside it).
@@ -64,6 +71,7 @@ struct EvalSummary {
   // method -> fallback cause -> frames, summed over the method's ok runs (issue: why tracking
   // gives up; eval/sim_metrics.h FallbackCause).
   std::map<std::string, std::map<std::string, int>> fallback_causes;
+  std::map<std::string, EvalRunRecord::PlanCounts> plans;  // method -> summed over its ok runs
   double wall_time_s = 0.0;                // sum of the runs' wall times
 };
 

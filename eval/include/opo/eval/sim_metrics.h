@@ -47,6 +47,7 @@ struct SimMetrics {
   // Plans the robot stopped short of their end because it met a wall or an object (sim.physics).
   int contacts = 0;
   int planned = 0, plans_complete = 0;  // observation plans made, and those the planner found complete
+  int plans_infeasible = 0;             // incomplete with an infeasibility the planner found
   int floor_contact_frames = 0;  // an arm sphere or the camera through the floor
   bool true_poses = true;
   // Odometry-only camera trajectory against the truth (what tracking has to improve on).

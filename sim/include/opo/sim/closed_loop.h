@@ -64,6 +64,7 @@ struct SimTargetRecord {
   std::string contact;                 // the robot stopped at an obstacle; empty: none
   bool plan_complete = false;          // ActiveTarget::plan_complete
   std::string incomplete_reason;
+  bool plan_infeasible = false;        // ActiveTarget::plan_infeasible
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };
