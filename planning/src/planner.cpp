@@ -605,9 +605,8 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
         entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
         // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop
         // sees the centre 90 degrees left of the tangent heading), reached from the start joints
-        // over the approach's first half (so the camera's turn overlaps the drive instead of
-        // preceding it at the camera's angular limit), then into the loop's own posture over
-        // the last quarter. The wanted pan is unwrapped along the approach (it follows the bearing
+        // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
+        // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
         // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
         // target behind the chassis, the camera looks across the robot's own body.
         constexpr double kMaxPanRad = kPi / 2;
@@ -622,7 +621,9 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
           pan = k == 0 ? wrap_angle(bearing) : pan + wrap_angle(bearing - pan);
           look[k][0] = std::clamp(circle.joints[0] + pan, lo, hi);
         }
-        const int n_turn = std::max(1, n_approach / 2);
+        constexpr double kJointStepRad = 0.15;
+        const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
+                                      1, std::max(1, n_approach / 2));
         const int n_blend = std::max(1, n_approach / 4);
         for (int i = 0; i < n_approach; ++i) {
           const double a = std::min(1.0, double(i) / n_turn), b = std::clamp(double(i - (n_approach - n_blend)) / n_blend, 0.0, 1.0);

@@ -63,8 +63,9 @@ struct PlannerConfig {
   double sigma_joint_limit_rad = 0.002;
   double sigma_speed = 0.005;        // m/s or rad/s over a speed limit
   // Motion time: the camera's speed as a share of its limits (CameraSpeedLimitFactor kTime),
-  // pulled to zero on every state, so the plan is quick to execute (0 = off).
-  double sigma_camera_time = 0.5;
+  // pulled to zero on every state, so the plan is quick to execute (0 = off). Off: the batch
+  // evaluation did not show that it helps (docs/results.md).
+  double sigma_camera_time = 0.0;
   double sigma_nonholonomic_mps = 0.002;
 
   // Obstacles (distance field of the occupancy map) and the target object itself.
