@@ -105,18 +105,15 @@ Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* 
   if (metrics->contains("tracking_fallback_causes") && (*metrics)["tracking_fallback_causes"].is_object())
     for (const auto& [cause, n] : (*metrics)["tracking_fallback_causes"].items())
       if (n.is_number_integer()) r.fallback_causes[cause] = n.get<int>();
-  if (metrics->contains("targets") && (*metrics)["targets"].is_array())
-    for (const auto& t : (*metrics)["targets"]) {
-      auto flag = [&](const char* key) { return t.contains(key) && t[key].is_boolean() && t[key].get<bool>(); };
-      const bool planned = t.contains("status") && t["status"].is_string() &&
-                           (t["status"].get<std::string>() == "ok" || t["status"].get<std::string>().rfind("contact: ", 0) == 0);
-      if (!planned) continue;
-      ++r.plans.plans;
-      r.plans.contacts += t.contains("contact") && t["contact"].is_string() && !t["contact"].get<std::string>().empty();
-      if (flag("plan_complete")) ++r.plans.complete;
-      else if (flag("plan_infeasible")) ++r.plans.infeasible;
-      else ++r.plans.short_of_complete;
-    }
+  // The run's own plan counts (sim_metrics.h); absent in runs from before they existed: 0.
+  auto count = [&](const char* key) {
+    return metrics->contains(key) && (*metrics)[key].is_number_integer() ? (*metrics)[key].get<int>() : 0;
+  };
+  r.plans.plans = count("plans");
+  r.plans.complete = count("plans_complete");
+  r.plans.infeasible = count("plans_infeasible");
+  r.plans.short_of_complete = std::max(0, r.plans.plans - r.plans.complete - r.plans.infeasible);
+  r.plans.contacts = count("contacts");
   for (const EvalMetric& m : eval_metrics()) {
     auto v = json::get_number(*metrics, m.key, where + " metrics.json");
     if (!v) return v.status();

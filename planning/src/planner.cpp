@@ -600,15 +600,21 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
       constexpr double kTurnStepRad = 0.15;
       const int n_turn_states = static_cast<int>(std::ceil(std::max(dq, dyaw) / kTurnStepRad)) + 4;
       n_approach = std::clamp(std::max(static_cast<int>(std::round(N * dist / (dist + loop_len))) + 3, n_turn_states), 3, N / 3);
+      // The chassis as a differential drive moves: along the searched path, or (the orbit,
+      // obstacle-blind) straight to the entry; blending the heading along the way would slide
+      // the chassis sideways.
+      const std::vector<Eigen::Vector2d> straight{s.head<2>(), entry.head<2>()};
+      const std::vector<Eigen::Vector3d> poses =
+          approach_poses(kin.robot(), approach_path ? *approach_path : straight, s, entry, n_approach);
+      entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
       if (approach_path) {
-        const std::vector<Eigen::Vector3d> poses = approach_poses(kin.robot(), *approach_path, s, entry, n_approach);
-        entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
         // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop
         // sees the centre 90 degrees left of the tangent heading), reached from the start joints
         // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
         // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
         // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
         // target behind the chassis, the camera looks across the robot's own body.
+        constexpr double kJointStepRad = 0.15;
         constexpr double kMaxPanRad = kPi / 2;
         const auto& l1 = kin.robot().arm.joint_limits[0];
         const double lo = std::max(l1.lower_rad + 0.03, circle.joints[0] - kMaxPanRad);
@@ -621,7 +627,6 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
           pan = k == 0 ? wrap_angle(bearing) : pan + wrap_angle(bearing - pan);
           look[k][0] = std::clamp(circle.joints[0] + pan, lo, hi);
         }
-        constexpr double kJointStepRad = 0.15;
         const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
                                       1, std::max(1, n_approach / 2));
         const int n_blend = std::max(1, n_approach / 4);
@@ -634,12 +639,6 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
           configs.push_back(c);
         }
       } else {
-        // Obstacle-blind, but what a differential drive can do: turn toward the entry, drive
-        // straight to it, turn onto the loop (blending the heading along the way would slide
-        // the chassis sideways).
-        const std::vector<Eigen::Vector2d> straight{s.head<2>(), entry.head<2>()};
-        const std::vector<Eigen::Vector3d> poses = approach_poses(kin.robot(), straight, s, entry, n_approach);
-        entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
         for (int i = 0; i < n_approach; ++i) {
           const double a = double(i) / n_approach;
           const double sm = a * a * (3 - 2 * a);  // smoothstep

@@ -215,18 +215,15 @@ TEST(EvalBatch, ComparisonPairsOneMethodAcrossBatchesBySceneAndSeed) {
 }
 
 TEST(EvalBatch, PlansAreCountedByThePlannersVerdict) {
-  // Four targets: complete; incomplete with the infeasibility reported and stopped by a contact;
-  // incomplete without (the optimiser fell short); not planned (the planner's message).
+  // Three plans (metrics.json's counts): one complete; one incomplete with the infeasibility
+  // reported and stopped by a contact; one incomplete without (the optimiser fell short).
   EvalRunRecord r = ok_run("a", 1, "opo", 1.0);
   json::Json metrics = json::Json::object();
   for (const auto& [k, v] : r.metrics) metrics[k] = v;
-  metrics["targets"] = json::Json::array();
-  metrics["targets"].push_back({{"status", "ok"}, {"contact", ""}, {"plan_complete", true}, {"plan_infeasible", false}});
-  metrics["targets"].push_back({{"status", "contact: the arm into the wall"}, {"contact", "the arm into the wall"},
-                                {"plan_complete", false}, {"plan_infeasible", true}});
-  metrics["targets"].push_back({{"status", "ok"}, {"contact", ""}, {"plan_complete", false}, {"plan_infeasible", false}});
-  metrics["targets"].push_back({{"status", "no free space for a loop around the object"}, {"contact", ""},
-                                {"plan_complete", false}, {"plan_infeasible", false}});
+  metrics["plans"] = 3;
+  metrics["plans_complete"] = 1;
+  metrics["plans_infeasible"] = 1;
+  metrics["contacts"] = 1;
   auto back = parse_run_record(run_record_json(r), &metrics, "run.json");
   ASSERT_TRUE(back.is_ok()) << back.status().message();
   EXPECT_EQ(back->plans.plans, 3);
