@@ -32,6 +32,17 @@ Trajectory trajectory_from_configs(const std::vector<RobotConfig>& configs) {
   return t;
 }
 
+// The robot's clearance from the map's occupied space at `c`: the least sphere distance minus
+// its radius (negative: inside). +large without a map.
+double map_clearance_m(const Kinematics& kin, const RobotConfig& c, const DistanceField* map) {
+  double worst = 1e9;
+  if (!map || map->empty()) return worst;
+  const KinematicState s = kin.compute(c);
+  for (std::size_t k = 0; k < s.sphere_centers_world.size(); ++k)
+    worst = std::min(worst, map->cell_distance(s.sphere_centers_world[k]) - kin.robot().spheres[k].radius_m);
+  return worst;
+}
+
 }  // namespace
 
 OPO_CONFIG_IO(ActiveConfig, visit_fields)
@@ -136,6 +147,13 @@ Result<bool> ActiveMapper::observe_next(int round) {
     rec.contact = done->contact;
     rec.status = "contact: " + done->contact;
     say("  the robot stopped: " + done->contact + " after " + std::to_string(rec.execution_time_s) + " s");
+    if (done->contact_config) {
+      std::ostringstream os;
+      os << "  clearance there in the plan's map " << map_clearance_m(*robot_.kinematics(), *done->contact_config, req.map.get())
+         << " m, in the map now " << map_clearance_m(*robot_.kinematics(), *done->contact_config, distance_field().get())
+         << " m";
+      say(os.str());
+    }
   }
   run_.planning_time_s += rec.planning_time_s;
   run_.execution_time_s += rec.execution_time_s;

@@ -87,6 +87,14 @@ Trajectory SimRobot::moved_to_truth(Trajectory traj, const Eigen::Vector3d& plan
   return traj;
 }
 
+RobotConfig SimRobot::planned_config(RobotConfig truth, const Eigen::Vector3d& planned_from) const {
+  const Eigen::Vector3d start = truth_start_;
+  const double dyaw = planned_from.z() - start.z();
+  truth.head<2>() = Eigen::Rotation2Dd(dyaw) * (truth.head<2>() - start.head<2>()) + planned_from.head<2>();
+  truth[2] += dyaw;
+  return truth;
+}
+
 namespace {
 // The chassis footprint disc's distance to an object's true box at floor level (m; < the
 // footprint radius: the chassis overlaps it).
@@ -141,6 +149,7 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
                                     double min_duration_s, const RobotFrameHandler& on_frame) {
   using Clock = std::chrono::steady_clock;
   // Open loop from the true pose: the planned path moved by the estimate's error.
+  truth_start_ = current_.head<3>();
   const Trajectory traj = moved_to_truth(trajectory, planned_from);
   TimedTrajectory timing = time_parameterize(*kin_, traj);
   if (timing.execution_time_s < min_duration_s && timing.execution_time_s > 0) {
@@ -164,6 +173,7 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
       const SimContact c = sim_contact(scene_, *kin_, frames[k].config_true);
       if (c.depth_m <= allowed) continue;
       out.contact = c.what;
+      out.contact_config = planned_config(k > 0 ? frames[k - 1].config_true : current_, planned_from);
       next_frame_t_ = frames[k].t_s;
       frames.resize(k);
       odom_ = odom_before;

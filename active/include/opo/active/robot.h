@@ -35,6 +35,9 @@ struct Execution {
   // The robot met an obstacle and stopped there, short of the trajectory's end: what it touched
   // ("the chassis into the wall"). Empty: the whole trajectory was executed.
   std::string contact;
+  // Where it touched: the configuration at the last free frame before the contact, in the frame
+  // the trajectory was planned in (the robot may have backed off since).
+  std::optional<RobotConfig> contact_config;
 };
 
 class Robot {

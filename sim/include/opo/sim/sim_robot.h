@@ -88,6 +88,8 @@ class SimRobot : public Robot {
  private:
   // The trajectory planned from `planned_from` moved rigidly to start where the robot is.
   Trajectory moved_to_truth(Trajectory traj, const Eigen::Vector3d& planned_from) const;
+  // The inverse: a true configuration of the current execution in the plan's frame.
+  RobotConfig planned_config(RobotConfig truth, const Eigen::Vector3d& planned_from) const;
   SimTruthFrame truth_of(const ExecutedFrame& ef, const SensorStats& stats) const;
 
   const Scene& scene_;
@@ -97,6 +99,7 @@ class SimRobot : public Robot {
   Renderer renderer_;
   std::vector<std::string> instance_labels_;  // the scene's class label per instance id
   RobotConfig current_ = RobotConfig::Zero();
+  Eigen::Vector3d truth_start_ = Eigen::Vector3d::Zero();  // the current execution's true start
   std::vector<SimTruthFrame> truth_;
   double clock_ = 0.0, next_frame_t_ = 0.0, ms_render_ = 0.0, ms_sensor_ = 0.0;
   double path_m_ = 0.0;  // the true chassis path since the start
