@@ -24,6 +24,12 @@ void visit_fields(C& c, V& v) {
   v("workspace_margin_m", c.workspace_margin_m, config::non_negative());
   v("cluster_min_observations", c.cluster_min_observations, config::non_negative());
   v("min_observations_for_target", c.min_observations_for_target, config::at_least(1));
+  v("replan", c.replan);
+  v("replan_check_period_s", c.replan_check_period_s, config::in(0.01, 60.0));
+  v("max_replans_per_target", c.max_replans_per_target, config::in(0, 100));
+  v("replan_blocking_voxels", c.replan_blocking_voxels, config::in(1, 100000));
+  v("replan_growth_m", c.replan_growth_m, config::in(0.01, 10.0));
+  v("view_lost_s", c.view_lost_s, config::in(0.1, 600.0));
 }
 
 Trajectory trajectory_from_configs(const std::vector<RobotConfig>& configs) {
@@ -51,6 +57,24 @@ ActiveMapper::ActiveMapper(Robot& robot, ObjectSlam& slam, const ActiveConfig& c
                            const Workspace& workspace, Progress progress, FrameSink sink)
     : robot_(robot), slam_(slam), cfg_(config), planner_(planner), workspace_(workspace),
       progress_(std::move(progress)), sink_(std::move(sink)) {}
+
+ActiveMapper::~ActiveMapper() = default;
+
+struct ActiveMapper::PlanWatch {
+  GravityBox box;  // the target box the plan was made for
+  int approach_states = 0;
+  // Per state of the plan: the robot's spheres (centres; radii from the model), how far they
+  // reach from the chassis centre, and whether the planned camera sees the box's centre.
+  std::vector<std::vector<Eigen::Vector3d>> spheres;
+  std::vector<Eigen::Vector2d> chassis;
+  std::vector<double> reach_m;
+  std::vector<bool> sees_center;
+  double last_check_s = -1e18;
+  double lost_since_s = -1.0;  // the target out of view since then (< 0: in view)
+  int blocking_voxels = 0;
+  std::optional<GravityBox> grown;  // the target's cluster box, when it outgrew `box`
+  std::string reason;               // why the loop stopped the plan (empty: it did not)
+};
 
 void ActiveMapper::say(const std::string& line) const {
   if (progress_) progress_(line);
@@ -118,53 +142,160 @@ Result<bool> ActiveMapper::observe_next(int round) {
     say(os.str());
   }
   explored_.push_back(best->box);
-  PlanRequest req;
-  req.target = ObservationTarget::from_box(best->box);
-  const Eigen::Vector3d start = estimated_chassis();
-  req.start_pose = start;
-  req.start_joints = robot_.joints();
-  req.map = distance_field();
-  auto plan = plan_observation(robot_.kinematics(), req, planner_, cfg_.method);
-  if (!plan) {
-    rec.status = plan.status().message();
-    say("  planning failed: " + rec.status + "; the cluster is skipped");
-    run_.targets.push_back(rec);
-    return true;
-  }
-  rec.planned = true;
-  rec.status = "ok";
-  rec.planning_time_s = plan->planning_time_s;
-  rec.plan_complete = plan->complete;
-  rec.incomplete_reason = plan->incomplete_reason;
-  rec.plan_infeasible = !plan->complete && plan->feasibility.infeasible();
-  if (!plan->complete) say("  " + plan->incomplete_reason);
-  auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
-  if (!done) return done.status();
-  rec.execution_time_s = done->execution_time_s;
-  rec.frames = done->frames;
-  rec.chassis_path_length_m = done->chassis_path_length_m;
-  if (!done->contact.empty()) {  // a failure of this plan; the loop goes on from where the robot stopped
-    rec.contact = done->contact;
-    rec.status = "contact: " + done->contact;
-    say("  the robot stopped: " + done->contact + " after " + std::to_string(rec.execution_time_s) + " s");
-    if (done->contact_config) {
-      std::ostringstream os;
-      os << "  clearance there in the plan's map " << map_clearance_m(*robot_.kinematics(), *done->contact_config, req.map.get())
-         << " m, in the map now " << map_clearance_m(*robot_.kinematics(), *done->contact_config, distance_field().get())
-         << " m";
-      say(os.str());
+  GravityBox box = best->box;
+  const bool may_replan = cfg_.replan && cfg_.method == PlanMethod::kOpo;
+  for (int attempt = 0;; ++attempt) {
+    PlanRequest req;
+    req.target = ObservationTarget::from_box(box);
+    const Eigen::Vector3d start = estimated_chassis();
+    req.start_pose = start;
+    req.start_joints = robot_.joints();
+    req.map = distance_field();
+    auto plan = plan_observation(robot_.kinematics(), req, planner_, cfg_.method);
+    if (!plan) {
+      if (attempt == 0) {
+        rec.status = plan.status().message();
+        say("  planning failed: " + rec.status + "; the cluster is skipped");
+      } else {
+        say("  replanning failed: " + plan.status().message() + "; the target is left as it is");
+      }
+      break;
+    }
+    rec.planned = true;
+    rec.status = "ok";
+    rec.cluster_box = box;
+    rec.planning_time_s += plan->planning_time_s;
+    rec.plan_complete = plan->complete;
+    rec.incomplete_reason = plan->incomplete_reason;
+    rec.plan_infeasible = !plan->complete && plan->feasibility.infeasible();
+    if (!plan->complete) say("  " + plan->incomplete_reason);
+    if (may_replan && attempt < cfg_.max_replans_per_target) watch(*plan, box);
+    auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
+    const std::unique_ptr<PlanWatch> watched = std::move(watch_);
+    if (!done) return done.status();
+    rec.execution_time_s += done->execution_time_s;
+    rec.frames += done->frames;
+    rec.chassis_path_length_m += done->chassis_path_length_m;
+    std::ostringstream os;
+    os << "  " << plan_method_name(cfg_.method) << " plan: " << plan->trajectory.size() << " states, planned in "
+       << plan->planning_time_s << " s, executed " << done->execution_time_s << " s (" << done->frames
+       << " frames), chassis path " << done->chassis_path_length_m << " m";
+    say(os.str());
+    if (!done->contact.empty()) {  // a failure of this plan; the loop goes on from where the robot stopped
+      rec.contact = done->contact;
+      rec.status = "contact: " + done->contact;
+      say("  the robot stopped: " + done->contact + " after " + std::to_string(done->execution_time_s) + " s");
+      if (done->contact_config) {
+        std::ostringstream cs;
+        cs << "  clearance there in the plan's map "
+           << map_clearance_m(*robot_.kinematics(), *done->contact_config, req.map.get()) << " m, in the map now "
+           << map_clearance_m(*robot_.kinematics(), *done->contact_config, distance_field().get()) << " m";
+        say(cs.str());
+      }
+      break;
+    }
+    if (!done->stopped || !watched || watched->reason.empty()) break;
+    ++rec.replans;
+    rec.replan_reasons.push_back(watched->reason);
+    say("  replanning: " + watched->reason);
+    if (watched->grown) {
+      box = *watched->grown;
+      explored_.push_back(box);
     }
   }
   run_.planning_time_s += rec.planning_time_s;
   run_.execution_time_s += rec.execution_time_s;
   run_.chassis_path_length_m += rec.chassis_path_length_m;
-  std::ostringstream os;
-  os << "  " << plan_method_name(cfg_.method) << " plan: " << plan->trajectory.size() << " states, planned in "
-     << rec.planning_time_s << " s, executed " << rec.execution_time_s << " s (" << rec.frames
-     << " frames), chassis path " << rec.chassis_path_length_m << " m";
-  say(os.str());
   run_.targets.push_back(rec);
   return true;
+}
+
+void ActiveMapper::watch(const Plan& plan, const GravityBox& box) {
+  auto w = std::make_unique<PlanWatch>();
+  w->box = box;
+  w->approach_states = plan.approach_states;
+  const Kinematics& kin = *robot_.kinematics();
+  const PinholeCamera& K = robot_.camera();
+  for (const StateVector& st : plan.trajectory.states) {
+    const KinematicState ks = kin.compute(state_config(st));
+    const Eigen::Vector3d chassis(st[0], st[1], 0.0);
+    double reach = 0.0;
+    for (std::size_t k = 0; k < ks.sphere_centers_world.size(); ++k)
+      reach = std::max(reach, (ks.sphere_centers_world[k] - chassis).head<2>().norm() + kin.robot().spheres[k].radius_m);
+    w->spheres.push_back(ks.sphere_centers_world);
+    w->chassis.push_back(chassis.head<2>());
+    w->reach_m.push_back(reach);
+    const auto uv = K.project(ks.T_world_camera.inverse() * box.center);
+    w->sees_center.push_back(uv && K.in_image(*uv));
+  }
+  slam_.octomap().track_changes();
+  watch_ = std::move(w);
+}
+
+std::string ActiveMapper::check_watch(const RobotFrame& frame, const Eigen::Isometry3d& T_world_camera, bool fallback) {
+  PlanWatch& w = *watch_;
+  const double t = frame.rgbd.timestamp_s;
+  const int n = static_cast<int>(w.spheres.size());
+  const int here = std::clamp(static_cast<int>(std::lround(frame.trajectory_index)), 0, n - 1);
+  std::ostringstream why;
+  // The view: every frame the tracker placed, where the plan has the target's centre in view.
+  if (!fallback && here >= w.approach_states && w.sees_center[here]) {
+    const PinholeCamera& K = robot_.camera();
+    const auto uv = K.project(T_world_camera.inverse() * w.box.center);
+    const bool seen = uv && K.in_image(*uv);
+    if (seen) {
+      w.lost_since_s = -1.0;
+    } else if (w.lost_since_s < 0) {
+      w.lost_since_s = t;
+    } else if (t - w.lost_since_s >= cfg_.view_lost_s) {
+      why << "the camera lost the target for " << t - w.lost_since_s << " s";
+      return why.str();
+    }
+  }
+  if (t - w.last_check_s < cfg_.replan_check_period_s) return "";
+  w.last_check_s = t;
+  // Newly mapped occupied space in the way of the rest of the plan (the planner's obstacles:
+  // above the floor's speckle), a voxel touching a sphere.
+  const double min_z = std::max(planner_.floor_clearance_m, cfg_.obstacle_min_height_m);
+  const double half_voxel = 0.5 * cfg_.obstacle_voxel_m;
+  const RobotModel& robot = robot_.kinematics()->robot();
+  int first_blocked = -1;
+  for (const Eigen::Vector3d& v : slam_.octomap().take_newly_occupied()) {
+    if (v.z() <= min_z) continue;
+    for (int i = here + 1; i < n; ++i) {
+      if ((v.head<2>() - w.chassis[i]).norm() > w.reach_m[i] + half_voxel) continue;
+      bool hit = false;
+      for (std::size_t k = 0; k < w.spheres[i].size() && !hit; ++k) {
+        hit = (v - w.spheres[i][k]).norm() < robot.spheres[k].radius_m + half_voxel;
+      }
+      if (hit) {
+        ++w.blocking_voxels;
+        if (first_blocked < 0 || i < first_blocked) first_blocked = i;
+        break;
+      }
+    }
+  }
+  if (first_blocked >= 0 && w.blocking_voxels >= cfg_.replan_blocking_voxels) {
+    why << "newly mapped occupied space blocks the plan " << first_blocked - here << " states ahead ("
+        << w.blocking_voxels << " voxels)";
+    return why.str();
+  }
+  // The target's cluster outgrew the plan's box.
+  double worst = 0.0;
+  for (const ObjectCluster& c : slam_.objects().clusters(cfg_.cluster_min_observations)) {
+    if (!w.box.footprint_contains(c.box.center, 0.0) && !c.box.footprint_contains(w.box.center, 0.0)) continue;
+    double out = 0.0;
+    for (const Eigen::Vector3d& p : c.box.corners()) out = std::max(out, w.box.signed_distance(p));
+    if (out > std::max(worst, cfg_.replan_growth_m)) {
+      worst = out;
+      w.grown = c.box;
+    }
+  }
+  if (w.grown) {
+    why << "the target's cluster outgrew the plan's box by " << worst << " m";
+    return why.str();
+  }
+  return "";
 }
 
 Eigen::Vector3d ActiveMapper::estimated_chassis() const {
@@ -211,7 +342,7 @@ Result<Execution> ActiveMapper::execute(const Trajectory& traj, const Eigen::Vec
                         [&](RobotFrame& f) { return on_frame(f, phase, round); });
 }
 
-Status ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, int round) {
+Result<FrameReply> ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, int round) {
   const SlamStep step = slam_.process(frame.rgbd, robot_.camera(), frame.T_world_camera_odom);
   ActiveFrame rec;
   rec.t_s = frame.rgbd.timestamp_s;
@@ -238,7 +369,11 @@ Status ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, int round) {
        << " map objects";
     say(os.str());
   }
-  return Status::ok();
+  if (watch_ && watch_->reason.empty()) {
+    watch_->reason = check_watch(frame, step.T_world_camera, rec.fallback);
+    if (!watch_->reason.empty()) return FrameReply::kStop;
+  }
+  return FrameReply::kContinue;
 }
 
 }  // namespace opo

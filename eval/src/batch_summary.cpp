@@ -114,6 +114,7 @@ Result<EvalRunRecord> parse_run_record(const json::Json& run, const json::Json* 
   r.plans.infeasible = count("plans_infeasible");
   r.plans.short_of_complete = std::max(0, r.plans.plans - r.plans.complete - r.plans.infeasible);
   r.plans.contacts = count("contacts");
+  r.plans.replans = count("replans");
   for (const EvalMetric& m : eval_metrics()) {
     auto v = json::get_number(*metrics, m.key, where + " metrics.json");
     if (!v) return v.status();
@@ -195,6 +196,7 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
     pc.infeasible += r.plans.infeasible;
     pc.short_of_complete += r.plans.short_of_complete;
     pc.contacts += r.plans.contacts;
+    pc.replans += r.plans.replans;
     for (const auto& [k, v] : r.metrics) {
       sums[j.method][k].first += v;
       ++sums[j.method][k].second;
@@ -258,7 +260,7 @@ json::Json summary_json(const EvalSummary& s) {
   j["plans"] = json::Json::object();
   for (const auto& [method, pc] : s.plans)
     j["plans"][method] = {{"plans", pc.plans}, {"complete", pc.complete}, {"infeasible_reported", pc.infeasible},
-                          {"short_of_complete", pc.short_of_complete}, {"stopped_by_contact", pc.contacts}};
+                          {"short_of_complete", pc.short_of_complete}, {"stopped_by_contact", pc.contacts}, {"replans", pc.replans}};
   j["runs_wall_time_s"] = s.wall_time_s;
   return j;
 }
@@ -355,6 +357,7 @@ std::string summary_markdown(const EvalSummary& s, const std::string& command, c
     row("incomplete, infeasibility reported", &EvalRunRecord::PlanCounts::infeasible);
     row("incomplete, optimiser short of complete (or baseline)", &EvalRunRecord::PlanCounts::short_of_complete);
     row("stopped by a contact", &EvalRunRecord::PlanCounts::contacts);
+    row("replans (stopped to plan again)", &EvalRunRecord::PlanCounts::replans);
   }
   if (!s.failures.empty()) {
     os << "\n## Failed runs\n\n| run | reason |\n|---|---|\n";

@@ -100,6 +100,7 @@ SimMetrics compute_sim_metrics(const Scene& scene, const SimRun& run) {
     m.planned += t.planned;
     m.plans_complete += t.planned && t.plan_complete;
     m.plans_infeasible += t.planned && t.plan_infeasible;
+    m.replans += t.replans;
   }
   int self = 0, complete = 0;
   for (const auto& f : run.frames) {
@@ -178,6 +179,7 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   j["plans"] = m.planned;
   j["plans_complete"] = m.plans_complete;  // by the plan's own verdict (Plan::complete)
   j["plans_infeasible"] = m.plans_infeasible;  // incomplete, with the infeasibility found
+  j["replans"] = m.replans;
   j["floor_contact_frames"] = m.floor_contact_frames;
   j["poses"] = m.true_poses ? "true" : "estimated";
   j["ate_rmse_m"] = m.ate_rmse_m;
@@ -199,6 +201,8 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
   for (const auto& t : run.targets) {
     json::Json ids = json::Json::array();
     for (const auto& id : t.truth_ids) ids.push_back(id);
+    json::Json reasons = json::Json::array();
+    for (const auto& r : t.replan_reasons) reasons.push_back(r);
     j["targets"].push_back({{"center", json::from_vector(t.cluster_box.center)},
                             {"extent", json::from_vector(t.cluster_box.extent)},
                             {"true_objects", ids},
@@ -207,6 +211,8 @@ json::Json sim_metrics_json(const SimMetrics& m, const SimRun& run) {
                             {"plan_complete", t.plan_complete},
                             {"incomplete_reason", t.incomplete_reason},
                             {"plan_infeasible", t.plan_infeasible},
+                            {"replans", t.replans},
+                            {"replan_reasons", reasons},
                             {"planning_time_s", t.planning_time_s},
                             {"execution_time_s", t.execution_time_s},
                             {"chassis_path_length_m", t.chassis_path_length_m},

@@ -186,6 +186,25 @@ int OccupancyMap::query(const Eigen::Vector3d& p) const {
   return tree.isNodeOccupied(n) ? 1 : 0;
 }
 
+void OccupancyMap::track_changes() const {
+  impl_->tree.enableChangeDetection(true);
+  impl_->tree.resetChangeDetection();
+}
+
+std::vector<Eigen::Vector3d> OccupancyMap::take_newly_occupied() const {
+  octomap::OcTree& tree = impl_->updated();
+  std::vector<Eigen::Vector3d> out;
+  for (auto it = tree.changedKeysBegin(), end = tree.changedKeysEnd(); it != end; ++it) {
+    const octomap::OcTreeNode* n = tree.search(it->first);
+    if (n && tree.isNodeOccupied(n)) {
+      const octomap::point3d p = tree.keyToCoord(it->first);
+      out.emplace_back(p.x(), p.y(), p.z());
+    }
+  }
+  tree.resetChangeDetection();
+  return out;
+}
+
 Status OccupancyMap::write(const std::string& path) const {
   const bool full = path.size() > 3 && path.substr(path.size() - 3) == ".ot";
   const std::string tmp = path + ".tmp" + (full ? ".ot" : ".bt");

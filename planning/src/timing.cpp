@@ -61,14 +61,22 @@ TimedTrajectory time_parameterize(const Kinematics& kin, const Trajectory& traj,
   return out;
 }
 
+double TimedTrajectory::index_at(double t) const {
+  if (t_s.size() < 2 || t <= 0.0) return 0.0;
+  if (t >= t_s.back()) return static_cast<double>(t_s.size() - 1);
+  const auto it = std::upper_bound(t_s.begin(), t_s.end(), t);
+  const int i = static_cast<int>(it - t_s.begin()) - 1;
+  const double span = t_s[i + 1] - t_s[i];
+  return i + (span > 0 ? (t - t_s[i]) / span : 0.0);
+}
+
 RobotConfig TimedTrajectory::config_at(const Trajectory& traj, double t) const {
   if (traj.states.empty()) return RobotConfig::Zero();
   if (t <= 0.0 || traj.size() == 1) return state_config(traj.states.front());
   if (t >= t_s.back()) return state_config(traj.states.back());
-  const auto it = std::upper_bound(t_s.begin(), t_s.end(), t);
-  const int i = static_cast<int>(it - t_s.begin()) - 1;
-  const double span = t_s[i + 1] - t_s[i];
-  const double a = span > 0 ? (t - t_s[i]) / span : 0.0;
+  const double x = index_at(t);
+  const int i = static_cast<int>(x);
+  const double a = x - i;
   return (1 - a) * state_config(traj.states[i]) + a * state_config(traj.states[i + 1]);
 }
 

@@ -64,6 +64,8 @@ SimRun assemble(const Scene& scene, const SimConfig& cfg, const ActiveRun& a, co
     rec.plan_complete = t.plan_complete;
     rec.incomplete_reason = t.incomplete_reason;
     rec.plan_infeasible = t.plan_infeasible;
+    rec.replans = t.replans;
+    rec.replan_reasons = t.replan_reasons;
     rec.planning_time_s = t.planning_time_s;
     rec.execution_time_s = t.execution_time_s;
     rec.chassis_path_length_m = t.chassis_path_length_m;

@@ -53,6 +53,7 @@ std::vector<ExecutedFrame> execute_plan(const Kinematics& kin, const Trajectory&
     f.config_true = timing.config_at(traj, t);
     f.T_world_camera_true = kin.camera_pose(f.config_true);
     f.twist = camera_twist_at(kin, traj, timing, t);
+    f.trajectory_index = timing.index_at(t);
     if (odom) odom->update(f.config_true.head<3>());
     f.config_odom = f.config_true;
     if (odom) f.config_odom.head<3>() = odom->pose();

@@ -163,6 +163,7 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
   clock_ += timing.execution_time_s;
   Execution out;
   out.execution_time_s = timing.execution_time_s;
+  std::size_t planned_frames = frames.size();  // frames of the trajectory itself (no backing off)
   if (cfg_.physics) {
     // The robot stops before the first frame that would go deeper into a wall or an object than
     // where it starts (a start already touching may back out); the frames after it never happen
@@ -176,6 +177,7 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
       out.contact_config = planned_config(k > 0 ? frames[k - 1].config_true : current_, planned_from);
       next_frame_t_ = frames[k].t_s;
       frames.resize(k);
+      planned_frames = k;
       odom_ = odom_before;
       for (const ExecutedFrame& ef : frames) odom_.update(ef.config_true.head<3>());
       clock_ = frames.empty() ? clock_before : frames.back().t_s;
@@ -194,6 +196,7 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
           const TimedTrajectory back_timing = time_parameterize(*kin_, back);
           std::vector<ExecutedFrame> more =
               execute_plan(*kin_, back, back_timing, clock_, &next_frame_t_, cfg_.executor, &odom_);
+          for (ExecutedFrame& ef : more) ef.trajectory_index = frames.back().trajectory_index;
           clock_ += back_timing.execution_time_s;
           frames.insert(frames.end(), more.begin(), more.end());
         }
@@ -204,7 +207,8 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
   }
   const double path_before = path_m_;
   const PinholeCamera& K = camera();
-  for (const ExecutedFrame& ef : frames) {
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const ExecutedFrame& ef = frames[i];
     path_m_ += (ef.config_true.head<2>() - current_.head<2>()).norm();
     current_ = ef.config_true;
     auto tic = Clock::now();
@@ -219,10 +223,26 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
     f.rgbd.T_world_camera = ef.T_world_camera_true;  // the known start; the pose itself when localised
     f.rgbd.instance_labels = instance_labels_;
     f.T_world_camera_odom = ef.T_world_camera_odom;
+    f.trajectory_index = ef.trajectory_index;
     truth_.push_back(truth_of(ef, st));
     ++out.frames;
     out.chassis_path_length_m = path_m_ - path_before;
-    if (Status s = on_frame(f); !s) return s;
+    auto reply = on_frame(f);
+    if (!reply) return reply.status();
+    if (*reply == FrameReply::kStop && i + 1 < frames.size()) {
+      // Stopped dead at this frame: what follows never happens, the odometry is replayed to here.
+      out.stopped = true;
+      if (i < planned_frames) {  // short of the contact: it does not happen
+        out.contact.clear();
+        out.contact_config.reset();
+      }
+      odom_ = odom_before;
+      for (std::size_t j = 0; j <= i; ++j) odom_.update(frames[j].config_true.head<3>());
+      clock_ = ef.t_s;
+      next_frame_t_ = ef.t_s + 1.0 / cfg_.executor.frame_rate_hz;
+      out.execution_time_s = clock_ - clock_before;
+      break;
+    }
   }
   return out;
 }

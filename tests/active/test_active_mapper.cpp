@@ -43,22 +43,32 @@ class FakeRobot : public Robot {
     for (std::size_t i = 0; i < traj.states.size(); i += kStride) executed.push_back(i);
     if (!executed.empty() && executed.back() + 1 != traj.states.size()) executed.push_back(traj.states.size() - 1);
     for (std::size_t i : executed) {
-      const RobotConfig q = state_config(traj.states[i]);
+      RobotConfig q = state_config(traj.states[i]);
+      if (executions.size() > 1) q[2] += yaw_offset_rad;  // the chassis does not follow the plan
       out.chassis_path_length_m += (q.head<2>() - current_.head<2>()).norm();
       current_ = q;
       RobotFrame f;
       f.rgbd = render(kin_->camera_pose(q), clock_);
       f.T_world_camera_odom = f.rgbd.T_world_camera;
+      f.trajectory_index = static_cast<double>(i);
       clock_ += 0.1;
       ++out.frames;
-      if (Status s = on_frame(f); !s) return s;
+      auto reply = on_frame(f);
+      if (!reply) return reply.status();
+      if (*reply == FrameReply::kStop) {
+        out.stopped = true;
+        break;
+      }
     }
     out.execution_time_s = 0.1 * out.frames;
+    ends.push_back(current_.head<3>());
     return out;
   }
 
   std::vector<Trajectory> executions;
   std::vector<Eigen::Vector3d> planned_from_;
+  std::vector<Eigen::Vector3d> ends;  // where each execution left the chassis
+  double yaw_offset_rad = 0.0;        // added to every executed yaw after the look-around
 
  private:
   static constexpr std::size_t kStride = 3;
@@ -165,6 +175,7 @@ TEST(ActiveMapper, LooksAroundThenObservesTheNearerClusterFirstAndStops) {
   EXPECT_LT(run->targets[1].cluster_box.center.x(), 0.0);  // the far box at x = -3.5
   const Eigen::Vector3d end_first = state_config(robot.executions[1].states.back()).head<3>();
   EXPECT_NEAR((robot.planned_from_[2] - end_first).norm(), 0.0, kPoseTol_m);  // localised: its own pose
+  for (const ActiveTarget& t : run->targets) EXPECT_EQ(t.replans, 0);  // followed exactly: nothing to replan
 
   // 3. Every frame went through the SLAM and the sink, in order, with its phase and round.
   EXPECT_EQ(static_cast<int>(run->frames.size()), sunk);
@@ -181,6 +192,51 @@ TEST(ActiveMapper, LooksAroundThenObservesTheNearerClusterFirstAndStops) {
   for (const auto& o : slam.objects().objects()) labels.push_back(o.label);
   EXPECT_NE(std::find(labels.begin(), labels.end(), "near_box"), labels.end());
   EXPECT_NE(std::find(labels.begin(), labels.end(), "far_box"), labels.end());
+}
+
+// A chassis that executes its plans turned a quarter turn away from them: the camera loses the
+// target, and the loop stops the plan and plans again from where the robot stands, at most
+// max_replans_per_target times per target.
+TEST(ActiveMapper, ReplansWhenTheCameraLosesTheTarget) {
+  auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
+  ASSERT_TRUE(model.is_ok()) << model.status().message();
+  const std::vector<Box> boxes = {{{1.7, -0.3, 0.0}, {2.3, 0.3, 0.8}, "near_box"}};
+  RobotConfig start = RobotConfig::Zero();
+  start[3] = 1.5707963;
+  start[6] = 0.3;
+  FakeRobot robot(*model, boxes, start);
+  robot.yaw_offset_rad = 1.5707963;
+  ObjectSlamConfig slam_cfg;
+  slam_cfg.track = false;
+  ObjectSlam slam(slam_cfg);
+  ActiveConfig cfg;
+  cfg.look_around_states = 37;
+  cfg.max_targets = 1;
+  cfg.replan = true;
+  cfg.max_replans_per_target = 2;
+  PlannerConfig planner;
+  planner.num_states = 120;
+  Workspace ws;
+  ws.min = Eigen::Vector3d(-6, -4, -0.2);
+  ws.max = Eigen::Vector3d(5, 4, 2.8);
+  ActiveMapper mapper(robot, slam, cfg, planner, ws);
+  auto run = mapper.run();
+  ASSERT_TRUE(run.is_ok()) << run.status().message();
+  ASSERT_EQ(run->targets.size(), 1u);
+  const ActiveTarget& t = run->targets[0];
+  EXPECT_TRUE(t.planned) << t.status;
+  EXPECT_EQ(t.replans, cfg.max_replans_per_target);
+  ASSERT_EQ(t.replan_reasons.size(), static_cast<std::size_t>(t.replans));
+  for (const std::string& r : t.replan_reasons) EXPECT_NE(r.find("lost the target"), std::string::npos) << r;
+  // The look-around, then one execution per plan: each replan from where the last one stopped,
+  // short of its end; the last plan runs to its end.
+  ASSERT_EQ(robot.executions.size(), 1u + 1u + static_cast<std::size_t>(cfg.max_replans_per_target));
+  for (std::size_t k = 2; k < robot.executions.size(); ++k) {
+    EXPECT_NEAR((robot.planned_from_[k] - robot.ends[k - 1]).norm(), 0.0, kPoseTol_m) << "plan " << k;
+    const RobotConfig planned_end = state_config(robot.executions[k - 1].states.back());
+    EXPECT_GT((planned_end.head<2>() - robot.ends[k - 1].head<2>()).norm(), 0.1) << "plan " << k - 1 << " ran to its end";
+  }
+  EXPECT_GT(t.frames, 0);
 }
 
 }  // namespace

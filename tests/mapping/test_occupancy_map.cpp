@@ -1,11 +1,15 @@
 #include "opo/mapping/occupancy_map.h"
 
 #include <gtest/gtest.h>
-
 #include <octomap/OcTree.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <sstream>
 
 #include "opo/datasets/tum.h"
@@ -94,6 +98,43 @@ TEST(OccupancyMap, FastInsertionEqualsStockOctoMap) {
       EXPECT_TRUE(fa == fb) << "max range " << max_range << ", far point " << far_point << ": .ot files differ ("
                             << fa.size() << " vs " << fb.size() << " bytes)";
     }
+  }
+}
+
+// take_newly_occupied() against the slow reference: the occupied centres after an insertion
+// that were not occupied before it.
+TEST(OccupancyMap, NewlyOccupiedVoxelsAreTheSetDifference) {
+  auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
+  ASSERT_TRUE(ds.is_ok());
+  OccupancyMapConfig cfg;
+  cfg.pixel_stride = 3;
+  OccupancyMap map(cfg);
+  auto insert = [&](std::size_t i) {
+    auto f = load_tum_frame(*ds, i);
+    ASSERT_TRUE(f.is_ok());
+    map.insert(depth_to_cloud(*f, ds->intrinsics), *f->T_world_camera);
+  };
+  auto keys = [&](const std::vector<Eigen::Vector3d>& centres) {
+    std::set<std::array<long, 3>> out;
+    for (const Eigen::Vector3d& c : centres)
+      out.insert({std::lround(std::floor(c.x() / cfg.resolution_m)), std::lround(std::floor(c.y() / cfg.resolution_m)),
+                  std::lround(std::floor(c.z() / cfg.resolution_m))});
+    return out;
+  };
+  insert(0);
+  map.track_changes();
+  EXPECT_TRUE(map.take_newly_occupied().empty());  // nothing inserted since
+  for (const std::size_t frame : {std::size_t{20}, std::size_t{40}, ds->frames.size() - 1}) {
+    const auto before = keys(map.occupied_centers());
+    insert(frame);
+    const auto after = keys(map.occupied_centers());
+    std::set<std::array<long, 3>> expected;
+    std::set_difference(after.begin(), after.end(), before.begin(), before.end(),
+                        std::inserter(expected, expected.end()));
+    const auto taken = keys(map.take_newly_occupied());
+    EXPECT_GT(expected.size(), 10u) << "frame " << frame << ": the test needs new occupied space";
+    EXPECT_EQ(taken, expected) << "frame " << frame;
+    EXPECT_TRUE(map.take_newly_occupied().empty());  // taken once
   }
 }
 

@@ -23,6 +23,10 @@ TEST(Timing, RespectsEverySpeedLimit) {
   t = time_parameterize(*kin, traj);
   EXPECT_NEAR(t.execution_time_s, 2.0, 1e-3);
   EXPECT_LT((t.config_at(traj, 1.0) - 0.5 * b).norm(), 1e-9);
+  // The state index reached: fractional between states, clamped at the ends.
+  EXPECT_DOUBLE_EQ(t.index_at(-1.0), 0.0);
+  EXPECT_NEAR(t.index_at(0.5), 0.25, 1e-9);
+  EXPECT_DOUBLE_EQ(t.index_at(9.0), 1.0);
 }
 
 TEST(Timing, TheTimeIsSplitByTheLimitThatSetIt) {

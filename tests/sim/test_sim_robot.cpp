@@ -37,7 +37,7 @@ Driven run(const Scene& sc, const Trajectory& t, bool physics, double back_off_m
   Driven d;
   auto e = robot.execute(t, sc.start, 0.0, [&](RobotFrame&) {
     ++d.frames;
-    return Status::ok();
+    return Result<FrameReply>(FrameReply::kContinue);
   });
   EXPECT_TRUE(e.is_ok()) << e.status().message();
   if (e) d.exec = *e;
@@ -76,16 +76,66 @@ TEST(SimPhysics, TheChassisStopsAtTheWall) {
   SimRobotConfig cfg;
   cfg.contact_back_off_m = 0.0;
   SimRobot robot(*sc, cfg);
-  ASSERT_TRUE(robot.execute(t, sc->start, 0.0, [](RobotFrame&) { return Status::ok(); }).is_ok());
+  ASSERT_TRUE(robot.execute(t, sc->start, 0.0, [](RobotFrame&) { return Result<FrameReply>(FrameReply::kContinue); }).is_ok());
   Trajectory back;
   RobotConfig a;
   a << robot.chassis_pose(), robot.joints();
   RobotConfig b = a;
   b[1] += 0.5;
   for (int i = 0; i < 10; ++i) back.states.push_back(make_state(a + (b - a) * (i / 9.0), RobotConfig::Zero()));
-  auto e = robot.execute(back, robot.chassis_pose(), 0.0, [](RobotFrame&) { return Status::ok(); });
+  auto e = robot.execute(back, robot.chassis_pose(), 0.0, [](RobotFrame&) { return Result<FrameReply>(FrameReply::kContinue); });
   ASSERT_TRUE(e.is_ok());
   EXPECT_TRUE(e->contact.empty());
+}
+
+// A stop request (FrameReply::kStop) takes effect at the frame it answers: what follows never
+// happens, and the next execution goes on from there in time and place.
+TEST(SimRobot, StopsWhereTheHandlerAsks) {
+  auto sc = load_scene(kScene);
+  ASSERT_TRUE(sc.is_ok()) << sc.status().message();
+  const Trajectory t = drive(*sc, sc->start.x() + 1.0, sc->start.y());  // 1 m along x, free
+  SimRobotConfig cfg;
+  SimRobot robot(*sc, cfg);
+  constexpr int kStopAt = 5;  // frames 0..5 happen
+  int frames = 0;
+  double last_index = -1.0, last_t = 0.0;
+  auto e = robot.execute(t, sc->start, 0.0, [&](RobotFrame& f) {
+    EXPECT_GE(f.trajectory_index, last_index);  // it moves forward along the states
+    last_index = f.trajectory_index;
+    last_t = f.rgbd.timestamp_s;
+    return Result<FrameReply>(frames++ == kStopAt ? FrameReply::kStop : FrameReply::kContinue);
+  });
+  ASSERT_TRUE(e.is_ok()) << e.status().message();
+  EXPECT_TRUE(e->stopped);
+  EXPECT_TRUE(e->contact.empty());
+  EXPECT_EQ(e->frames, kStopAt + 1);
+  EXPECT_EQ(frames, kStopAt + 1);
+  EXPECT_GT(last_index, 0.0);
+  EXPECT_LT(last_index, t.size() - 1.0);
+  // It stands at the stopping frame's configuration: the index's interpolated state.
+  const int i = static_cast<int>(last_index);
+  const double a = last_index - i;
+  const RobotConfig expected = (1 - a) * state_config(t.states[i]) + a * state_config(t.states[i + 1]);
+  constexpr double kPoseTolM = 1e-9;
+  EXPECT_NEAR((robot.chassis_pose() - expected.head<3>()).norm(), 0.0, kPoseTolM);
+  EXPECT_NEAR(e->chassis_path_length_m, expected.x() - sc->start.x(), kPoseTolM);
+  ASSERT_EQ(robot.truth().size(), static_cast<std::size_t>(kStopAt + 1));
+  // The next execution's first frame follows the last one by one frame period.
+  Trajectory on;
+  RobotConfig b;
+  b << robot.chassis_pose(), robot.joints();
+  RobotConfig c = b;
+  c[0] += 0.2;
+  for (int k = 0; k < 5; ++k) on.states.push_back(make_state(b + (c - b) * (k / 4.0), RobotConfig::Zero()));
+  double first_t = -1.0;
+  auto more = robot.execute(on, robot.chassis_pose(), 0.0, [&](RobotFrame& f) {
+    if (first_t < 0) first_t = f.rgbd.timestamp_s;
+    return Result<FrameReply>(FrameReply::kContinue);
+  });
+  ASSERT_TRUE(more.is_ok());
+  EXPECT_FALSE(more->stopped);
+  constexpr double kTimeTolS = 1e-9;
+  EXPECT_NEAR(first_t - last_t, 1.0 / cfg.executor.frame_rate_hz, kTimeTolS);
 }
 
 TEST(SimPhysics, TheChassisStopsAtTheBedAndTheArmAtItsBox) {

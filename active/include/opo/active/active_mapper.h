@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +37,20 @@ struct ActiveConfig {
   double workspace_margin_m = 0.5;           // distance field beyond the workspace's sides
   int cluster_min_observations = 2;          // objects shaping the clusters
   int min_observations_for_target = 3;       // a target has one object seen this often
+  // Replanning (the optimised method; the orbiting baseline runs as planned, as in the paper).
+  // While a plan executes the loop watches it, every replan_check_period_s of robot time, and
+  // stops it to plan again from where the robot is when: occupied space mapped since the plan
+  // (at least replan_blocking_voxels voxels) lies in the way of the rest of it; the target's
+  // cluster box has outgrown the box the plan was made for by replan_growth_m; or the camera has
+  // lost the target's centre for view_lost_s where the plan had it in view. At most
+  // max_replans_per_target times per target. Off by default: measured on the generated batch it
+  // did not yet pay (docs/results.md, planner changes).
+  bool replan = false;
+  double replan_check_period_s = 0.5;
+  int max_replans_per_target = 2;
+  int replan_blocking_voxels = 2;
+  double replan_growth_m = 0.2;
+  double view_lost_s = 1.0;
   Status validate() const;
 };
 void read_config(const yaml::Reader& r, ActiveConfig* c);
@@ -67,6 +82,10 @@ struct ActiveTarget {
   // Incomplete because the planner found no free pose that frames the object from some
   // directions (Plan::feasibility.infeasible()), not because the optimiser fell short.
   bool plan_infeasible = false;
+  // Plans made again from where the robot was, and why (ActiveConfig::replan). The verdict
+  // above is the last plan's; the times, path and frames are summed over all of them.
+  int replans = 0;
+  std::vector<std::string> replan_reasons;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };
@@ -92,6 +111,7 @@ class ActiveMapper {
 
   ActiveMapper(Robot& robot, ObjectSlam& slam, const ActiveConfig& config, const PlannerConfig& planner,
                const Workspace& workspace, Progress progress = nullptr, FrameSink sink = nullptr);
+  ~ActiveMapper();
 
   // Runs the whole loop; the SLAM's maps are finalised at the end.
   Result<ActiveRun> run();
@@ -110,7 +130,12 @@ class ActiveMapper {
   std::shared_ptr<const DistanceField> distance_field() const;
   Result<Execution> execute(const Trajectory& traj, const Eigen::Vector3d& planned_from, double min_duration_s,
                             ActivePhase phase, int round);
-  Status on_frame(RobotFrame& frame, ActivePhase phase, int round);
+  Result<FrameReply> on_frame(RobotFrame& frame, ActivePhase phase, int round);
+  // Watching the executing plan (ActiveConfig::replan): starts it, and checks one frame; a
+  // non-empty answer is why the plan must stop.
+  struct PlanWatch;
+  void watch(const Plan& plan, const GravityBox& box);
+  std::string check_watch(const RobotFrame& frame, const Eigen::Isometry3d& T_world_camera, bool fallback);
   void say(const std::string& line) const;
 
   Robot& robot_;
@@ -122,6 +147,7 @@ class ActiveMapper {
   FrameSink sink_;
   ActiveRun run_;
   std::vector<GravityBox> explored_;
+  std::unique_ptr<PlanWatch> watch_;  // while an observation plan executes and may be replanned
 };
 
 }  // namespace opo

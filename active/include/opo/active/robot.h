@@ -23,10 +23,16 @@ namespace opo {
 struct RobotFrame {
   RgbdFrame rgbd;  // self-filtered: the robot's own body is not in the depth
   std::optional<Eigen::Isometry3d> T_world_camera_odom;  // chassis odometry + arm encoders
+  // Where on the trajectory being executed the frame was captured: the state index, fractional
+  // between states (while backing off after a contact: where the contact happened).
+  double trajectory_index = 0.0;
 };
 
-// Called for every frame in capture order; a failing status stops the execution.
-using RobotFrameHandler = std::function<Status(RobotFrame& frame)>;
+// What the caller wants after a frame: go on, or stop where the robot is (to replan from there).
+enum class FrameReply { kContinue, kStop };
+
+// Called for every frame in capture order; a failing status stops the execution with that error.
+using RobotFrameHandler = std::function<Result<FrameReply>(RobotFrame& frame)>;
 
 struct Execution {
   double execution_time_s = 0.0;
@@ -38,6 +44,8 @@ struct Execution {
   // Where it touched: the configuration at the last free frame before the contact, in the frame
   // the trajectory was planned in (the robot may have backed off since).
   std::optional<RobotConfig> contact_config;
+  // The frame handler asked to stop (FrameReply::kStop): the robot stopped at that frame's pose.
+  bool stopped = false;
 };
 
 class Robot {
@@ -54,7 +62,8 @@ class Robot {
   virtual bool localised() const = 0;
   // Executes `trajectory`, planned from the chassis pose `planned_from` (the robot follows it
   // relative to where it is), time-parameterised within the robot's limits and taking at least
-  // min_duration_s, and calls on_frame for every frame captured on the way.
+  // min_duration_s, and calls on_frame for every frame captured on the way. A stop request takes
+  // effect at once (the simulator stops dead; a real robot brakes within its limits).
   virtual Result<Execution> execute(const Trajectory& trajectory, const Eigen::Vector3d& planned_from,
                                     double min_duration_s, const RobotFrameHandler& on_frame) = 0;
 };

@@ -32,9 +32,10 @@ struct EvalRunRecord {
   std::map<std::string, int> fallback_causes;  // metrics.json tracking_fallback_causes, when present
   // The run's observation plans by the planner's own verdict (metrics.json targets): complete,
   // incomplete with an infeasibility reported, incomplete because the optimiser fell short; and
-  // those the robot stopped short of their end at a contact.
+  // those the robot stopped short of their end at a contact; and the replans (not plans above:
+  // a target's plans count once, by the last one's verdict).
   struct PlanCounts {
-    int plans = 0, complete = 0, infeasible = 0, short_of_complete = 0, contacts = 0;
+    int plans = 0, complete = 0, infeasible = 0, short_of_complete = 0, contacts = 0, replans = 0;
   };
   PlanCounts plans;
   double wall_time_s = 0.0;

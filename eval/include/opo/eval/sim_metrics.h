@@ -48,6 +48,7 @@ struct SimMetrics {
   int contacts = 0;
   int planned = 0, plans_complete = 0;  // observation plans made, and those the planner found complete
   int plans_infeasible = 0;             // incomplete with an infeasibility the planner found
+  int replans = 0;                      // plans stopped and made again (ActiveConfig::replan)
   int floor_contact_frames = 0;  // an arm sphere or the camera through the floor
   bool true_poses = true;
   // Odometry-only camera trajectory against the truth (what tracking has to improve on).

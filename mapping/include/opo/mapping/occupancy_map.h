@@ -39,6 +39,13 @@ class OccupancyMap {
   // 1 occupied, 0 free, -1 unknown.
   int query(const Eigen::Vector3d& p_world) const;
 
+  // Change tracking, for one consumer (the active loop watching a plan): after
+  // track_changes(), take_newly_occupied() returns the centres of the voxels that turned
+  // occupied since the previous take (or since track_changes) and starts over. It is the
+  // observer's state, not the map's, so both are const.
+  void track_changes() const;
+  std::vector<Eigen::Vector3d> take_newly_occupied() const;
+
   // Binary .bt (occupancy only) or full .ot; written atomically.
   Status write(const std::string& path) const;
 

@@ -27,6 +27,8 @@ struct TimedTrajectory {
   TimeByLimit time_by_limit_s{};
   // Configuration at executed time t (linear interpolation between states).
   RobotConfig config_at(const Trajectory& traj, double t) const;
+  // The state index reached at executed time t, fractional between states.
+  double index_at(double t) const;
 };
 
 TimedTrajectory time_parameterize(const Kinematics& kin, const Trajectory& traj,

@@ -65,6 +65,8 @@ struct SimTargetRecord {
   bool plan_complete = false;          // ActiveTarget::plan_complete
   std::string incomplete_reason;
   bool plan_infeasible = false;        // ActiveTarget::plan_infeasible
+  int replans = 0;                     // ActiveTarget::replans, and why
+  std::vector<std::string> replan_reasons;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
 };

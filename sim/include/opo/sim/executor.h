@@ -46,6 +46,7 @@ struct ExecutedFrame {
   Eigen::Isometry3d T_world_camera_true = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_camera_odom = Eigen::Isometry3d::Identity();
   CameraTwist twist;           // camera velocity in the camera frame
+  double trajectory_index = 0.0;  // the state index reached (TimedTrajectory::index_at)
 };
 
 // Frames while executing `traj` from absolute time t_start: one at every multiple of the frame
