@@ -212,7 +212,6 @@ TEST(ActiveMapper, ReplansWhenTheCameraLosesTheTarget) {
   ActiveConfig cfg;
   cfg.look_around_states = 37;
   cfg.max_targets = 1;
-  cfg.replan = true;
   cfg.max_replans_per_target = 2;
   PlannerConfig planner;
   planner.num_states = 120;

@@ -43,9 +43,8 @@ struct ActiveConfig {
   // (at least replan_blocking_voxels voxels) lies in the way of the rest of it; the target's
   // cluster box has outgrown the box the plan was made for by replan_growth_m; or the camera has
   // lost the target's centre for view_lost_s where the plan had it in view. At most
-  // max_replans_per_target times per target. Off by default: measured on the generated batch it
-  // did not yet pay (docs/results.md, planner changes).
-  bool replan = false;
+  // max_replans_per_target times per target (docs/results.md, planner changes: the measurement).
+  bool replan = true;
   double replan_check_period_s = 0.5;
   int max_replans_per_target = 2;
   int replan_blocking_voxels = 2;
