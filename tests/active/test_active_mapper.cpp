@@ -132,25 +132,43 @@ class FakeRobot : public Robot {
   double clock_ = 0.0;
 };
 
+// The shared setup: the arm's look posture at the origin, a shorter plan, the room's box, and
+// mapping with the poses the frames bring.
+RobotConfig look_start() {
+  RobotConfig start = RobotConfig::Zero();
+  start[3] = 1.5707963;
+  start[6] = 0.3;
+  return start;
+}
+PlannerConfig quick_planner() {
+  PlannerConfig planner;
+  planner.num_states = 120;
+  return planner;
+}
+Workspace test_workspace() {
+  Workspace ws;
+  ws.min = Eigen::Vector3d(-6, -4, -0.2);
+  ws.max = Eigen::Vector3d(5, 4, 2.8);
+  return ws;
+}
+ObjectSlamConfig given_poses() {
+  ObjectSlamConfig c;
+  c.track = false;  // the frames bring their poses
+  return c;
+}
+
 TEST(ActiveMapper, LooksAroundThenObservesTheNearerClusterFirstAndStops) {
   auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
   ASSERT_TRUE(model.is_ok()) << model.status().message();
   const std::vector<Box> boxes = {{{1.7, -0.3, 0.0}, {2.3, 0.3, 0.8}, "near_box"},
                                   {{-3.8, -0.3, 0.0}, {-3.2, 0.3, 0.8}, "far_box"}};
-  RobotConfig start = RobotConfig::Zero();
-  start[3] = 1.5707963;
-  start[6] = 0.3;
+  const RobotConfig start = look_start();
   FakeRobot robot(*model, boxes, start);
-  ObjectSlamConfig slam_cfg;
-  slam_cfg.track = false;  // the frames bring their poses
-  ObjectSlam slam(slam_cfg);
+  ObjectSlam slam(given_poses());
   ActiveConfig cfg;
   cfg.look_around_states = 37;
-  PlannerConfig planner;
-  planner.num_states = 120;
-  Workspace ws;
-  ws.min = Eigen::Vector3d(-6, -4, -0.2);
-  ws.max = Eigen::Vector3d(5, 4, 2.8);
+  const PlannerConfig planner = quick_planner();
+  const Workspace ws = test_workspace();
   int sunk = 0;
   ActiveMapper mapper(robot, slam, cfg, planner, ws, nullptr, [&](const RgbdFrame&, const ActiveFrame&) {
     ++sunk;
@@ -201,23 +219,16 @@ TEST(ActiveMapper, ReplansWhenTheCameraLosesTheTarget) {
   auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
   ASSERT_TRUE(model.is_ok()) << model.status().message();
   const std::vector<Box> boxes = {{{1.7, -0.3, 0.0}, {2.3, 0.3, 0.8}, "near_box"}};
-  RobotConfig start = RobotConfig::Zero();
-  start[3] = 1.5707963;
-  start[6] = 0.3;
+  const RobotConfig start = look_start();
   FakeRobot robot(*model, boxes, start);
   robot.yaw_offset_rad = 1.5707963;
-  ObjectSlamConfig slam_cfg;
-  slam_cfg.track = false;
-  ObjectSlam slam(slam_cfg);
+  ObjectSlam slam(given_poses());
   ActiveConfig cfg;
   cfg.look_around_states = 37;
   cfg.max_targets = 1;
   cfg.max_replans_per_target = 2;
-  PlannerConfig planner;
-  planner.num_states = 120;
-  Workspace ws;
-  ws.min = Eigen::Vector3d(-6, -4, -0.2);
-  ws.max = Eigen::Vector3d(5, 4, 2.8);
+  const PlannerConfig planner = quick_planner();
+  const Workspace ws = test_workspace();
   ActiveMapper mapper(robot, slam, cfg, planner, ws);
   auto run = mapper.run();
   ASSERT_TRUE(run.is_ok()) << run.status().message();
