@@ -17,6 +17,7 @@
 #include "opo/sim/closed_loop.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/scene.h"
+#include "opo/sim/scene_generator.h"
 #include "opo/sim/sensor.h"
 #include "support/presets.h"
 #include "support/test_camera.h"
@@ -45,13 +46,17 @@ constexpr double kCabinetAteTol = 0.05;   // m, the issue's bound on the real ke
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
 
+Scene scene_file(const std::string& path) {
+  auto s = load_scene(path);
+  if (!s) throw std::runtime_error(s.status().message());
+  return *s;
+}
 struct Room {
   Scene scene;
   Renderer renderer;
-  explicit Room(const std::string& path = std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml") {
-    auto s = load_scene(path);
-    if (!s) throw std::runtime_error(s.status().message());
-    scene = *s;
+  explicit Room(const std::string& path = std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml")
+      : Room(scene_file(path)) {}
+  explicit Room(Scene s) : scene(std::move(s)) {
     renderer.add_mesh(scene.room_mesh(), 0);
     for (std::size_t k = 0; k < scene.objects.size(); ++k)
       renderer.add_mesh(scene.objects[k].mesh_world, static_cast<std::uint16_t>(k + 1));
@@ -175,9 +180,10 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   test::record("summary", "planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
 }
 
-// The look-around's camera path in the bedroom at yaw (chassis turning in place), with its twist.
-std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w) {
-  const Eigen::Vector2d c0 = room().scene.start.head<2>();
+// The look-around's camera path at yaw (chassis turning in place at the scene's start), with its
+// twist.
+std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w, const Room& in = room()) {
+  const Eigen::Vector2d c0 = in.scene.start.head<2>();
   const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
   const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
   CameraTwist tw;
@@ -205,6 +211,61 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   }
   EXPECT_LT((est.translation() - T.translation()).norm(), kTurnDriftTransTol);
   EXPECT_LT(rot_deg(est, T), kTurnDriftRotTol);
+}
+
+// generated:16 (opo scene generate --seed 16): an L-shaped room turned 8.1 deg off the world's
+// axes, the robot starting in a corner 2.9 m from two walls.
+Room& off_axes_room() {
+  static Room r([] {
+    const std::string robot = std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml";
+    auto yaml = generate_scene_yaml(16, SceneGeneratorConfig{}, OPO_DATASETS_DIR, robot);
+    if (!yaml) throw std::runtime_error(yaml.status().message());
+    auto s = parse_scene(*yaml, "generated:16", OPO_DATASETS_DIR);
+    if (!s) throw std::runtime_error(s.status().message());
+    return *s;
+  }());
+  return r;
+}
+
+struct LookAround {
+  double worst_deg = 0, final_m = 0;
+  int yaw_frames = 0, position_frames = 0;
+};
+LookAround look_around_off_axes(const TrackerConfig& cfg) {
+  const double w = 2 * M_PI / 30.0, yaw0 = off_axes_room().scene.start.z();
+  Tracker tracker(cfg);
+  LookAround out;
+  Eigen::Isometry3d T, est;
+  for (int i = 0; i < 120; ++i) {  // the first 12 s: two walls, then a short piece leaving the view
+    const auto [Ti, tw] = turning_camera(yaw0 + w * 0.1 * i, w, off_axes_room());
+    T = Ti;
+    RgbdFrame f = apply_sensor_model(off_axes_room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
+                                     static_cast<std::uint64_t>(i), 0.1 * i);
+    const TrackResult r = tracker.track(f, kinect(), T, T);
+    EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
+    est = r.T_world_camera;
+    out.worst_deg = std::max(out.worst_deg, rot_deg(est, T));
+  }
+  out.final_m = (est.translation() - T.translation()).norm();
+  out.yaw_frames = tracker.manhattan_frames();
+  out.position_frames = tracker.wall_position_frames();
+  return out;
+}
+
+TEST(Tracker, StructuralReferencesHoldAnExactOdometryInARoomOffTheAxes) {
+  // The look-around in the corner of a room off the world's axes, exact odometry: the structural
+  // references must not pull the estimate away from it. A short piece of wall seen obliquely
+  // fitted its direction up to a degree off (the depth noise along the rays turned the line);
+  // the axes set from such a piece, or a yaw measured on one, pulled the estimate after it.
+  const LookAround off = look_around_off_axes(test::odometry_tracking());
+  const LookAround on = look_around_off_axes(test::sim_preset().slam.tracking);
+  test::record("summary", "look-around in generated:16, exact odometry: worst rotation error / final position error "
+               "without the structural references %.3f deg / %.4f m, with %.3f deg / %.4f m (%d frames measured by "
+               "the walls' directions, %d by their offsets)\n", off.worst_deg, off.final_m, on.worst_deg, on.final_m,
+               on.yaw_frames, on.position_frames);
+  EXPECT_GT(on.yaw_frames, 40);
+  EXPECT_LT(on.worst_deg, std::max(off.worst_deg, kTurnDriftRotTol));
+  EXPECT_LT(on.final_m, kWallExactTol);
 }
 
 // The look-around's turn with odometry whose yaw creeps 0.017 deg per frame about the chassis'

@@ -13,10 +13,16 @@ namespace {
 constexpr double kWallMargin = 0.3;     // m: a wall's points reach at most this beyond the extent
 constexpr double kExtentRange = 7.0;    // m: points further than this are too noisy for the extent
 constexpr double kExtentQuantile = 0.005;
-// Points along a horizontal line, accumulated for a total least-squares fit.
+// Points along a horizontal line, accumulated for a total least-squares fit. A depth error dz
+// moves a point along its ray by dz * (ra, rc) (the point over its depth), so the scatter holds
+// the noise's covariance sigma^2 r r^T: seen obliquely (r with a component along the line) its cross term
+// turns the principal direction, by about sigma^2 sin 2phi / (2 x the variance along), a degree
+// for a metre of wall seen at 60 deg from 3.5 m. The direction is taken from the scatter less
+// that covariance (errors in variables with the noise model's covariance).
 struct LineFit {
   double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0, sn = 0;
-  void add(double along, double across, double sigma, double normal) {
+  double naa = 0, ncc = 0, nac = 0;  // the noise's covariance, summed
+  void add(double along, double across, double sigma, double normal, double ra, double rc) {
     n += 1;
     sa += along;
     sc += across;
@@ -25,14 +31,25 @@ struct LineFit {
     sac += along * across;
     s2 += sigma * sigma;
     sn += normal;
+    naa += sigma * sigma * ra * ra;
+    ncc += sigma * sigma * rc * rc;
+    nac += sigma * sigma * ra * rc;
   }
-  // Total least squares: centroid, the principal direction's angle against the "along" axis,
-  // the variance along and the variance across the line.
+  // Total least squares: centroid, the principal direction's angle against the "along" axis
+  // (the noise's covariance removed), the variance along and the variance across the line (the
+  // points' scatter, noise included).
   void fit(double* ma, double* mc, double* theta, double* along2, double* perp2) const {
     *ma = sa / n;
     *mc = sc / n;
     const double caa = saa / n - *ma * *ma, ccc = scc / n - *mc * *mc, cac = sac / n - *ma * *mc;
-    *theta = 0.5 * std::atan2(2.0 * cac, caa - ccc);
+    // The noise's level from the scatter across the line (a plane's is the noise alone), so a
+    // noise model off by a factor removes the right share: the across variance over the
+    // model's across the line of the plain fit.
+    const double t0 = 0.5 * std::atan2(2.0 * cac, caa - ccc), s0 = std::sin(t0), c0 = std::cos(t0);
+    const double across_scatter = s0 * s0 * caa + c0 * c0 * ccc - 2.0 * s0 * c0 * cac;
+    const double across_model = (s0 * s0 * naa + c0 * c0 * ncc - 2.0 * s0 * c0 * nac) / n;
+    const double k = across_model > 0 ? across_scatter / across_model / n : 0.0;
+    *theta = 0.5 * std::atan2(2.0 * (cac - k * nac), (caa - k * naa) - (ccc - k * ncc));
     const double root = std::sqrt(0.25 * (caa - ccc) * (caa - ccc) + cac * cac);
     *along2 = 0.5 * (caa + ccc) + root;
     *perp2 = std::max(0.0, 0.5 * (caa + ccc) - root);
@@ -80,6 +97,7 @@ constexpr double kWindow = 3.0;       // x a point's depth noise sigma: its dist
 // A point of a vertical surface near one of the axes, in the reference's axes.
 struct AxisPoint {
   float along, across, sigma, normal;
+  float ra, rc;  // the point's shift along and across per metre of depth
   int axis;
 };
 struct Line {
@@ -103,10 +121,11 @@ std::vector<AxisPoint> axis_points(const std::vector<SourcePoint>& src, const Ei
     const int axis = std::abs(n.x()) >= axis_cos ? 0 : std::abs(n.y()) >= axis_cos ? 1 : -1;
     if (axis < 0) continue;
     const Eigen::Vector3f p = A * s.p + t;
+    const Eigen::Vector3f r = A * s.p / s.p.z();  // the point per metre of depth
     const float sigma = static_cast<float>(cfg.noise_floor_m + cfg.noise_coeff_per_m * s.p.z() * s.p.z());
-    pts.push_back({p(1 - axis), p(axis), sigma, n(axis), axis});
+    pts.push_back({p(1 - axis), p(axis), sigma, n(axis), r(1 - axis), r(axis), axis});
     const std::int64_t bin = static_cast<std::int64_t>(std::floor(p(axis) / kPlaneBin));
-    (*bins)[bin * 2 + axis].add(p(1 - axis), p(axis), sigma, n(axis));
+    (*bins)[bin * 2 + axis].add(p(1 - axis), p(axis), sigma, n(axis), r(1 - axis), r(axis));
   }
   return pts;
 }
@@ -148,7 +167,7 @@ std::vector<LineFit> plane_groups(const std::vector<AxisPoint>& pts, const std::
         best_d = d;
       }
     }
-    if (best >= 0) groups[best].add(q.along, q.across, q.sigma, q.normal);
+    if (best >= 0) groups[best].add(q.along, q.across, q.sigma, q.normal, q.ra, q.rc);
   }
   return groups;
 }
