@@ -349,6 +349,7 @@ Result<FrameReply> ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, 
   rec.phase = phase;
   rec.round = round;
   rec.T_world_camera = step.T_world_camera;
+  rec.T_world_camera_odom = frame.T_world_camera_odom;
   rec.fallback = step.status == SlamFrameStatus::kFallback;
   if (step.tracking) {
     rec.tracking_status = track_status_name(step.tracking->status);
@@ -358,7 +359,6 @@ Result<FrameReply> ActiveMapper::on_frame(RobotFrame& frame, ActivePhase phase, 
   }
   if (rec.fallback && slam_.counters().fallbacks <= 5)
     say("  tracking fell back at t = " + std::to_string(rec.t_s) + " s: " + rec.tracking_failure);
-  frame.rgbd.T_world_camera = step.T_world_camera;
   if (sink_) {
     if (Status s = sink_(frame.rgbd, rec); !s) return s;
   }

@@ -110,7 +110,8 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
                                           : "geometric segmentation",
                      "; poses from ",
                      o.use_groundtruth ? "groundtruth.txt" : ds->has_groundtruth ? "the tracker (first frame at its ground-truth pose)"
-                                                                                 : "the tracker (first frame: level camera at the origin)"));
+                                                                                 : "the tracker (first frame: level camera at the origin)",
+                     !o.use_groundtruth && ds->has_odometry ? ", odometry.txt its prior" : ""));
 
   auto mapped = map_recording(*ds, mcfg, [](std::size_t i, std::size_t n, double fps) {
     log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));

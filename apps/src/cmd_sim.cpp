@@ -85,7 +85,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
       if (o.save_frames) {
         writer = std::make_unique<TumWriter>((fs::path(o.out) / plan_method_name(m) / "frames").string(),
                                              scene->robot.camera.intrinsics);
-        sink = [&writer](const RgbdFrame& f) { return writer->add(f); };
+        sink = [&writer](const RgbdFrame& f, const std::optional<Eigen::Isometry3d>& odom) { return writer->add(f, odom); };
       }
       auto run = run_closed_loop(*scene, cfg, progress, sink);
       if (run && writer) {

@@ -106,6 +106,27 @@ struct StampedDetections {
   std::vector<Detection2d> d;
 };
 
+// A TUM trajectory file (groundtruth.txt, odometry.txt); none when the file does not exist.
+Result<std::vector<StampedPose>> read_poses(const std::string& path) {
+  std::vector<StampedPose> poses;
+  if (!fs::exists(path)) return poses;
+  auto rows = read_rows(path);
+  if (!rows) return rows.status();
+  for (const Row& r : *rows) {
+    if (r.cols.size() != 8) {
+      return line_error(path, r.line, "expected 8 columns (t tx ty tz qx qy qz qw), got " + std::to_string(r.cols.size()));
+    }
+    double v[8];
+    for (int k = 0; k < 8; ++k)
+      if (!to_double(r.cols[k], &v[k])) return line_error(path, r.line, "column " + std::to_string(k + 1) + " '" + r.cols[k] + "' is not a number");
+    auto q = quaternion_from_xyzw(v[4], v[5], v[6], v[7]);
+    if (!q) return line_error(path, r.line, q.status().message());
+    if (!poses.empty() && !(v[0] > poses.back().t)) return line_error(path, r.line, "timestamp is not after the previous one");
+    poses.push_back({v[0], make_pose(Eigen::Vector3d(v[1], v[2], v[3]), *q)});
+  }
+  return poses;
+}
+
 }  // namespace
 
 Result<PinholeCamera> tum_preset(const std::string& name) {
@@ -115,6 +136,7 @@ Result<PinholeCamera> tum_preset(const std::string& name) {
   if (name == "kinect") return PinholeCamera{525.0, 525.0, 319.5, 239.5, 640, 480};
   return Status::invalid_argument("unknown intrinsics preset '" + name + "' (tum1|tum2|tum3|kinect)");
 }
+
 
 Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& opt) {
   if (!fs::is_directory(dir)) return Status::not_found("dataset folder '" + dir + "' does not exist");
@@ -150,25 +172,12 @@ Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& op
   if (!rgb) return rgb.status();
   auto depth = read_index((fs::path(dir) / "depth.txt").string());
   if (!depth) return depth.status();
-  std::vector<StampedPose> poses;
-  const std::string gt_path = (fs::path(dir) / "groundtruth.txt").string();
-  if (fs::exists(gt_path)) {
-    auto rows = read_rows(gt_path);
-    if (!rows) return rows.status();
-    for (const Row& r : *rows) {
-      if (r.cols.size() != 8) {
-        return line_error(gt_path, r.line, "expected 8 columns (t tx ty tz qx qy qz qw), got " + std::to_string(r.cols.size()));
-      }
-      double v[8];
-      for (int k = 0; k < 8; ++k)
-        if (!to_double(r.cols[k], &v[k])) return line_error(gt_path, r.line, "column " + std::to_string(k + 1) + " '" + r.cols[k] + "' is not a number");
-      auto q = quaternion_from_xyzw(v[4], v[5], v[6], v[7]);
-      if (!q) return line_error(gt_path, r.line, q.status().message());
-      if (!poses.empty() && !(v[0] > poses.back().t)) return line_error(gt_path, r.line, "timestamp is not after the previous one");
-      poses.push_back({v[0], make_pose(Eigen::Vector3d(v[1], v[2], v[3]), *q)});
-    }
-    ds.has_groundtruth = !poses.empty();
-  }
+  auto poses = read_poses((fs::path(dir) / "groundtruth.txt").string());
+  if (!poses) return poses.status();
+  ds.has_groundtruth = !poses->empty();
+  auto odometry = read_poses((fs::path(dir) / "odometry.txt").string());
+  if (!odometry) return odometry.status();
+  ds.has_odometry = !odometry->empty();
   std::vector<StampedDetections> dets;
   const std::string det_path = (fs::path(dir) / "detections_2d.txt").string();
   if (fs::exists(det_path)) {
@@ -209,7 +218,8 @@ Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& op
     f.timestamp_s = c.t;
     f.rgb_path = rgb_path;
     f.depth_path = depth_path;
-    if (const StampedPose* p = nearest(poses, c.t, opt.max_time_difference_s)) f.T_world_camera = p->T;
+    if (const StampedPose* p = nearest(*poses, c.t, opt.max_time_difference_s)) f.T_world_camera = p->T;
+    if (const StampedPose* p = nearest(*odometry, c.t, opt.max_time_difference_s)) f.odometry_T_world_camera = p->T;
     if (const StampedDetections* dd = nearest(dets, c.t, opt.max_time_difference_s)) f.detections = dd->d;
     const fs::path mask = fs::path(ds.root) / "masks" / (c.value.substr(c.value.find('/') + 1));
     const fs::path mask_png = fs::path(mask).replace_extension(".png");
@@ -289,9 +299,11 @@ TumWriter::TumWriter(std::string dir, const PinholeCamera& K, double depth_scale
     : dir_(std::move(dir)), K_(K), scale_(depth_scale),
       rgb_txt_("# color images\n# timestamp filename\n"),
       depth_txt_("# depth maps, 16-bit PNG\n# timestamp filename\n"),
-      gt_txt_("# ground truth camera poses, camera-to-world\n# timestamp tx ty tz qx qy qz qw\n") {}
+      gt_txt_("# ground truth camera poses, camera-to-world\n# timestamp tx ty tz qx qy qz qw\n"),
+      odom_txt_("# odometry camera poses (chassis odometry and arm encoders), camera-to-world in the odometry's "
+                "frame\n# timestamp tx ty tz qx qy qz qw\n") {}
 
-Status TumWriter::add(const RgbdFrame& f) {
+Status TumWriter::add(const RgbdFrame& f, const std::optional<Eigen::Isometry3d>& odometry) {
   if (!dirs_ready_) {
     std::error_code ec;
     for (const char* sub : {"rgb", "depth", "masks"}) fs::create_directories(fs::path(dir_) / sub, ec);
@@ -327,12 +339,20 @@ Status TumWriter::add(const RgbdFrame& f) {
     cv::imencode(".png", m, png);
     if (Status s = write_file_atomic((fs::path(dir_) / "masks" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
   }
+  auto pose_line = [&](const Eigen::Isometry3d& T) {
+    const Eigen::Quaterniond q(T.linear());
+    const Eigen::Vector3d t = T.translation();
+    std::snprintf(buf, sizeof(buf), "%s %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamp.c_str(), t.x(), t.y(), t.z(), q.x(),
+                  q.y(), q.z(), q.w());
+    return std::string(buf);
+  };
   if (f.T_world_camera) {
     any_pose_ = true;
-    const Eigen::Quaterniond q(f.T_world_camera->linear());
-    const Eigen::Vector3d t = f.T_world_camera->translation();
-    std::snprintf(buf, sizeof(buf), "%s %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", stamp.c_str(), t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    gt_txt_ += buf;
+    gt_txt_ += pose_line(*f.T_world_camera);
+  }
+  if (odometry) {
+    any_odometry_ = true;
+    odom_txt_ += pose_line(*odometry);
   }
   ++count_;
   return Status::ok();
@@ -353,6 +373,9 @@ Status TumWriter::finish() {
   if (Status s = write_file_atomic((fs::path(dir_) / "rgb.txt").string(), rgb_txt_); !s) return s;
   if (any_pose_) {
     if (Status s = write_file_atomic((fs::path(dir_) / "groundtruth.txt").string(), gt_txt_); !s) return s;
+  }
+  if (any_odometry_) {
+    if (Status s = write_file_atomic((fs::path(dir_) / "odometry.txt").string(), odom_txt_); !s) return s;
   }
   return Status::ok();
 }

@@ -28,6 +28,10 @@ json::Json recording_tracking_json(const TumDataset& ds, const RecordingRun& run
   json::Json tracking = {{"frames", run.tracking.size()},
                          {"fallback_frames", slam.counters().fallbacks},
                          {"tracking_ms_per_frame", slam.counters().ms_tracking / std::max<double>(1, run.tracking.size())},
+                         {"odometry", ds.has_odometry},
+                         {"odometry_only_frames", slam.counters().odometry_only},
+                         {"structural_yaw_frames", slam.counters().structural_yaw},
+                         {"wall_position_frames", slam.counters().wall_position},
                          {"per_frame", per_frame_json(run.tracking, stamps)}};
   if (!ds.has_groundtruth) return tracking;
   std::vector<double> gt_t;
@@ -51,6 +55,16 @@ json::Json recording_tracking_json(const TumDataset& ds, const RecordingRun& run
   tracking["ate_pairs"] = ate->pairs;
   tracking["rpe_1s_trans_rmse_m"] = rpe.trans_rmse_m;
   tracking["rpe_1s_rot_rmse_deg"] = rpe.rot_rmse_deg;
+  if (ds.has_odometry) {  // the odometry alone, for what tracking adds
+    std::vector<double> od_t;
+    std::vector<Eigen::Isometry3d> od;
+    for (const auto& f : ds.frames)
+      if (f.odometry_T_world_camera) {
+        od_t.push_back(f.timestamp_s);
+        od.push_back(*f.odometry_T_world_camera);
+      }
+    if (auto odo = absolute_trajectory_error(gt_t, gt, od_t, od)) tracking["odometry_ate_rmse_m"] = odo->rmse_m;
+  }
   return tracking;
 }
 

@@ -163,7 +163,7 @@ Result<SimRun> run_closed_loop(const Scene& full_scene, const SimConfig& config,
   ActiveMapper::Progress say;
   if (progress) say = [&](const std::string& line) { progress(prefix + line); };
   ActiveMapper::FrameSink frame_sink;
-  if (sink) frame_sink = [&](const RgbdFrame& f, const ActiveFrame&) { return sink(f); };
+  if (sink) frame_sink = [&](const RgbdFrame& f, const ActiveFrame& rec) { return sink(f, rec.T_world_camera_odom); };
   Workspace ws;
   ws.min = Eigen::Vector3d(scene.room_min.x(), scene.room_min.y(), -0.2);
   ws.max = Eigen::Vector3d(scene.room_max.x(), scene.room_max.y(), scene.wall_height_m + 0.3);

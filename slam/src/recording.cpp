@@ -17,7 +17,7 @@ Result<RecordingRun> map_recording(const TumDataset& ds, ObjectSlamConfig config
     auto frame = load_tum_frame(ds, i);
     if (!frame) return Status(StatusCode::kInternal, frame.status().message());
     run.ms_load += std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-    SlamStep step = run.slam->process(*frame, ds.intrinsics);
+    SlamStep step = run.slam->process(*frame, ds.intrinsics, ds.frames[i].odometry_T_world_camera);
     if (step.tracking) run.tracking.push_back(std::move(*step.tracking));
     if (progress) {
       const double s = std::chrono::duration<double>(Clock::now() - t0).count();

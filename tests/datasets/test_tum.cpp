@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "opo/core/geometry.h"
+
 namespace opo {
 namespace {
 
@@ -157,6 +159,34 @@ TEST(Tum, WriterRoundTrip) {
   EXPECT_EQ(f0->instance_mask[1000], 7);
   ASSERT_TRUE(f0->T_world_camera.has_value());
   EXPECT_LT((f0->T_world_camera->translation() - frames[0].T_world_camera->translation()).norm(), 1e-6);
+}
+
+TEST(Tum, OdometryRoundTripAndMalformedOdometryNamesItsLine) {
+  // A robot's recording: odometry.txt next to the ground truth, each frame's odometry pose by
+  // its timestamp; frames the writer got none for have none.
+  auto ds = open_tum_dataset(kCabinet);
+  ASSERT_TRUE(ds.is_ok());
+  EXPECT_FALSE(ds->has_odometry);
+  const fs::path out = fs::path(::testing::TempDir()) / "tum_odometry";
+  fs::remove_all(out);
+  const Eigen::Isometry3d odom = make_pose(Eigen::Vector3d(0.5, -0.25, 1.1), Eigen::Matrix3d(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())));
+  TumWriter w(out.string(), ds->intrinsics, ds->depth_scale);
+  ASSERT_TRUE(w.add(load_tum_frame(*ds, 0).value(), odom).is_ok());
+  ASSERT_TRUE(w.add(load_tum_frame(*ds, 1).value()).is_ok());
+  ASSERT_TRUE(w.finish().is_ok());
+  auto back = open_tum_dataset(out.string());
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  EXPECT_TRUE(back->has_odometry);
+  ASSERT_EQ(back->frames.size(), 2u);
+  ASSERT_TRUE(back->frames[0].odometry_T_world_camera.has_value());
+  EXPECT_LT((back->frames[0].odometry_T_world_camera->translation() - odom.translation()).norm(), 1e-6);
+  EXPECT_LT(rotation_angle_between(back->frames[0].odometry_T_world_camera->linear(), odom.linear()), 1e-6);
+  EXPECT_FALSE(back->frames[1].odometry_T_world_camera.has_value());
+
+  replace_line(out / "odometry.txt", 3, "1341841278.8427 0.5 -0.25 nan-ish 0 0 0 1");
+  auto bad = open_tum_dataset(out.string());
+  ASSERT_FALSE(bad.is_ok());
+  EXPECT_NE(bad.status().message().find("odometry.txt:3: column 4"), std::string::npos) << bad.status().message();
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "support/presets.h"
 #include "support/test_camera.h"
 #include "support/record.h"
+#include "support/rendered_room.h"
 
 namespace opo {
 namespace {
@@ -46,33 +47,7 @@ constexpr double kCabinetAteTol = 0.05;   // m, the issue's bound on the real ke
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
 
-Scene scene_file(const std::string& path) {
-  auto s = load_scene(path);
-  if (!s) throw std::runtime_error(s.status().message());
-  return *s;
-}
-struct Room {
-  Scene scene;
-  Renderer renderer;
-  explicit Room(const std::string& path = std::string(OPO_DATASETS_DIR) + "/scenes/bedroom.yaml")
-      : Room(scene_file(path)) {}
-  explicit Room(Scene s) : scene(std::move(s)) {
-    renderer.add_mesh(scene.room_mesh(), 0);
-    for (std::size_t k = 0; k < scene.objects.size(); ++k)
-      renderer.add_mesh(scene.objects[k].mesh_world, static_cast<std::uint16_t>(k + 1));
-    renderer.commit();
-  }
-  RgbdFrame frame(const Eigen::Isometry3d& T, double t, bool noisy, int seed = 0) const {
-    SensorModelConfig c;
-    if (!noisy) {
-      c.noise_coeff_per_m = 0.0;
-      c.dropout_cos = 0.0;
-    }
-    RgbdFrame f = apply_sensor_model(renderer.render(kinect(), T), kinect(), CameraTwist{}, c, seed, t);
-    f.timestamp_s = t;
-    return f;
-  }
-};
+using test::Room;
 
 Room& room() {
   static Room r;

@@ -62,6 +62,7 @@ struct ActiveFrame {
   ActivePhase phase = ActivePhase::kLookAround;
   int round = -1;  // observation round, -1 during the look-around
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();  // the pose mapped with
+  std::optional<Eigen::Isometry3d> T_world_camera_odom;  // the robot's odometry, when it has one
   bool fallback = false;  // the tracker could not place the frame: not mapped
   // true_pose | initialised | tracked | odometry_only | fallback, why it fell back, valid points
   std::string tracking_status = "true_pose";

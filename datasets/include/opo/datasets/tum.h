@@ -1,5 +1,7 @@
 // TUM RGB-D layout: rgb.txt, depth.txt, optional groundtruth.txt (camera-to-world,
-// "t tx ty tz qx qy qz qw"), optional detections_2d.txt ("t x_min y_min width height score
+// "t tx ty tz qx qy qz qw"), optional odometry.txt (the robot's odometry camera poses in its own
+// world frame, the same format: chassis odometry and arm encoders through the robot model; a
+// tracker takes its motion between frames as the prior), optional detections_2d.txt ("t x_min y_min width height score
 // [label]"), optional masks/<t>.png (16-bit instance ids), intrinsics from camera.yaml next to
 // the data or a preset (tum1 | tum2 | tum3 | kinect). Every malformed line is reported with
 // file and line; missing images skip their frame with a warning and are counted.
@@ -26,6 +28,7 @@ struct TumFrameRef {
   double timestamp_s = 0.0;
   std::string rgb_path, depth_path, mask_path;  // absolute; mask empty when none
   std::optional<Eigen::Isometry3d> T_world_camera;
+  std::optional<Eigen::Isometry3d> odometry_T_world_camera;  // odometry.txt
   std::vector<Detection2d> detections;
 };
 
@@ -37,6 +40,7 @@ struct TumDataset {
   int skipped_frames = 0;            // missing images or no depth within tolerance
   std::vector<std::string> warnings;
   bool has_groundtruth = false;
+  bool has_odometry = false;    // odometry.txt present
   bool has_detections = false;  // detections_2d.txt present
 };
 
@@ -46,7 +50,7 @@ Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& op
 Result<RgbdFrame> load_tum_frame(const TumDataset& dataset, std::size_t index);
 
 // Writes frames in the same layout (rgb/, depth/, masks/, the index files, camera.yaml,
-// groundtruth.txt when poses are present). Each file is written atomically.
+// groundtruth.txt when poses are present, odometry.txt when odometry is given). Each file is written atomically.
 // Trajectory text in the TUM format ("t tx ty tz qx qy qz qw" per line, '#' header lines), as
 // evo_ape/evo_rpe read it.
 std::string format_tum_trajectory(const std::vector<double>& timestamps_s,
@@ -57,7 +61,7 @@ std::string format_tum_trajectory(const std::vector<double>& timestamps_s,
 class TumWriter {
  public:
   TumWriter(std::string dir, const PinholeCamera& intrinsics, double depth_scale = 5000.0);
-  Status add(const RgbdFrame& frame);
+  Status add(const RgbdFrame& frame, const std::optional<Eigen::Isometry3d>& odometry_T_world_camera = std::nullopt);
   Status finish();
   std::size_t frames() const { return count_; }
 
@@ -65,8 +69,8 @@ class TumWriter {
   std::string dir_;
   PinholeCamera K_;
   double scale_;
-  std::string rgb_txt_, depth_txt_, gt_txt_;
-  bool any_pose_ = false, dirs_ready_ = false;
+  std::string rgb_txt_, depth_txt_, gt_txt_, odom_txt_;
+  bool any_pose_ = false, any_odometry_ = false, dirs_ready_ = false;
   std::size_t count_ = 0;
 };
 

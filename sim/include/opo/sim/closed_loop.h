@@ -98,7 +98,8 @@ struct SimTrajectories {
 SimTrajectories sim_trajectories(const SimRun& run);
 
 // Called for every frame (after mapping it) with the sensed frame, its pose the one mapped with.
-using SimFrameSink = std::function<Status(const RgbdFrame& frame)>;
+using SimFrameSink =
+    std::function<Status(const RgbdFrame& frame, const std::optional<Eigen::Isometry3d>& odometry_T_world_camera)>;
 // Progress: a short human-readable line per event.
 using SimProgress = std::function<void(const std::string& line)>;
 

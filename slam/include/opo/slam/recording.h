@@ -17,8 +17,8 @@ struct RecordingRun {
   double ms_load = 0, total_s = 0;
 };
 
-// Maps the dataset frame by frame: tracked when config.track (the first frame at its
-// ground-truth pose when it has one, so the map shares the motion-capture world frame with
+// Maps the dataset frame by frame: tracked when config.track (with the recording's odometry as
+// the prior when it has odometry.txt; the first frame at its ground-truth pose when it has one, so the map shares the motion-capture world frame with
 // gravity along -z; otherwise a level camera at the origin), else with the ground-truth poses
 // (frames without one are skipped and counted). With 2-D detections in the dataset, a frame
 // without any has no objects. A corrupt image stops the run with its message.
