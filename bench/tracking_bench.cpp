@@ -90,7 +90,7 @@ void run(benchmark::State& state, const Sequence& seq, bool map) {
   opo::TrackerConfig tc;
   if (seq.odometry.front()) {
     opo::SimConfig sim;
-    if (!opo::load_config_file(std::string(OPO_SOURCE_DIR) + "/config/sim.yaml", &sim)) std::abort();
+    if (!opo::load_config_file(std::string(OPO_SOURCE_DIR) + "/config/wheeled_robot.yaml", &sim)) std::abort();
     tc = sim.slam.tracking;
     tc.manhattan_sigma_rad = 0.0;
     tc.wall_position = false;

@@ -1,5 +1,7 @@
 #include "sim_job.h"
 
+#include <vector>
+
 #include "commands.h"
 #include "map_outputs.h"
 #include "opo/core/io.h"
@@ -37,11 +39,14 @@ Result<Scene> load_sim_scene(const std::string& name, const std::string& flag, s
 }
 
 Result<SimConfig> load_sim_config(bool quick, const std::string& user_file) {
-  auto preset = load_run_config("sim.yaml", "");
+  // The simulated robot's tracking is a wheeled robot's with odometry, the rest the simulator's.
+  auto preset = load_run_config("wheeled_robot.yaml", "");
   if (!preset) return preset;
   SimConfig c = *preset;
-  if (quick) {
-    auto q = find_preset("sim_quick.yaml");
+  std::vector<std::string> over = {"sim.yaml"};
+  if (quick) over.push_back("sim_quick.yaml");
+  for (const std::string& name : over) {
+    auto q = find_preset(name);
     if (!q) return q.status();
     if (Status s = load_config_file(*q, &c); !s) return s;
   }

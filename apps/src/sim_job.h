@@ -16,8 +16,8 @@ namespace opo::apps {
 // `flag` names the option in errors. *source, when given, receives the file read or the name.
 Result<Scene> load_sim_scene(const std::string& name, const std::string& flag, std::string* source = nullptr);
 
-// The simulator's preset (config/sim.yaml), the quick preset over it when `quick`
-// (config/sim_quick.yaml), then the user's file (when not empty).
+// The simulator's preset (config/wheeled_robot.yaml's tracking, then config/sim.yaml), the quick
+// preset over it when `quick` (config/sim_quick.yaml), then the user's file (when not empty).
 Result<SimConfig> load_sim_config(bool quick, const std::string& user_file);
 
 // `base` for one method and seed: the sensor noise's and the odometry drift's random streams

@@ -5,11 +5,15 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "opo/apps/cli.h"
+#include "opo/core/geometry.h"
 #include "opo/core/json.h"
 #include "opo/planning/distance_field.h"
 #include "opo/sim/closed_loop.h"
+#include "support/record.h"
+#include "support/rendered_room.h"
 
 namespace opo {
 namespace {
@@ -17,6 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kCabinet = std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet";
 constexpr double kMaxExtentChange = 0.10;  // over the last half of the sequence
+constexpr double kCabinetAteTol = 0.015;    // m, the tracking issue's bound on the real keyframes
 
 TEST(OfflineMapper, CabinetIsOneDominantStableObject) {
   auto ds = open_tum_dataset(kCabinet);
@@ -86,8 +91,77 @@ TEST(OfflineMapper, TracksWithoutGroundTruthPosesAndReportsTheAte) {
   ASSERT_TRUE(j.is_ok()) << j.status().message();
   EXPECT_EQ((*j)["per_frame"].size(), 58u);
   EXPECT_EQ((*j)["fallback_frames"].get<int>(), 0);
-  EXPECT_LT((*j)["ate_rmse_m"].get<double>(), 0.05);  // the bound
+  EXPECT_LT((*j)["ate_rmse_m"].get<double>(), kCabinetAteTol);
   EXPECT_TRUE(fs::exists(out / "trajectory.tum"));
+}
+
+// The last pose of a TUM trajectory file.
+Eigen::Isometry3d last_tum_pose(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') last = line;
+  std::istringstream is(last);
+  double t, x, y, z, qx, qy, qz, qw;
+  if (!(is >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) throw std::runtime_error("no pose in " + file.string());
+  return make_pose(Eigen::Vector3d(x, y, z), Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix());
+}
+
+TEST(OfflineMapper, ARobotsRecordingWithOdometryTracksWithTheWheeledPreset) {
+  // A wheeled robot's recording: the look-around turn in the bedroom (the camera 0.3 m off the
+  // chassis' centre, 1.1 m up), its odometry's yaw creeping 0.017 deg per frame about the
+  // chassis, written in the TUM layout with odometry.txt. opo map with config/wheeled_robot.yaml
+  // tracks it with the odometry as the prior and the walls as the yaw reference, which holds
+  // the yaw the odometry loses; the recordings' preset has no structural reference.
+  constexpr int kFrames = 80;
+  constexpr double kTurnRate = 2 * M_PI / 30.0, kYawCreep = 0.0003;  // rad/s, rad per frame
+  constexpr double kDriftShareLeft = 0.25;  // of the odometry's final yaw error, with the walls
+  const test::Room room;
+  const Eigen::Vector3d centre(room.scene.start.x(), room.scene.start.y(), 0.0);
+  const fs::path dir = fs::path(::testing::TempDir()) / "robot_recording";
+  fs::remove_all(dir);
+  TumWriter writer(dir.string(), test::kinect());
+  Eigen::Isometry3d T, odom;
+  for (int i = 0; i < kFrames; ++i) {
+    const double yaw = room.scene.start.z() + kTurnRate * 0.1 * i;
+    const Eigen::Vector3d eye = centre + Eigen::Vector3d(0.3 * std::cos(yaw), 0.3 * std::sin(yaw), 1.1);
+    T = test::look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
+    CameraTwist tw;
+    tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, kTurnRate);
+    tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * kTurnRate * std::sin(yaw), 0.3 * kTurnRate * std::cos(yaw), 0);
+    RgbdFrame f = room.frame(T, 0.1 * i, true, i, tw);
+    f.T_world_camera = T;
+    const Eigen::Matrix3d Rd = so3_exp({0, 0, kYawCreep * i});
+    odom = make_pose(centre - Rd * centre, Rd) * T;
+    ASSERT_TRUE(writer.add(f, odom).is_ok());
+  }
+  ASSERT_TRUE(writer.finish().is_ok());
+  auto final_yaw_error_deg = [&](const std::string& name, const std::vector<std::string>& extra, json::Json* tracking) {
+    std::ostringstream o, e;
+    const fs::path out = fs::path(::testing::TempDir()) / name;
+    fs::remove_all(out);
+    std::vector<std::string> args = {"map", "--dataset", dir.string(), "--out", out.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    EXPECT_EQ(apps::run_cli(args, o, e), 0) << e.str();
+    auto j = json::load_file((out / "tracking.json").string());
+    if (!j) throw std::runtime_error(j.status().message());
+    *tracking = *j;
+    return rotation_angle_between(last_tum_pose(out / "trajectory.tum").linear(), T.linear()) * 180.0 / M_PI;
+  };
+  json::Json wheeled, plain;
+  const double wheeled_deg =
+      final_yaw_error_deg("robot_wheeled", {"--config", std::string(OPO_SOURCE_DIR) + "/config/wheeled_robot.yaml"}, &wheeled);
+  const double plain_deg = final_yaw_error_deg("robot_plain", {}, &plain);
+  const double odometry_deg = rotation_angle_between(odom.linear(), T.linear()) * 180.0 / M_PI;
+  test::record("summary", "robot recording, %d frames turning with the odometry's yaw creeping: final rotation error "
+               "of the odometry %.3f deg, opo map with config/wheeled_robot.yaml %.3f deg (%d frames of structural "
+               "yaw), with the recordings' preset %.3f deg\n", kFrames, odometry_deg, wheeled_deg,
+               wheeled["structural_yaw_frames"].get<int>(), plain_deg);
+  EXPECT_TRUE(wheeled["odometry"].get<bool>());
+  EXPECT_EQ(wheeled["fallback_frames"].get<int>(), 0);
+  EXPECT_GT(wheeled["structural_yaw_frames"].get<int>(), kFrames / 2);
+  EXPECT_EQ(plain["structural_yaw_frames"].get<int>(), 0);
+  EXPECT_LT(wheeled_deg, kDriftShareLeft * odometry_deg);
 }
 
 TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {

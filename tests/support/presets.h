@@ -11,8 +11,8 @@ namespace opo::test {
 
 inline SimConfig sim_preset() {
   SimConfig c;
-  if (Status s = load_config_file(std::string(OPO_SOURCE_DIR) + "/config/sim.yaml", &c); !s)
-    throw std::runtime_error(s.message());
+  for (const char* preset : {"/config/wheeled_robot.yaml", "/config/sim.yaml"})
+    if (Status s = load_config_file(std::string(OPO_SOURCE_DIR) + preset, &c); !s) throw std::runtime_error(s.message());
   return c;
 }
 

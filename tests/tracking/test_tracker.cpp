@@ -43,7 +43,7 @@ constexpr double kKalmanDriftShare = 0.25;   // of the drift left without: walls
 constexpr double kSidewaysDrift = 0.025;     // of the travel: the odometry's error in the drive
 constexpr double kWallDriftShare = 0.25;     // of the position drift left without the walls' offsets
 constexpr double kWallExactTol = 0.004;      // m: exact odometry (the ICP alone ends 4.7 mm off)
-constexpr double kCabinetAteTol = 0.05;   // m, the issue's bound on the real keyframes
+constexpr double kCabinetAteTol = 0.015;  // m, the tracking issue's bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
 constexpr double kSameTrackTol = 0.03;    // m, camera position: corrupted vs clean run
 
@@ -536,15 +536,17 @@ TEST(Tracker, OfflineMappingCountsFallbacksAndKeepsThemOutOfTheMap) {
   }
 }
 
-TEST(Tracker, TracksTheRealCabinetKeyframesWithinTheIssuesBound) {
+// The real TUM fr3/cabinet keyframes (about 0.7 s apart, no odometry) tracked from the first
+// motion-capture pose: the ATE against the rest.
+double cabinet_ate(const TrackerConfig& cfg) {
   auto ds = open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet");
-  ASSERT_TRUE(ds.is_ok());
-  Tracker tracker;
+  if (!ds) throw std::runtime_error(ds.status().message());
+  Tracker tracker(cfg);
   std::vector<double> t, gt_t;
   std::vector<Eigen::Isometry3d> est, gt;
   for (std::size_t i = 0; i < ds->frames.size(); ++i) {
     auto f = load_tum_frame(*ds, i);
-    ASSERT_TRUE(f.is_ok());
+    if (!f) throw std::runtime_error(f.status().message());
     const TrackResult r = tracker.track(*f, ds->intrinsics, std::nullopt, *ds->frames.front().T_world_camera);
     EXPECT_TRUE(r.ok()) << "keyframe " << i << ": " << r.failure;
     t.push_back(f->timestamp_s);
@@ -553,9 +555,20 @@ TEST(Tracker, TracksTheRealCabinetKeyframesWithinTheIssuesBound) {
     gt.push_back(*ds->frames[i].T_world_camera);
   }
   auto ate = absolute_trajectory_error(gt_t, gt, t, est);
-  ASSERT_TRUE(ate.is_ok());
+  if (!ate) throw std::runtime_error(ate.status().message());
   EXPECT_EQ(ate->pairs, static_cast<int>(ds->frames.size()));
-  EXPECT_LT(ate->rmse_m, kCabinetAteTol);
+  return ate->rmse_m;
+}
+
+TEST(Tracker, TracksTheRealCabinetKeyframesWithinTheIssuesBound) {
+  // The recordings' preset (the defaults), and without its photometric term: the cabinet's faces
+  // are planes a point-to-plane ICP slides along, its texture pins them.
+  TrackerConfig geometric;
+  geometric.photometric_weight = 0.0;
+  const double with_texture = cabinet_ate(TrackerConfig()), planes_only = cabinet_ate(geometric);
+  test::record("summary", "cabinet keyframes ATE: %.4f m, without the photometric term %.4f m\n", with_texture, planes_only);
+  EXPECT_LT(with_texture, kCabinetAteTol);
+  EXPECT_GT(planes_only, with_texture);
 }
 
 }  // namespace
