@@ -1,6 +1,7 @@
 #include "opo/core/yaml.h"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 
 namespace opo::yaml {
@@ -35,8 +36,13 @@ void Reader::expect_map(std::initializer_list<const char*> allowed) const {
 
 void Reader::expect_keys(const std::vector<std::string>& allowed) const {
   if (!node_.IsMap()) fail("expected a mapping of keys");
+  std::map<std::string, YAML::Mark> seen;  // a repeated key would be read as its first value
   for (const auto& kv : node_) {
     const std::string key = kv.first.as<std::string>();
+    if (const auto [it, fresh] = seen.emplace(key, kv.first.Mark()); !fresh) {
+      Reader(kv.first, file_, path_.empty() ? key : path_ + "." + key)
+          .fail("duplicate key '" + key + "' (first at line " + std::to_string(it->second.line + 1) + ")");
+    }
     bool ok = false;
     for (const std::string& a : allowed) ok = ok || key == a;
     if (!ok) {

@@ -117,7 +117,9 @@ TEST(Config, ErrorsNameFileLineColumnAndKey) {
                         Case{"gates: []\n", "toy.yaml:1:8: gates: needs at least one gate"},
                         Case{"inner: {count: 0}\n", "toy.yaml:1:16: inner.count: must be >= 1, got 0"},
                         Case{"parts:\n  - count: 2\n  - count: -1\n", "toy.yaml:3:12: parts[1].count: must be >= 1, got -1"},
-                        Case{"parts: {count: 2}\n", "toy.yaml:1:8: parts: expected a list"}}) {
+                        Case{"parts: {count: 2}\n", "toy.yaml:1:8: parts: expected a list"},
+                        Case{"gain: 0.2\nname: a\ngain: 0.3\n", "toy.yaml:3:1: gain: duplicate key 'gain' (first at line 1)"},
+                        Case{"inner:\n  count: 2\n  count: 3\n", "toy.yaml:3:3: inner.count: duplicate key 'count' (first at line 2)"}}) {
     const std::string e = error_of(k.yaml);
     EXPECT_NE(e.find(k.message), std::string::npos) << k.yaml << " -> " << e;
   }
