@@ -203,9 +203,9 @@ Command make_map_command() {
     sub->add_option("--config", o->config, "config YAML over the recordings' preset (config/tum_rgbd.yaml): its slam section (octomap, objects, tracking); every run's config_used.yaml is a complete example");
     sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
     sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")
-        ->check(CLI::PositiveNumber);
+        ->check(finite_positive());
     sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses instead of tracking the camera");
-    sub->add_option("--resolution", o->resolution, "OctoMap resolution (m), overrides the config (default 0.05)")->check(CLI::Range(0.01, 1.0));
+    sub->add_option("--resolution", o->resolution, "OctoMap resolution (m), overrides the config (default 0.05)")->check(finite_in(0.01, 1.0));
     sub->add_option("--pixel-stride", o->stride, "use every n-th pixel for the OctoMap, overrides the config (default 2)")->check(CLI::Range(1, 16));
     return sub;
   };

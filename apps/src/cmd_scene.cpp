@@ -40,7 +40,9 @@ Command make_scene_command() {
   c.setup = [o](CLI::App& app) {
     CLI::App* sub = app.add_subcommand("scene", "Simulator scenes");
     CLI::App* gen = sub->add_subcommand("generate", "Generate a valid scene from a seed (rooms at any angle, L-shapes, furniture clusters)");
-    gen->add_option("--seed", o->seed, "the scene's seed (the same seed gives the same file)")->required();
+    gen->add_option("--seed", o->seed, "the scene's seed (the same seed gives the same file)")
+        ->required()
+        ->check(non_negative_integer());
     gen->add_option("--config", o->config, "generator YAML: min_side_m, max_side_m, l_shape_probability, min_clusters, "
                                            "max_clusters, scale_jitter, max_attempts");
     gen->add_option("--out", o->out, "the scene YAML to write")->required();

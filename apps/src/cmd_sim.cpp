@@ -149,8 +149,9 @@ Command make_sim_command() {
     sub->add_option("--fidelity", o->fidelity, "full (default) or quick: config/sim_quick.yaml over the preset, for fast "
                     "iteration (half resolution, 5 Hz); its outputs say so")
         ->check(CLI::IsMember({"full", "quick"}));
-    sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default: the config's, 10)")->check(CLI::Range(0.5, 60.0));
-    sub->add_option("--seed", o->seed, "random seed of the sensor noise and odometry drift (default 1)");
+    sub->add_option("--frame-rate", o->frame_rate_hz, "camera frame rate in Hz (default: the config's, 10)")->check(finite_in(0.5, 60.0));
+    sub->add_option("--seed", o->seed, "random seed of the sensor noise and odometry drift (default 1)")
+        ->check(non_negative_integer());
     sub->add_flag("--save-frames", o->save_frames, "also write every frame in the TUM layout (OUT/<method>/frames/)");
     sub->add_flag("--true-poses", o->true_poses, "map with the true camera poses instead of the tracker's (slam.track: false)");
     sub->add_flag("--describe", o->describe, "print the scene's objects and true boxes and exit");

@@ -1,7 +1,11 @@
 #include "commands.h"
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <ostream>
+#include <sstream>
+#include <stdexcept>
 
 #include "opo/apps/cli.h"
 #include "opo/sim/scene_generator.h"
@@ -12,6 +16,50 @@ std::vector<Command> all_commands() { return {make_fk_command(), make_project_co
           make_segment_command(), make_map_command(), make_sim_command(), make_scene_command(), make_eval_command()}; }
 
 const char* const kOpoVersion = OPO_VERSION;
+
+namespace {
+std::optional<double> finite_number(const std::string& text) {
+  double v = 0.0;
+  std::size_t used = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+}  // namespace
+
+CLI::Validator finite_in(double lo, double hi) {
+  std::ostringstream range;
+  range << "a finite number in [" << lo << ", " << hi << "]";
+  const std::string want = range.str();
+  return CLI::Validator(
+      [lo, hi, want](std::string& text) -> std::string {
+        const std::optional<double> v = finite_number(text);
+        return v && *v >= lo && *v <= hi ? std::string() : "expected " + want + ", got '" + text + "'";
+      },
+      "FLOAT in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+}
+
+CLI::Validator finite_positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::optional<double> v = finite_number(text);
+        return v && *v > 0 ? std::string() : "expected a finite number > 0, got '" + text + "'";
+      },
+      "FLOAT > 0");
+}
+
+CLI::Validator non_negative_integer() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 19 && text.find_first_not_of("0123456789") == std::string::npos;
+        return digits ? std::string() : "expected a whole number >= 0 (at most 19 digits), got '" + text + "'";
+      },
+      "UINT");
+}
 
 Result<std::string> find_preset(const std::string& preset) {
   std::error_code ec;

@@ -32,6 +32,13 @@ Command make_eval_command();
 
 std::vector<Command> all_commands();
 
+// Flag checks with short messages: a finite number in [lo, hi] (NaN and inf rejected, which
+// CLI11's ranges let through), a finite number > 0, and a whole number >= 0 (CLI11 reads "-1"
+// into an unsigned as its wrap-around).
+CLI::Validator finite_in(double lo, double hi);
+CLI::Validator finite_positive();
+CLI::Validator non_negative_integer();
+
 // opo's version (CMake's project version), written into every config_used.yaml.
 extern const char* const kOpoVersion;
 

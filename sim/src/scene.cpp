@@ -139,6 +139,8 @@ Result<Scene> parse_scene(const std::string& text, const std::string& source, co
     const yaml::Reader room = r.child("room");
     read_room_outline(room, &sc);
     sc.wall_height_m = room.get_double("wall_height_m", 2.5);
+    if (!(sc.wall_height_m > 0 && sc.wall_height_m <= 100))
+      room.child("wall_height_m").fail("must be in (0, 100] m, got " + format_double(sc.wall_height_m));
     const yaml::Reader objs = r.child("objects");
     objs.expect_sequence(1);
     for (std::size_t i = 0; i < objs.size(); ++i) {

@@ -101,6 +101,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{{"project", "--camera", "0 0 -5 0 0 0 1", "--ellipsoid", "0 0 0 0 0 0 1 1 1 1"},
                 "--intrinsics is required"},
         BadArgs{{}, "A subcommand is required"},
+        BadArgs{{"map", "--dataset", "d", "--out", "o", "--resolution", "nan"}, "--resolution: expected a finite number in [0.01, 1], got 'nan'"},
+        BadArgs{{"map", "--dataset", "d", "--out", "o", "--depth-scale", "-3"}, "--depth-scale: expected a finite number > 0, got '-3'"},
+        BadArgs{{"sim", "--scene", "bedroom", "--seed", "-1"}, "--seed: expected a whole number >= 0 (at most 19 digits), got '-1'"},
         BadArgs{{"--log-level", "loud", "fk"}, "--log-level: unknown level 'loud'"}),
     [](const ::testing::TestParamInfo<BadArgs>& info) { return "case" + std::to_string(info.index); });
 

@@ -59,6 +59,7 @@ TEST(Scene, BadScenesNameTheProblem) {
   EXPECT_NE(error_for(with(bundled(), "scale: 1.0,", "scale: 1.0, colour: red,")).find("unknown key 'colour'"), std::string::npos);
   EXPECT_NE(error_for(with(bundled(), "xyz: [0.5, 0.0, 0.0]", "xyz: [2.5, 0.0, 0.0]")).find("reaches outside the room"), std::string::npos);
   EXPECT_NE(error_for(with(bundled(), "start: [-2.2, -1.8, -0.9]", "start: [0.5, 0.0, 0.0]")).find("inside object 'bed'"), std::string::npos);
+  EXPECT_NE(error_for(with(bundled(), "wall_height_m: 2.5", "wall_height_m: -2.5")).find("room.wall_height_m: must be in (0, 100] m, got -2.5"), std::string::npos);
   const std::string e = error_for(with(bundled(), "name: bed_only", "name: bed_only\nnmae: x"));
   EXPECT_NE(e.find(".test_scene.yaml:3:"), std::string::npos) << e;
 }
