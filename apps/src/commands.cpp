@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -29,27 +30,26 @@ std::optional<double> finite_number(const std::string& text) {
   if (used != text.size() || !std::isfinite(v)) return std::nullopt;
   return v;
 }
+// A finite number for which `ok` holds; the message says "expected <want>".
+CLI::Validator finite_where(std::function<bool(double)> ok, const std::string& want, const std::string& name) {
+  return CLI::Validator(
+      [ok = std::move(ok), want](std::string& text) -> std::string {
+        const std::optional<double> v = finite_number(text);
+        return v && ok(*v) ? std::string() : "expected " + want + ", got '" + text + "'";
+      },
+      name);
+}
 }  // namespace
 
 CLI::Validator finite_in(double lo, double hi) {
   std::ostringstream range;
-  range << "a finite number in [" << lo << ", " << hi << "]";
-  const std::string want = range.str();
-  return CLI::Validator(
-      [lo, hi, want](std::string& text) -> std::string {
-        const std::optional<double> v = finite_number(text);
-        return v && *v >= lo && *v <= hi ? std::string() : "expected " + want + ", got '" + text + "'";
-      },
-      "FLOAT in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
+  range << "[" << lo << ", " << hi << "]";
+  return finite_where([lo, hi](double v) { return v >= lo && v <= hi; }, "a finite number in " + range.str(),
+                      "FLOAT in " + range.str());
 }
 
 CLI::Validator finite_positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        const std::optional<double> v = finite_number(text);
-        return v && *v > 0 ? std::string() : "expected a finite number > 0, got '" + text + "'";
-      },
-      "FLOAT > 0");
+  return finite_where([](double v) { return v > 0; }, "a finite number > 0", "FLOAT > 0");
 }
 
 CLI::Validator non_negative_integer() {

@@ -137,7 +137,6 @@ Result<PinholeCamera> tum_preset(const std::string& name) {
   return Status::invalid_argument("unknown intrinsics preset '" + name + "' (tum1|tum2|tum3|kinect)");
 }
 
-
 Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& opt) {
   if (!fs::is_directory(dir)) return Status::not_found("dataset folder '" + dir + "' does not exist");
   TumDataset ds;

@@ -20,6 +20,16 @@ json::Json per_frame_json(const std::vector<TrackResult>& tracking, const std::v
   return frames;
 }
 
+// The recording's frames that have the pose `field` (ground truth, odometry): stamps and poses.
+void stamped_poses(const TumDataset& ds, std::optional<Eigen::Isometry3d> TumFrameRef::*field, std::vector<double>* t,
+                   std::vector<Eigen::Isometry3d>* poses) {
+  for (const TumFrameRef& f : ds.frames)
+    if (const auto& p = f.*field) {
+      t->push_back(f.timestamp_s);
+      poses->push_back(*p);
+    }
+}
+
 }  // namespace
 
 json::Json recording_tracking_json(const TumDataset& ds, const RecordingRun& run, std::string* warning) {
@@ -36,12 +46,7 @@ json::Json recording_tracking_json(const TumDataset& ds, const RecordingRun& run
   if (!ds.has_groundtruth) return tracking;
   std::vector<double> gt_t;
   std::vector<Eigen::Isometry3d> gt;
-  for (const auto& f : ds.frames) {
-    if (f.T_world_camera) {
-      gt_t.push_back(f.timestamp_s);
-      gt.push_back(*f.T_world_camera);
-    }
-  }
+  stamped_poses(ds, &TumFrameRef::T_world_camera, &gt_t, &gt);
   auto ate = absolute_trajectory_error(gt_t, gt, stamps, slam.trajectory());
   if (!ate) {
     if (warning) *warning = "no ATE: " + ate.status().message();
@@ -58,11 +63,7 @@ json::Json recording_tracking_json(const TumDataset& ds, const RecordingRun& run
   if (ds.has_odometry) {  // the odometry alone, for what tracking adds
     std::vector<double> od_t;
     std::vector<Eigen::Isometry3d> od;
-    for (const auto& f : ds.frames)
-      if (f.odometry_T_world_camera) {
-        od_t.push_back(f.timestamp_s);
-        od.push_back(*f.odometry_T_world_camera);
-      }
+    stamped_poses(ds, &TumFrameRef::odometry_T_world_camera, &od_t, &od);
     if (auto odo = absolute_trajectory_error(gt_t, gt, od_t, od)) tracking["odometry_ate_rmse_m"] = odo->rmse_m;
   }
   return tracking;

@@ -15,9 +15,9 @@ constexpr double kExtentRange = 7.0;    // m: points further than this are too n
 constexpr double kExtentQuantile = 0.005;
 // Points along a horizontal line, accumulated for a total least-squares fit. A depth error dz
 // moves a point along its ray by dz * (ra, rc) (the point over its depth), so the scatter holds
-// the noise's covariance sigma^2 r r^T: seen obliquely (r with a component along the line) its cross term
-// turns the principal direction, by about sigma^2 sin 2phi / (2 x the variance along), a degree
-// for a metre of wall seen at 60 deg from 3.5 m. The direction is taken from the scatter less
+// the noise's covariance sigma^2 r r^T: seen obliquely (r with a component along the line) its
+// cross term turns the principal direction by about sigma^2 sin 2phi / (2 x the variance along),
+// which matters for a short piece of wall far away. The direction is taken from the scatter less
 // that covariance (errors in variables with the noise model's covariance).
 struct LineFit {
   double n = 0, sa = 0, sc = 0, saa = 0, scc = 0, sac = 0, s2 = 0, sn = 0;
