@@ -123,12 +123,8 @@ TEST(OfflineMapper, ARobotsRecordingWithOdometryTracksWithTheWheeledPreset) {
   TumWriter writer(dir.string(), test::kinect());
   Eigen::Isometry3d T, odom;
   for (int i = 0; i < kFrames; ++i) {
-    const double yaw = room.scene.start.z() + kTurnRate * 0.1 * i;
-    const Eigen::Vector3d eye = centre + Eigen::Vector3d(0.3 * std::cos(yaw), 0.3 * std::sin(yaw), 1.1);
-    T = test::look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
-    CameraTwist tw;
-    tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, kTurnRate);
-    tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * kTurnRate * std::sin(yaw), 0.3 * kTurnRate * std::cos(yaw), 0);
+    const auto [Ti, tw] = test::turning_camera(room, room.scene.start.z() + kTurnRate * 0.1 * i, kTurnRate);
+    T = Ti;
     RgbdFrame f = room.frame(T, 0.1 * i, true, i, tw);
     f.T_world_camera = T;
     const Eigen::Matrix3d Rd = so3_exp({0, 0, kYawCreep * i});

@@ -2,6 +2,7 @@
 // that need real-looking frames with known poses (tracking, recordings).
 #pragma once
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -43,5 +44,17 @@ struct Room {
     return f;
   }
 };
+
+// The simulator's look-around in `room`: the chassis turning in place at the scene's start at w
+// rad/s, the camera 0.3 m off its centre and 1.1 m up, at yaw; the camera pose and its twist.
+inline std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(const Room& room, double yaw, double w) {
+  const Eigen::Vector2d c0 = room.scene.start.head<2>();
+  const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
+  const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
+  CameraTwist tw;
+  tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
+  tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
+  return {T, tw};
+}
 
 }  // namespace opo::test

@@ -155,16 +155,9 @@ TEST(Tracker, PlanarCorrectionKeepsHeightRollAndPitchOfTheOdometry) {
   test::record("summary", "planar correction: odometry %.4f m off, tracker %.4f m\n", odom_err, err);
 }
 
-// The look-around's camera path at yaw (chassis turning in place at the scene's start), with its
-// twist.
-std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w, const Room& in = room()) {
-  const Eigen::Vector2d c0 = in.scene.start.head<2>();
-  const Eigen::Vector3d eye(c0.x() + 0.3 * std::cos(yaw), c0.y() + 0.3 * std::sin(yaw), 1.1);
-  const Eigen::Isometry3d T = look_at(eye, eye + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), -0.3));
-  CameraTwist tw;
-  tw.angular_radps = T.linear().transpose() * Eigen::Vector3d(0, 0, w);
-  tw.linear_mps = T.linear().transpose() * Eigen::Vector3d(-0.3 * w * std::sin(yaw), 0.3 * w * std::cos(yaw), 0);
-  return {T, tw};
+// The look-around's camera path in the bedroom at yaw, with its twist.
+std::pair<Eigen::Isometry3d, CameraTwist> turning_camera(double yaw, double w) {
+  return test::turning_camera(room(), yaw, w);
 }
 
 TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
@@ -178,9 +171,7 @@ TEST(Tracker, TurnInPlaceWithMotionBlurAndExactOdometryDoesNotDrift) {
   for (int i = 0; i < 120; ++i) {
     const auto [Ti, tw] = turning_camera(w * 0.1 * i, w);
     T = Ti;
-    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
-                                     static_cast<std::uint64_t>(i), 0.1 * i);
-    const TrackResult r = tracker.track(f, kinect(), T, T);
+    const TrackResult r = tracker.track(room().frame(T, 0.1 * i, true, i, tw), kinect(), T, T);
     ASSERT_TRUE(r.ok()) << i << ": " << r.failure;
     est = r.T_world_camera;
   }
@@ -212,11 +203,9 @@ LookAround look_around_off_axes(const TrackerConfig& cfg) {
   LookAround out;
   Eigen::Isometry3d T, est;
   for (int i = 0; i < 120; ++i) {  // the first 12 s: two walls, then a short piece leaving the view
-    const auto [Ti, tw] = turning_camera(yaw0 + w * 0.1 * i, w, off_axes_room());
+    const auto [Ti, tw] = test::turning_camera(off_axes_room(), yaw0 + w * 0.1 * i, w);
     T = Ti;
-    RgbdFrame f = apply_sensor_model(off_axes_room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
-                                     static_cast<std::uint64_t>(i), 0.1 * i);
-    const TrackResult r = tracker.track(f, kinect(), T, T);
+    const TrackResult r = tracker.track(off_axes_room().frame(T, 0.1 * i, true, i, tw), kinect(), T, T);
     EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
     est = r.T_world_camera;
     out.worst_deg = std::max(out.worst_deg, rot_deg(est, T));
@@ -262,9 +251,7 @@ TurnResult turn_with_yaw_drift(const TrackerConfig& cfg) {
     const Eigen::Vector3d centre(c0.x(), c0.y(), 0.0);
     const Eigen::Matrix3d Rd = so3_exp({0, 0, drift_per_frame * i});
     const Eigen::Isometry3d drift = make_pose(centre - Rd * centre, Rd);
-    RgbdFrame f = apply_sensor_model(room().renderer.render(kinect(), T), kinect(), tw, SensorModelConfig{},
-                                     static_cast<std::uint64_t>(i), 0.1 * i);
-    const TrackResult r = tracker.track(f, kinect(), drift * T, T);
+    const TrackResult r = tracker.track(room().frame(T, 0.1 * i, true, i, tw), kinect(), drift * T, T);
     EXPECT_TRUE(r.ok()) << i << ": " << r.failure;
     est = r.T_world_camera;
     sq += rot_deg(est, T) * rot_deg(est, T);
