@@ -63,6 +63,7 @@ SimRobot::SimRobot(const Scene& scene, const SimRobotConfig& config)
     instance_labels_.push_back(scene.objects[k].label);
   }
   renderer_.commit();
+  collider_ = std::make_unique<MeshCollider>(scene);
   current_.head<3>() = scene.start;
   current_.tail<kNumJoints>() = scene.start_joints;
 }
@@ -95,30 +96,23 @@ RobotConfig SimRobot::planned_config(RobotConfig truth, const Eigen::Vector3d& p
   return truth;
 }
 
-namespace {
-// The chassis footprint disc's distance to an object's true box at floor level (m; < the
-// footprint radius: the chassis overlaps it).
-double chassis_to_object_m(const SceneObject& o, const Eigen::Vector2d& chassis_xy) {
-  return o.truth.signed_distance(Eigen::Vector3d(chassis_xy.x(), chassis_xy.y(), std::min(0.1, o.truth.center.z())));
-}
-}  // namespace
-
 SimTruthFrame SimRobot::truth_of(const ExecutedFrame& ef, const SensorStats& stats) const {
   SimTruthFrame t;
   t.config = ef.config_true;
   t.T_world_camera = ef.T_world_camera_true;
   t.T_world_camera_odom = ef.T_world_camera_odom;
   t.sensor = stats;
-  for (const auto& o : scene_.objects)
-    if (chassis_to_object_m(o, ef.config_true.head<2>()) < scene_.robot.chassis.footprint_radius_m) t.collision = true;
   const KinematicState ks = kin_->compute(ef.config_true);
+  for (std::size_t i = 0; i < scene_.robot.spheres.size() && !t.collision; ++i)
+    if (!scene_.robot.spheres[i].on_arm())
+      t.collision = collider_->nearest(ks.sphere_centers_world[i], scene_.robot.spheres[i].radius_m).has_value();
   t.floor_contact = ks.T_world_camera.translation().z() < 0.0;
   for (std::size_t i = 0; i < scene_.robot.spheres.size(); ++i)
     t.floor_contact = t.floor_contact || sphere_through_floor(scene_.robot.spheres[i], ks.sphere_centers_world[i]);
   return t;
 }
 
-SimContact sim_contact(const Scene& scene, const Kinematics& kin, const RobotConfig& c) {
+SimContact sim_contact(const Scene& scene, const MeshCollider& objects, const Kinematics& kin, const RobotConfig& c) {
   SimContact worst;
   auto consider = [&](double depth, const char* body, const std::string& what) {
     if (depth > worst.depth_m) worst = {depth, std::string(body) + " into " + what};
@@ -132,15 +126,15 @@ SimContact sim_contact(const Scene& scene, const Kinematics& kin, const RobotCon
   const double r = scene.robot.chassis.footprint_radius_m;
   const Eigen::Vector2d p = c.head<2>();
   if (walls) consider(r - wall_distance(p), "the chassis", "the wall");
-  for (const auto& o : scene.objects)
-    consider(r - chassis_to_object_m(o, p), "the chassis", "the " + o.label);
   const KinematicState ks = kin.compute(c);
   for (std::size_t i = 0; i < scene.robot.spheres.size(); ++i) {
     const AvoidanceSphere& sp = scene.robot.spheres[i];
-    if (!sp.on_arm()) continue;
     const Eigen::Vector3d& w = ks.sphere_centers_world[i];
-    if (walls && w.z() - sp.radius_m < scene.wall_height_m) consider(sp.radius_m - wall_distance(w.head<2>()), "the arm", "the wall");
-    for (const auto& o : scene.objects) consider(sp.radius_m - o.truth.signed_distance(w), "the arm", "the " + o.label);
+    const char* body = sp.on_arm() ? "the arm" : "the chassis";
+    if (walls && sp.on_arm() && w.z() - sp.radius_m < scene.wall_height_m)
+      consider(sp.radius_m - wall_distance(w.head<2>()), body, "the wall");
+    if (const auto hit = objects.nearest(w, sp.radius_m))
+      consider(sp.radius_m - hit->distance_m, body, "the " + scene.objects[static_cast<std::size_t>(hit->object)].label);
   }
   return worst;
 }
@@ -169,9 +163,9 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
     // where it starts (a start already touching may back out); the frames after it never happen
     // and the odometry is replayed up to it.
     constexpr double kContactToleranceM = 1e-3;
-    const double allowed = std::max(0.0, sim_contact(scene_, *kin_, current_).depth_m) + kContactToleranceM;
+    const double allowed = std::max(0.0, sim_contact(scene_, *collider_, *kin_, current_).depth_m) + kContactToleranceM;
     for (std::size_t k = 0; k < frames.size(); ++k) {
-      const SimContact c = sim_contact(scene_, *kin_, frames[k].config_true);
+      const SimContact c = sim_contact(scene_, *collider_, *kin_, frames[k].config_true);
       if (c.depth_m <= allowed) continue;
       out.contact = c.what;
       out.contact_config = planned_config(k > 0 ? frames[k - 1].config_true : current_, planned_from);

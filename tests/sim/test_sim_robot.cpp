@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "opo/robot/kinematics.h"
+#include "opo/sim/collider.h"
 
 namespace opo {
 namespace {
@@ -138,25 +141,90 @@ TEST(SimRobot, StopsWhereTheHandlerAsks) {
   EXPECT_NEAR(first_t - last_t, 1.0 / cfg.executor.frame_rate_hz, kTimeTolS);
 }
 
-TEST(SimPhysics, TheChassisStopsAtTheBedAndTheArmAtItsBox) {
+// The nearest object surface by brute force over every triangle (the reference for the BVH
+// query), leaving out the triangles on the floor as the collider does.
+double brute_force_nearest(const Scene& sc, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const SceneObject& o : sc.objects)
+    for (const Eigen::Vector3i& t : o.mesh_world.triangles) {
+      const Eigen::Vector3d a = o.mesh_world.vertices[t[0]].cast<double>(), b = o.mesh_world.vertices[t[1]].cast<double>(),
+                            c = o.mesh_world.vertices[t[2]].cast<double>();
+      if (std::max({a.z(), b.z(), c.z()}) < MeshCollider::kFloorLevelM) continue;
+      best = std::min(best, (closest_point_on_triangle(p, a, b, c) - p).norm());
+    }
+  return best;
+}
+
+TEST(SimPhysics, ClosestPointOnATriangleMatchesDenseSampling) {
+  // Every Voronoi region of the triangle (vertices, edges, face) from 2000 random points; the
+  // reference is the nearest of 5151 barycentric samples (spacing 1/100 of the edges).
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  const Eigen::Vector3d a(0, 0, 0), b(1, 0.1, 0.2), c(0.3, 0.9, -0.1);
+  constexpr int kSteps = 1000;
+  constexpr double kTol = 2e-2;  // the sampling's spacing
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d p(u(rng), u(rng), u(rng));
+    const double d = (closest_point_on_triangle(p, a, b, c) - p).norm();
+    double ref = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= kSteps; i += 10)
+      for (int j = 0; i + j <= kSteps; j += 10) ref = std::min(ref, (a + (b - a) * i / kSteps + (c - a) * j / kSteps - p).norm());
+    EXPECT_LE(d, ref + 1e-12);
+    EXPECT_NEAR(d, ref, kTol) << k;
+  }
+}
+
+TEST(SimPhysics, TheMeshColliderFindsTheNearestSurfaceAsBruteForceDoes) {
+  auto sc = load_scene(kScene);
+  ASSERT_TRUE(sc.is_ok());
+  const MeshCollider collider(*sc);
+  const GravityBox& bed = sc->objects.at(0).truth;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr double kMaxDistanceM = 0.4;
+  constexpr double kTolM = 1e-5;  // the BVH works in single precision
+  int found = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d p = bed.center + Eigen::Vector3d(u(rng) * (0.5 * bed.extent.x() + 0.5),
+                                                           u(rng) * (0.5 * bed.extent.y() + 0.5), u(rng) * bed.extent.z());
+    const double ref = brute_force_nearest(*sc, p);
+    const auto hit = collider.nearest(p, kMaxDistanceM);
+    ASSERT_EQ(hit.has_value(), ref < kMaxDistanceM) << k << ": reference " << ref;
+    if (!hit) continue;
+    ++found;
+    EXPECT_NEAR(hit->distance_m, ref, kTolM);
+    EXPECT_EQ(hit->object, 0);
+  }
+  EXPECT_GT(found, 100);  // most points are near the bed
+}
+
+TEST(SimPhysics, TheChassisStopsAtTheBedsMeshAndTheArmAtItsSurface) {
   auto sc = load_scene(kScene);
   ASSERT_TRUE(sc.is_ok());
   const GravityBox& bed = sc->objects.at(0).truth;
-  // Toward the bed's centre: the footprint meets the bed's box first.
-  const Driven d = run(*sc, drive(*sc, bed.center.x(), bed.center.y()), true);
-  EXPECT_EQ(d.exec.contact, "the chassis into the bed");
-  const double r = sc->robot.chassis.footprint_radius_m;
-  EXPECT_GE(bed.signed_distance(Eigen::Vector3d(d.final_pose.x(), d.final_pose.y(), 0.1)), r - 1e-3);
-  // The contact model itself: an arm sphere inside the bed's box is a contact of the arm.
+  const MeshCollider collider(*sc);
   const Kinematics kin(sc->robot);
+  // Toward the bed's centre: the arm, held out over the chassis at the start posture, meets the
+  // bed's mesh first; where it stopped, the robot is clear of it, and one frame's step on it
+  // would not be.
+  const Driven d = run(*sc, drive(*sc, bed.center.x(), bed.center.y()), true);
+  EXPECT_EQ(d.exec.contact, "the arm into the bed");
   RobotConfig c;
+  c << d.final_pose, sc->start_joints;
+  EXPECT_LE(sim_contact(*sc, collider, kin, c).depth_m, 1e-3);
+  const Eigen::Vector2d toward = (bed.center.head<2>() - d.final_pose.head<2>()).normalized();
+  constexpr double kFrameStepM = 0.05 + 1e-6;
+  c.head<2>() += kFrameStepM * toward;
+  EXPECT_GT(sim_contact(*sc, collider, kin, c).depth_m, 0.0);
+  // The contact model itself: an arm sphere in the bed's mattress is a contact of the arm.
   c << sc->start, sc->start_joints;
-  EXPECT_LE(sim_contact(*sc, kin, c).depth_m, 0.0);  // the start is free
+  EXPECT_LE(sim_contact(*sc, collider, kin, c).depth_m, 0.0);  // the start is free
+  const double r = sc->robot.chassis.footprint_radius_m;
   c[0] = bed.center.x() - 0.5 * bed.extent.x() - r - 0.05;  // the chassis just clear of the bed's foot end
   c[1] = bed.center.y();
   c[2] = 0.0;  // facing the bed
   c.tail<kNumJoints>() << 0.0, 1.2, 0.0, 0.3, 0.0, 0.0, 0.0;  // shoulder forward: the arm reaches over the bed
-  const SimContact arm = sim_contact(*sc, kin, c);
+  const SimContact arm = sim_contact(*sc, collider, kin, c);
   EXPECT_GT(arm.depth_m, 0.0);
   EXPECT_EQ(arm.what, "the arm into the bed");
 }

@@ -9,6 +9,7 @@
 
 #include "opo/active/robot.h"
 #include "opo/core/config.h"
+#include "opo/sim/collider.h"
 #include "opo/sim/executor.h"
 #include "opo/sim/renderer.h"
 #include "opo/sim/scene.h"
@@ -33,8 +34,9 @@ struct SimRobotConfig {
   int self_filter_padding_px = 2;
   // The robot reports its true chassis pose as drift-free (mapping with the true poses).
   bool localised = false;
-  // Collision physics: a chassis footprint or an arm sphere that would enter a wall or an
-  // object's true box stops the robot there; the execution reports the contact (Execution).
+  // Collision physics: a chassis footprint that would enter a wall, or a sphere of the robot
+  // model that would enter a wall or an object's mesh, stops the robot there; the execution
+  // reports the contact (Execution).
   bool physics = true;
   // After a contact the robot backs out along the way it came (the plan's executed
   // configurations in reverse) for up to this chassis distance, or to the plan's start, as a
@@ -55,17 +57,18 @@ struct SimTruthFrame {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_camera_odom = Eigen::Isometry3d::Identity();  // chassis odometry + exact arm
   SensorStats sensor;          // the sensor model's pixel counts (robot pixels, image motion, ...)
-  bool collision = false;      // the chassis footprint overlaps a true object box
+  bool collision = false;      // a chassis sphere reaches into an object's mesh
   bool floor_contact = false;  // an arm sphere reaches below the floor (z < r) or the camera below z = 0
 };
 
-// How far the robot reaches into the room's walls or the objects' true boxes (m; <= 0: free), and
-// what the deepest contact is: the chassis footprint disc (at floor level) and every arm sphere.
+// How far the robot reaches into the room's walls or the objects' meshes (m; <= 0: free), and what
+// the deepest contact is: the chassis footprint disc against the walls, and every sphere of the
+// robot model (chassis and arm) against the walls and the objects' triangles.
 struct SimContact {
   double depth_m = -1e9;
   std::string what;  // "the wall", "the chassis into the bed", ...
 };
-SimContact sim_contact(const Scene& scene, const Kinematics& kin, const RobotConfig& config);
+SimContact sim_contact(const Scene& scene, const MeshCollider& objects, const Kinematics& kin, const RobotConfig& config);
 
 class SimRobot : public Robot {
  public:
@@ -97,6 +100,7 @@ class SimRobot : public Robot {
   std::shared_ptr<Kinematics> kin_;
   ChassisOdometry odom_;
   Renderer renderer_;
+  std::unique_ptr<MeshCollider> collider_;  // the objects' meshes, for the physics
   std::vector<std::string> instance_labels_;  // the scene's class label per instance id
   RobotConfig current_ = RobotConfig::Zero();
   Eigen::Vector3d truth_start_ = Eigen::Vector3d::Zero();  // the current execution's true start
