@@ -63,6 +63,10 @@ ActiveMapper::~ActiveMapper() = default;
 struct ActiveMapper::PlanWatch {
   GravityBox box;  // the target box the plan was made for
   int approach_states = 0;
+  // Replans left for this target. Without, the watch only stops the plan short of newly mapped
+  // occupied space in its way: the robot does not drive into what it has seen.
+  bool may_replan = true;
+  std::vector<bool> blocked;  // per state: newly mapped occupied space touches its spheres
   // Per state of the plan: the robot's spheres (centres; radii from the model), how far they
   // reach from the chassis centre, and whether the planned camera sees the box's centre.
   std::vector<std::vector<Eigen::Vector3d>> spheres;
@@ -143,7 +147,7 @@ Result<bool> ActiveMapper::observe_next(int round) {
   }
   explored_.push_back(best->box);
   GravityBox box = best->box;
-  const bool may_replan = cfg_.replan && cfg_.method == PlanMethod::kOpo;
+  const bool watched_method = cfg_.replan && cfg_.method == PlanMethod::kOpo;
   for (int attempt = 0;; ++attempt) {
     PlanRequest req;
     req.target = ObservationTarget::from_box(box);
@@ -169,7 +173,7 @@ Result<bool> ActiveMapper::observe_next(int round) {
     rec.incomplete_reason = plan->incomplete_reason;
     rec.plan_infeasible = !plan->complete && plan->feasibility.infeasible();
     if (!plan->complete) say("  " + plan->incomplete_reason);
-    if (may_replan && attempt < cfg_.max_replans_per_target) watch(*plan, box);
+    if (watched_method) watch(*plan, box, attempt < cfg_.max_replans_per_target);
     auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
     const std::unique_ptr<PlanWatch> watched = std::move(watch_);
     if (!done) return done.status();
@@ -195,6 +199,11 @@ Result<bool> ActiveMapper::observe_next(int round) {
       break;
     }
     if (!done->stopped || !watched || watched->reason.empty()) break;
+    if (!watched->may_replan) {
+      rec.status = "stopped: " + watched->reason;
+      say("  the plan stopped: " + watched->reason);
+      break;
+    }
     ++rec.replans;
     rec.replan_reasons.push_back(watched->reason);
     say("  replanning: " + watched->reason);
@@ -210,9 +219,11 @@ Result<bool> ActiveMapper::observe_next(int round) {
   return true;
 }
 
-void ActiveMapper::watch(const Plan& plan, const GravityBox& box) {
+void ActiveMapper::watch(const Plan& plan, const GravityBox& box, bool may_replan) {
   auto w = std::make_unique<PlanWatch>();
   w->box = box;
+  w->may_replan = may_replan;
+  w->blocked.assign(plan.trajectory.states.size(), false);
   w->approach_states = plan.approach_states;
   const Kinematics& kin = *robot_.kinematics();
   const PinholeCamera& K = robot_.camera();
@@ -238,8 +249,17 @@ std::string ActiveMapper::check_watch(const RobotFrame& frame, const Eigen::Isom
   const int n = static_cast<int>(w.spheres.size());
   const int here = std::clamp(static_cast<int>(std::lround(frame.trajectory_index)), 0, n - 1);
   std::ostringstream why;
+  // No replans left: stop a few states short of the first blocked one.
+  constexpr int kStopStatesAhead = 3;
+  if (!w.may_replan && w.blocking_voxels >= cfg_.replan_blocking_voxels) {
+    for (int i = here + 1; i <= std::min(n - 1, here + kStopStatesAhead); ++i) {
+      if (!w.blocked[static_cast<std::size_t>(i)]) continue;
+      why << "newly mapped occupied space blocks the plan " << i - here << " states ahead and no replans are left";
+      return why.str();
+    }
+  }
   // The view: every frame the tracker placed, where the plan has the target's centre in view.
-  if (!fallback && here >= w.approach_states && w.sees_center[here]) {
+  if (w.may_replan && !fallback && here >= w.approach_states && w.sees_center[here]) {
     const PinholeCamera& K = robot_.camera();
     const auto uv = K.project(T_world_camera.inverse() * w.box.center);
     const bool seen = uv && K.in_image(*uv);
@@ -262,19 +282,23 @@ std::string ActiveMapper::check_watch(const RobotFrame& frame, const Eigen::Isom
   int first_blocked = -1;
   for (const Eigen::Vector3d& v : slam_.octomap().take_newly_occupied()) {
     if (v.z() <= min_z) continue;
+    bool counted = false;
     for (int i = here + 1; i < n; ++i) {
       if ((v.head<2>() - w.chassis[i]).norm() > w.reach_m[i] + half_voxel) continue;
       bool hit = false;
       for (std::size_t k = 0; k < w.spheres[i].size() && !hit; ++k) {
         hit = (v - w.spheres[i][k]).norm() < robot.spheres[k].radius_m + half_voxel;
       }
-      if (hit) {
+      if (!hit) continue;
+      w.blocked[static_cast<std::size_t>(i)] = true;
+      if (!counted) {
+        counted = true;
         ++w.blocking_voxels;
         if (first_blocked < 0 || i < first_blocked) first_blocked = i;
-        break;
       }
     }
   }
+  if (!w.may_replan) return "";
   if (first_blocked >= 0 && w.blocking_voxels >= cfg_.replan_blocking_voxels) {
     why << "newly mapped occupied space blocks the plan " << first_blocked - here << " states ahead ("
         << w.blocking_voxels << " voxels)";

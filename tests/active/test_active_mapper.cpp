@@ -39,6 +39,7 @@ class FakeRobot : public Robot {
     executions.push_back(traj);
     planned_from_.push_back(planned_from);
     Execution out;
+    executed_configs.emplace_back();
     std::vector<std::size_t> executed;
     for (std::size_t i = 0; i < traj.states.size(); i += kStride) executed.push_back(i);
     if (!executed.empty() && executed.back() + 1 != traj.states.size()) executed.push_back(traj.states.size() - 1);
@@ -47,6 +48,7 @@ class FakeRobot : public Robot {
       if (executions.size() > 1) q[2] += yaw_offset_rad;  // the chassis does not follow the plan
       out.chassis_path_length_m += (q.head<2>() - current_.head<2>()).norm();
       current_ = q;
+      executed_configs.back().push_back(q);
       RobotFrame f;
       f.rgbd = render(kin_->camera_pose(q), clock_);
       f.T_world_camera_odom = f.rgbd.T_world_camera;
@@ -68,7 +70,9 @@ class FakeRobot : public Robot {
   std::vector<Trajectory> executions;
   std::vector<Eigen::Vector3d> planned_from_;
   std::vector<Eigen::Vector3d> ends;  // where each execution left the chassis
+  std::vector<std::vector<RobotConfig>> executed_configs;  // per execution, what the robot did
   double yaw_offset_rad = 0.0;        // added to every executed yaw after the look-around
+  std::vector<Box> appearing;         // boxes that stand in the world from the second execution on
 
  private:
   static constexpr std::size_t kStride = 3;
@@ -85,7 +89,9 @@ class FakeRobot : public Robot {
     f.color.rgb.assign(3 * n, 128);
     f.instance_mask.assign(n, 0);
     f.instance_labels.push_back("");
-    for (const Box& b : boxes_) f.instance_labels.push_back(b.label);
+    std::vector<Box> boxes = boxes_;
+    if (executions.size() > 1) boxes.insert(boxes.end(), appearing.begin(), appearing.end());
+    for (const Box& b : boxes) f.instance_labels.push_back(b.label);
     const Eigen::Vector3d o = T_wc.translation();
     for (int v = 0; v < K.height; ++v) {
       for (int u = 0; u < K.width; ++u) {
@@ -93,8 +99,8 @@ class FakeRobot : public Robot {
         const Eigen::Vector3d d = T_wc.linear() * d_cam;
         double best = std::numeric_limits<double>::infinity();
         int id = 0;
-        for (std::size_t k = 0; k < boxes_.size(); ++k) {
-          const double t_hit = hit(boxes_[k], o, d);
+        for (std::size_t k = 0; k < boxes.size(); ++k) {
+          const double t_hit = hit(boxes[k], o, d);
           if (t_hit < best) {
             best = t_hit;
             id = static_cast<int>(k) + 1;
@@ -247,6 +253,51 @@ TEST(ActiveMapper, ReplansWhenTheCameraLosesTheTarget) {
     EXPECT_GT((planned_end.head<2>() - robot.ends[k - 1].head<2>()).norm(), 0.1) << "plan " << k - 1 << " ran to its end";
   }
   EXPECT_GT(t.frames, 0);
+}
+
+// A tall box appears behind the target once the look-around is over, across the plan's path.
+// The camera maps it from the first observation frames; with no replans allowed the loop stops
+// the plan short of it, and the robot never touches it.
+TEST(ActiveMapper, WithNoReplansLeftAPlanStopsShortOfWhatItNewlyMapped) {
+  auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
+  ASSERT_TRUE(model.is_ok()) << model.status().message();
+  const std::vector<Box> boxes = {{{1.7, -0.3, 0.0}, {2.3, 0.3, 0.8}, "near_box"}};
+  const RobotConfig start = look_start();
+  FakeRobot robot(*model, boxes, start);
+  const Box blocker{{3.35, -0.25, 0.0}, {3.85, 0.25, 1.6}, "cabinet"};
+  robot.appearing = {blocker};
+  ObjectSlam slam(given_poses());
+  ActiveConfig cfg;
+  cfg.look_around_states = 37;
+  cfg.max_targets = 1;
+  cfg.max_replans_per_target = 0;
+  const PlannerConfig planner = quick_planner();
+  ActiveMapper mapper(robot, slam, cfg, planner, test_workspace());
+  auto run = mapper.run();
+  ASSERT_TRUE(run.is_ok()) << run.status().message();
+  ASSERT_EQ(run->targets.size(), 1u);
+  const ActiveTarget& t = run->targets[0];
+  EXPECT_EQ(t.replans, 0);
+  EXPECT_EQ(t.status.rfind("stopped: newly mapped occupied space blocks the plan", 0), 0u) << t.status;
+  EXPECT_TRUE(t.contact.empty());
+  ASSERT_EQ(robot.executions.size(), 2u);
+  // The plan would have gone through the box; what was executed keeps every sphere out of it.
+  const Kinematics kin(*model);
+  auto deepest = [&](const RobotConfig& q) {
+    const KinematicState ks = kin.compute(q);
+    double depth = -1e9;
+    for (std::size_t k = 0; k < ks.sphere_centers_world.size(); ++k) {
+      const Eigen::Vector3d c = ks.sphere_centers_world[k];
+      const Eigen::Vector3d nearest = c.cwiseMax(blocker.lo).cwiseMin(blocker.hi);
+      depth = std::max(depth, model->spheres[k].radius_m - (c - nearest).norm());
+    }
+    return depth;
+  };
+  double planned = -1e9, executed = -1e9;
+  for (const StateVector& st : robot.executions[1].states) planned = std::max(planned, deepest(state_config(st)));
+  for (const RobotConfig& q : robot.executed_configs[1]) executed = std::max(executed, deepest(q));
+  EXPECT_GT(planned, 0.0);
+  EXPECT_LT(executed, 0.0);
 }
 
 }  // namespace

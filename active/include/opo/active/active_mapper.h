@@ -43,7 +43,8 @@ struct ActiveConfig {
   // (at least replan_blocking_voxels voxels) lies in the way of the rest of it; the target's
   // cluster box has outgrown the box the plan was made for by replan_growth_m; or the camera has
   // lost the target's centre for view_lost_s where the plan had it in view. At most
-  // max_replans_per_target times per target (docs/results.md, planner changes: the measurement).
+  // max_replans_per_target times per target (docs/results.md, planner changes: the measurement);
+  // after that, the plan stops short of newly mapped occupied space in its way.
   bool replan = true;
   double replan_check_period_s = 0.5;
   int max_replans_per_target = 2;
@@ -134,7 +135,7 @@ class ActiveMapper {
   // Watching the executing plan (ActiveConfig::replan): starts it, and checks one frame; a
   // non-empty answer is why the plan must stop.
   struct PlanWatch;
-  void watch(const Plan& plan, const GravityBox& box);
+  void watch(const Plan& plan, const GravityBox& box, bool may_replan);
   std::string check_watch(const RobotFrame& frame, const Eigen::Isometry3d& T_world_camera, bool fallback);
   void say(const std::string& line) const;
 
