@@ -538,33 +538,79 @@ std::vector<Eigen::Vector3d> approach_poses(const RobotModel& robot, const std::
   return out;
 }
 
-// The loop's configurations: n states once around the box from azimuth phi0 (unwrapped: the
-// heading continues from phi0 + pi/2), headings along the path; joint 1 turns the other way by
-// the heading's deviation from the circle's tangent, so the arm (and the camera) keeps the
-// orientation it has on the circle.
+// The loop's configurations: n states from azimuth phi0 over `span` counter-clockwise (2 pi:
+// once around, the last state on the first; unwrapped: the heading continues from
+// phi0 + pi/2), headings along the path; joint 1 turns the other way by the heading's deviation
+// from the circle's tangent, so the arm (and the camera) keeps the orientation it has on the
+// circle.
 std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& box, const Circle& circle, double phi0,
-                                      int n) {
-  std::vector<Eigen::Vector2d> pts(n);
-  for (int i = 0; i < n; ++i) {
-    const double phi = phi0 + 2 * kPi * i / (n - 1);
-    const double r = circle.radius_at(phi);
-    pts[i] = box.center.head<2>() + r * Eigen::Vector2d(std::cos(phi), std::sin(phi));
-  }
+                                      double span, int n) {
+  auto point = [&](double phi) {
+    return Eigen::Vector2d(box.center.head<2>() + circle.radius_at(phi) * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
+  };
+  const double step = span / (n - 1);
   std::vector<RobotConfig> out;
   out.reserve(n);
   const auto& l1 = kin.robot().arm.joint_limits[0];
   for (int i = 0; i < n; ++i) {
-    const double phi = phi0 + 2 * kPi * i / (n - 1);
-    const Eigen::Vector2d d = pts[(i + 1) % (n - 1)] - pts[(i + n - 2) % (n - 1)];
+    const double phi = phi0 + step * i;
+    // The path's direction by central differences along the shape (beyond the arc's ends too:
+    // the shape is periodic).
+    const Eigen::Vector2d d = point(phi + step) - point(phi - step);
     const double tangent = phi + kPi / 2;
     const double heading = circle.shape.empty() ? tangent
                                                 : tangent + wrap_angle(std::atan2(d.y(), d.x()) - tangent);
     RobotConfig c;
-    c << pts[i], heading, circle.joints;
+    c << point(phi), heading, circle.joints;
     c[3] = std::clamp(c[3] - (heading - tangent), l1.lower_rad + 0.03, l1.upper_rad - 0.03);
     out.push_back(c);
   }
   return out;
+}
+
+// The observation phase's arc: from the entry azimuth phi0, counter-clockwise, the shortest
+// stretch of the loop after which every sample of the box's sides and top has been in some
+// state's image at an incidence of at most max_incidence (the angle between the face's normal
+// and the ray to the camera), plus the margin, at most once around. Samples that no state of the
+// whole loop sees so do not lengthen the arc. A camera that frames the whole object sees a face
+// at once; going on around brings views of the same faces at other angles, and back to the
+// entry only the ones already seen.
+double observation_span(const Kinematics& kin, const GravityBox& box, const Circle& circle, double phi0,
+                        double max_incidence, double margin) {
+  constexpr int kStates = 145;  // 2.5 degrees apart
+  constexpr int kGrid = 6;      // samples per face side
+  const std::vector<RobotConfig> configs = loop_configs(kin, box, circle, phi0, 2 * kPi, kStates);
+  std::vector<Eigen::Isometry3d> T_camera_world;
+  T_camera_world.reserve(configs.size());
+  for (const RobotConfig& c : configs) T_camera_world.push_back(kin.camera_pose(c).inverse());
+  const PinholeCamera& cam = kin.robot().camera.intrinsics;
+  const Eigen::Matrix3d R = box.rotation();
+  const double cos_max = std::cos(max_incidence);
+  int last_needed = 0;
+  // Faces +-x, +-y, +z of the box's frame: normal axis, sign, and the two in-face axes.
+  const int faces[5][4] = {{0, 1, 1, 2}, {0, -1, 1, 2}, {1, 1, 0, 2}, {1, -1, 0, 2}, {2, 1, 0, 1}};
+  for (const auto& f : faces) {
+    Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+    n_local[f[0]] = f[1];
+    const Eigen::Vector3d n = R * n_local;
+    for (int a = 0; a < kGrid; ++a)
+      for (int b = 0; b < kGrid; ++b) {
+        Eigen::Vector3d local = 0.5 * f[1] * box.extent[f[0]] * n_local.cwiseAbs();
+        local[f[2]] = ((a + 0.5) / kGrid - 0.5) * box.extent[f[2]];
+        local[f[3]] = ((b + 0.5) / kGrid - 0.5) * box.extent[f[3]];
+        const Eigen::Vector3d p = box.center + R * local;
+        for (int i = 0; i < kStates; ++i) {
+          const Eigen::Vector3d p_cam = T_camera_world[static_cast<std::size_t>(i)] * p;
+          const Eigen::Vector3d to_camera = -(T_camera_world[static_cast<std::size_t>(i)].linear().transpose() * p_cam);
+          if (n.dot(to_camera) < cos_max * to_camera.norm()) continue;
+          const auto uv = cam.project(p_cam, 0.05);
+          if (!uv || !cam.in_image(*uv)) continue;
+          last_needed = std::max(last_needed, i);
+          break;
+        }
+      }
+  }
+  return std::min(2 * kPi, 2 * kPi * last_needed / (kStates - 1) + margin);
 }
 
 // Initial trajectory: the approach (when the start is off the loop) and the loop. The
@@ -572,7 +618,7 @@ std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& b
 // search), turning the camera toward the target from the first states on; without one (the
 // orbit, obstacle-blind as in the paper) it turns, drives straight and turns onto the loop, the
 // arm blending into the loop's posture.
-Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
+Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle, double span,
                               int N, double* entry_phi_out, int* n_approach_out = nullptr,
                               const std::vector<Eigen::Vector2d>* approach_path = nullptr) {
   const GravityBox& box = req.target.box;
@@ -593,7 +639,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     const JointVector q_start = req.start_joints.value_or(circle.joints);
     const double dq = (q_start - circle.joints).cwiseAbs().maxCoeff();
     if (dist > 0.02 || dyaw > 0.02 || dq > 0.02) {
-      const double loop_len = 2 * kPi * R;
+      const double loop_len = span * R;
       // Enough states for the drive's share of the trajectory, and for the arm and the chassis to
       // turn at kTurnStepRad per state (a short approach with a long turn otherwise makes the
       // ramping completeness factor swing the camera toward the floor).
@@ -652,7 +698,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     phi0 = entry.z() - kPi / 2;  // continue the unwrapped heading
   }
   if (n_approach_out) *n_approach_out = n_approach;
-  const std::vector<RobotConfig> loop = loop_configs(kin, box, circle, phi0, N - n_approach);
+  const std::vector<RobotConfig> loop = loop_configs(kin, box, circle, phi0, span, N - n_approach);
   configs.insert(configs.end(), loop.begin(), loop.end());
   Trajectory traj;
   traj.states.resize(configs.size());
@@ -901,8 +947,18 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   }
   double phi_opo = 0, phi_orbit = 0;
   int n_approach_orbit = 0, n_approach_opo = 0;
-  Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, cfg.num_states, &phi_orbit, &n_approach_orbit);
-  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, cfg.num_states, &phi_opo, &n_approach_opo,
+  // The orbit goes once around (the paper's baseline); the optimised method's observation phase
+  // is the arc that covers the object (observation_span).
+  double span_opo = 2 * kPi;
+  if (opo_circle && cfg.observation_arc) {
+    const double phi = req.start_pose ? entry_azimuth(box, *req.start_pose) : -kPi / 2;
+    span_opo = observation_span(*kin, box, *opo_circle, phi, cfg.coverage_incidence_deg * kPi / 180,
+                                cfg.arc_margin_deg * kPi / 180);
+    log::debug(log::cat("observation arc: ", span_opo * 180 / kPi, " degrees from azimuth ", phi * 180 / kPi));
+  }
+  Trajectory init_orbit =
+      initial_trajectory(*kin, req, *orbit_circle, 2 * kPi, cfg.num_states, &phi_orbit, &n_approach_orbit);
+  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, span_opo, cfg.num_states, &phi_opo, &n_approach_opo,
                                                         approach.empty() ? nullptr : &approach)
                                    : init_orbit;
   // Both are timed with the target's distance setting the camera's speed limit.
@@ -1036,7 +1092,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     problem.SetParameterBlockConstant(traj.states[0].data() + kStateVel);
     problem.SetParameterBlockConstant(traj.states[0].data() + kStateJointVel);
   }
-  // End: close the observation loop at the circle's entry pose.
+  // End: the observation phase's last pose (the entry's, once around).
   {
     StateVector target = init_opo.states.back();
     target.segment<3>(kStateVel).setZero();
