@@ -446,6 +446,31 @@ TEST(Tracker, NewGroundWithOdometryIsMappedAtTheOdometryPose) {
   EXPECT_EQ(tracker.model_size(), before);
 }
 
+// With odometry, a frame with nothing in range to register against is left to the odometry:
+// placed at the odometry's motion from the last pose, counted as odometry-only, not lost.
+TEST(Tracker, WithOdometryAFrameWithoutDepthKeepsTheOdometrysPose) {
+  const auto poses = sweep(4, 0.1, 0.05);
+  const Eigen::Isometry3d odom_world = make_pose({1, 2, 0}, so3_exp({0, 0, 0.4}));
+  Tracker tracker;
+  ASSERT_TRUE(tracker.track(room().frame(poses[0], 0.0, true), kinect(), odom_world * poses[0], poses[0]).ok());
+  const TrackResult r1 = tracker.track(room().frame(poses[1], 0.5, true, 1), kinect(), odom_world * poses[1]);
+  ASSERT_TRUE(r1.ok());
+  const std::size_t model = tracker.model_size();
+  RgbdFrame zero = room().frame(poses[2], 1.0, true, 2);
+  std::fill(zero.depth.depth_m.begin(), zero.depth.depth_m.end(), 0.0f);
+  const TrackResult r = tracker.track(zero, kinect(), odom_world * poses[2]);
+  EXPECT_EQ(r.status, TrackStatus::kOdometryOnly) << r.failure;
+  EXPECT_EQ(r.failure_kind, TrackFailure::kTooFewPoints);
+  // The last estimate moved by the odometry's increment (odometry = odom_world * true pose).
+  const Eigen::Isometry3d expected = r1.T_world_camera * poses[1].inverse() * poses[2];
+  constexpr double kPoseTol = 1e-9;
+  EXPECT_LT((r.T_world_camera.translation() - expected.translation()).norm(), kPoseTol);
+  EXPECT_LT((r.T_world_camera.linear() - expected.linear()).norm(), kPoseTol);
+  EXPECT_EQ(tracker.model_size(), model);  // no depth, nothing fused
+  EXPECT_EQ(tracker.fallbacks(), 0);
+  EXPECT_EQ(tracker.odometry_only(), 1);
+}
+
 TEST(Tracker, CorruptedFramesFallBackAndLeaveTheModelIntact) {
   const auto poses = sweep(4, 0.1, 0.05);
   Tracker tracker;

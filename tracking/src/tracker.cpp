@@ -198,9 +198,20 @@ struct Tracker::Impl {
     const Eigen::Isometry3d pred = predict(f);
     res.T_predicted = pred;
     res.T_world_camera = pred;
-    if (res.valid_points < c.min_valid_points)
-      return fall_back(f, res, pred, TrackFailure::kTooFewPoints, "too few valid depth points (" + std::to_string(res.valid_points) + " < " +
-                                         std::to_string(c.min_valid_points) + ")");
+    if (res.valid_points < c.min_valid_points) {
+      std::string why = "too few valid depth points (" + std::to_string(res.valid_points) + " < " + std::to_string(c.min_valid_points) + ")";
+      if (!(f.odom && last_odom)) return fall_back(f, res, pred, TrackFailure::kTooFewPoints, std::move(why));
+      // Nothing in range to register against (the camera toward open space, or into the
+      // sensor's near range): every direction is left to the odometry, and what little is in
+      // range is mapped at its pose.
+      res.status = TrackStatus::kOdometryOnly;
+      res.failure = why + ": placed by the odometry";
+      res.failure_kind = TrackFailure::kTooFewPoints;
+      ++odometry_only;
+      fuse(f, pred);
+      commit(f, pred);
+      return res;
+    }
     // The structural references at the prediction.
     const bool manhattan = c.manhattan_sigma_rad > 0 && f.odom && last_odom && structure.has_axes();
     tracking::StructuralReference::YawMeasurement yaw{c.manhattan_sigma_rad, 0.0};

@@ -9,7 +9,8 @@
 //   3. a failure test — too few valid depth points, too few inliers after convergence (no
 //      overlap / diverged), too large a jump from the prediction, degenerate geometry — that
 //      keeps the prediction instead and reports the frame as a fallback: the caller must not fold
-//      a fallback frame into its maps;
+//      a fallback frame into its maps (with odometry, a frame with too few points is odometry-only
+//      instead, below);
 //   4. structural references (with odometry, optional): the walls' directions as a yaw
 //      reference and their offsets as an x, y reference (docs/tracking.md).
 // Frame-to-model rather than frame-to-frame (OpenCV's RgbdICPOdometry) or kd-tree registration
@@ -142,7 +143,9 @@ void write_config(ConfigWriter& w, const TrackerConfig& c);
 // kOdometryOnly: with an odometry prior, a frame that overlaps the model too little for the ICP
 // (new ground: the arm swung to an unseen side) but does not contradict it (few points in the
 // model's free space) keeps the odometry's pose and is fused and mapped — otherwise new ground
-// would never enter the model and every later frame there would fail too. Counted separately.
+// would never enter the model and every later frame there would fail too. Likewise a frame with
+// too few valid depth points to register (nothing in range: the camera toward open space), whose
+// directions are all left to the odometry. Counted separately.
 enum class TrackStatus { kInitialised, kTracked, kOdometryOnly, kFallback };
 const char* track_status_name(TrackStatus s);
 
