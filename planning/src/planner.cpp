@@ -570,13 +570,14 @@ std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& b
 
 // The observation phase's arc: from the entry azimuth phi0, counter-clockwise, the shortest
 // stretch of the loop after which every sample of the box's sides and top has been in some
-// state's image at an incidence of at most max_incidence (the angle between the face's normal
-// and the ray to the camera), plus the margin, at most once around. Samples that no state of the
-// whole loop sees so do not lengthen the arc. A camera that frames the whole object sees a face
-// at once; going on around brings views of the same faces at other angles, and back to the
-// entry only the ones already seen.
+// state's image at an incidence (the angle between the face's normal and the ray to the camera)
+// of at most max_incidence, plus the margin, at most once around. A sample that no state of the
+// whole loop sees that squarely (the sides of a low object under a camera looking down on it)
+// must be seen within `slack` of the best incidence the loop gives it. A camera that frames the
+// whole object sees a face at once; going on around brings views of the same faces at other
+// angles, and back to the entry only the ones already seen.
 double observation_span(const Kinematics& kin, const GravityBox& box, const Circle& circle, double phi0,
-                        double max_incidence, double margin) {
+                        double max_incidence, double slack, double margin) {
   constexpr int kStates = 145;  // 2.5 degrees apart
   constexpr int kGrid = 6;      // samples per face side
   const std::vector<RobotConfig> configs = loop_configs(kin, box, circle, phi0, 2 * kPi, kStates);
@@ -585,8 +586,8 @@ double observation_span(const Kinematics& kin, const GravityBox& box, const Circ
   for (const RobotConfig& c : configs) T_camera_world.push_back(kin.camera_pose(c).inverse());
   const PinholeCamera& cam = kin.robot().camera.intrinsics;
   const Eigen::Matrix3d R = box.rotation();
-  const double cos_max = std::cos(max_incidence);
   int last_needed = 0;
+  std::vector<double> incidence(kStates);
   // Faces +-x, +-y, +z of the box's frame: normal axis, sign, and the two in-face axes.
   const int faces[5][4] = {{0, 1, 1, 2}, {0, -1, 1, 2}, {1, 1, 0, 2}, {1, -1, 0, 2}, {2, 1, 0, 1}};
   for (const auto& f : faces) {
@@ -599,15 +600,23 @@ double observation_span(const Kinematics& kin, const GravityBox& box, const Circ
         local[f[2]] = ((a + 0.5) / kGrid - 0.5) * box.extent[f[2]];
         local[f[3]] = ((b + 0.5) / kGrid - 0.5) * box.extent[f[3]];
         const Eigen::Vector3d p = box.center + R * local;
+        double best = kPi;
         for (int i = 0; i < kStates; ++i) {
-          const Eigen::Vector3d p_cam = T_camera_world[static_cast<std::size_t>(i)] * p;
-          const Eigen::Vector3d to_camera = -(T_camera_world[static_cast<std::size_t>(i)].linear().transpose() * p_cam);
-          if (n.dot(to_camera) < cos_max * to_camera.norm()) continue;
+          const Eigen::Isometry3d& T = T_camera_world[static_cast<std::size_t>(i)];
+          const Eigen::Vector3d p_cam = T * p;
+          const Eigen::Vector3d to_camera = -(T.linear().transpose() * p_cam);
           const auto uv = cam.project(p_cam, 0.05);
-          if (!uv || !cam.in_image(*uv)) continue;
-          last_needed = std::max(last_needed, i);
-          break;
+          incidence[static_cast<std::size_t>(i)] =
+              uv && cam.in_image(*uv) ? std::acos(std::clamp(n.dot(to_camera) / to_camera.norm(), -1.0, 1.0)) : kPi;
+          best = std::min(best, incidence[static_cast<std::size_t>(i)]);
         }
+        if (best >= kPi / 2) continue;  // never in view from the front
+        const double limit = std::max(max_incidence, best + slack);
+        for (int i = 0; i < kStates; ++i)
+          if (incidence[static_cast<std::size_t>(i)] <= limit) {
+            last_needed = std::max(last_needed, i);
+            break;
+          }
       }
   }
   return std::min(2 * kPi, 2 * kPi * last_needed / (kStates - 1) + margin);
@@ -953,7 +962,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   if (opo_circle && cfg.observation_arc) {
     const double phi = req.start_pose ? entry_azimuth(box, *req.start_pose) : -kPi / 2;
     span_opo = observation_span(*kin, box, *opo_circle, phi, cfg.coverage_incidence_deg * kPi / 180,
-                                cfg.arc_margin_deg * kPi / 180);
+                                cfg.coverage_slack_deg * kPi / 180, cfg.arc_margin_deg * kPi / 180);
     log::debug(log::cat("observation arc: ", span_opo * 180 / kPi, " degrees from azimuth ", phi * 180 / kPi));
   }
   Trajectory init_orbit =

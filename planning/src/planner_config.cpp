@@ -20,6 +20,7 @@ void visit_planner(C& c, V& v) {
   v("sigma_loop_bound_m", c.sigma_loop_bound_m, positive());
   v("observation_arc", c.observation_arc);
   v("coverage_incidence_deg", c.coverage_incidence_deg, Range{0.0, 90.0, true, true});
+  v("coverage_slack_deg", c.coverage_slack_deg, in(0.0, 90.0));
   v("arc_margin_deg", c.arc_margin_deg, in(0.0, 360.0));
   v.choice("completeness_mode", c.completeness_mode, {"aspect_fit", "hinge"});
   v("sigma_completeness_px", c.sigma_completeness_px, positive());

@@ -140,14 +140,16 @@ std::vector<double> best_incidence(const Kinematics& kin, const Plan& plan, cons
 }
 
 TEST(Planner, TheObservationArcSeesWhatTheWholeLoopSeesOnAShorterPath) {
-  // Bed and SUV from a start off the loop: the observation phase is an arc of the loop, as long
-  // as it takes to see every face sample at <= coverage_incidence_deg. Every sample the whole
-  // loop sees at that incidence, the arc sees too (the optimiser moves the poses a little: a
-  // few degrees of tolerance), on a clearly shorter observation path.
+  // Bed, SUV and chair from a start off the loop: the observation phase is an arc of the loop,
+  // as long as it takes to see every face sample at <= coverage_incidence_deg, or within
+  // coverage_slack_deg of the best the loop gives it (the chair's sides, under a camera looking
+  // down on them). Every sample the whole loop sees so, the arc sees too (the optimiser moves
+  // the poses a little: a few degrees of tolerance), on a clearly shorter observation path.
   constexpr double kIncidenceTolDeg = 5.0;
   constexpr double kMaxArcPathRatio = 0.8;
   auto kin = test::bundled_kinematics();
-  for (const GravityBox& box : {test::make_box(0, 0, 2.04, 2.0, 1.26, 0.3), test::make_box(6, 0, 5.0, 2.6, 2.2, -0.4)}) {
+  for (const GravityBox& box : {test::make_box(0, 0, 2.04, 2.0, 1.26, 0.3), test::make_box(6, 0, 5.0, 2.6, 2.2, -0.4),
+                                test::make_box(1, -2, 0.5, 0.5, 0.5, 0.3)}) {
     PlanRequest req;
     req.target = ObservationTarget::from_box(box);
     req.start_pose = Eigen::Vector3d(box.center.x() - 1.0, box.center.y() - 5.0, 0.0);
@@ -158,18 +160,19 @@ TEST(Planner, TheObservationArcSeesWhatTheWholeLoopSeesOnAShorterPath) {
     const std::vector<double> seen_arc = best_incidence(*kin, arc.plan, box);
     const std::vector<double> seen_loop = best_incidence(*kin, loop.plan, box);
     const double limit = PlannerConfig().coverage_incidence_deg * kPi / 180;
+    const double slack = PlannerConfig().coverage_slack_deg * kPi / 180;
     int covered_by_loop = 0, missed_by_arc = 0;
     for (std::size_t k = 0; k < seen_loop.size(); ++k) {
-      if (seen_loop[k] > limit) continue;
+      if (seen_loop[k] >= kPi / 2) continue;  // the loop never sees it from the front
       ++covered_by_loop;
-      if (seen_arc[k] > limit + kIncidenceTolDeg * kPi / 180) ++missed_by_arc;
+      if (seen_arc[k] > std::max(limit, seen_loop[k] + slack) + kIncidenceTolDeg * kPi / 180) ++missed_by_arc;
     }
     const PlanPhaseMetrics pa = evaluate_plan_phases(*kin, arc.plan, req.target, nullptr);
     const PlanPhaseMetrics pl = evaluate_plan_phases(*kin, loop.plan, req.target, nullptr);
     test::record("summary", "box %.1f x %.1f: observation path arc %.2f m, loop %.2f m; %d samples seen by the loop, %d missed by the arc\n",
                  box.extent.x(), box.extent.y(), pa.observation.chassis_path_length_m, pl.observation.chassis_path_length_m,
                  covered_by_loop, missed_by_arc);
-    EXPECT_GT(covered_by_loop, 300);  // most of the 500 samples
+    EXPECT_GE(covered_by_loop, 400);  // the 400 samples of the sides at least (a top above the camera is not)
     EXPECT_EQ(missed_by_arc, 0);
     EXPECT_LT(pa.observation.chassis_path_length_m, kMaxArcPathRatio * pl.observation.chassis_path_length_m);
     EXPECT_GE(pa.observation.completeness_rate, kMinCompleteness);

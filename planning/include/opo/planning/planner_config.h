@@ -26,9 +26,12 @@ struct PlannerConfig {
   double sigma_loop_bound_m = 0.01;
   // The optimised method's observation phase: an arc of the loop from its entry, as long as it
   // takes for every sample of the object box's sides and top to be seen at an incidence of at
-  // most coverage_incidence_deg, plus arc_margin_deg (false: once around, like the orbit).
+  // most coverage_incidence_deg (or, for a sample no state of the loop sees that squarely,
+  // within coverage_slack_deg of the best incidence it gets), plus arc_margin_deg (false: once
+  // around, like the orbit).
   bool observation_arc = true;
   double coverage_incidence_deg = 60.0;
+  double coverage_slack_deg = 10.0;
   double arc_margin_deg = 10.0;
 
   // Object completeness (paper eq. 19).
