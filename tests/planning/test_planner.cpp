@@ -370,8 +370,8 @@ TEST(Planner, NumericJacobiansGiveTheSamePlan) {
   req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.2, 0.8, 0.8));
   // The closed loop over eight LM steps: central differences (~1e-8 relative) and analytic
   // Jacobians agree within 1e-3 of the cost. The observation arc's first step agrees as
-  // closely; from its second on, the two non-converged paths part (by 1 % at two steps: a hinge
-  // the central differences straddle), so it is compared over one.
+  // closely; from its second on, the two non-converged paths part (a hinge the central
+  // differences straddle), so it is compared over one.
   for (const bool arc : {false, true}) {
     PlannerConfig analytic;
     analytic.observation_arc = arc;
@@ -464,8 +464,8 @@ TEST(Planner, RandomProblems) {
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
   EXPECT_GE(double(good) / kProblems, kMinSuccessRate);
-  // Between states, where the arm swings during an approach's turn on the spot (5 of 200 since
-  // the observation arc, 3 before; docs/results.md).
+  // Between states, where the arm swings during an approach's turn on the spot (docs/results.md
+  // has the count).
   constexpr int kMaxLowCameraPlans = 5;
   EXPECT_LE(low_camera, kMaxLowCameraPlans);
   EXPECT_GE(lowest_camera, kLowestCameraM);
