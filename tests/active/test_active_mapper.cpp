@@ -163,6 +163,14 @@ ObjectSlamConfig given_poses() {
   return c;
 }
 
+// The loop for one target, after the shorter look-around.
+ActiveConfig one_target() {
+  ActiveConfig c;
+  c.look_around_states = 37;
+  c.max_targets = 1;
+  return c;
+}
+
 TEST(ActiveMapper, LooksAroundThenObservesTheNearerClusterFirstAndStops) {
   auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
   ASSERT_TRUE(model.is_ok()) << model.status().message();
@@ -229,9 +237,7 @@ TEST(ActiveMapper, ReplansWhenTheCameraLosesTheTarget) {
   FakeRobot robot(*model, boxes, start);
   robot.yaw_offset_rad = 1.5707963;
   ObjectSlam slam(given_poses());
-  ActiveConfig cfg;
-  cfg.look_around_states = 37;
-  cfg.max_targets = 1;
+  ActiveConfig cfg = one_target();
   cfg.max_replans_per_target = 2;
   const PlannerConfig planner = quick_planner();
   const Workspace ws = test_workspace();
@@ -267,9 +273,7 @@ TEST(ActiveMapper, WithNoReplansLeftAPlanStopsShortOfWhatItNewlyMapped) {
   const Box blocker{{3.35, -0.25, 0.0}, {3.85, 0.25, 1.6}, "cabinet"};
   robot.appearing = {blocker};
   ObjectSlam slam(given_poses());
-  ActiveConfig cfg;
-  cfg.look_around_states = 37;
-  cfg.max_targets = 1;
+  ActiveConfig cfg = one_target();
   cfg.max_replans_per_target = 0;
   const PlannerConfig planner = quick_planner();
   ActiveMapper mapper(robot, slam, cfg, planner, test_workspace());
