@@ -22,6 +22,32 @@ void config_to_state_jacobian(const Eigen::Ref<const Eigen::Matrix<double, Eigen
   J.middleCols<kNumJoints>(kStateJoints) = Jc.rightCols<kNumJoints>();
 }
 
+// Forward kinematics of a state's configuration, shared by the factors of that state. Ceres
+// evaluates the residual blocks in the order they were added, a state's unary factors one after
+// the other, so a one-entry cache per thread computes each configuration's kinematics once per
+// evaluation instead of once per factor. The entry is keyed by the Kinematics object (weakly
+// held, so a new object at a freed address never matches) and the configuration's exact values.
+const KinematicState& state_kinematics(const PlanningContext& ctx, const RobotConfig& q, bool with_jacobians) {
+  struct Entry {
+    std::weak_ptr<const Kinematics> kin;
+    RobotConfig q;
+    bool has_jacobians = false;
+    KinematicState state;
+  };
+  thread_local Entry e;
+  const Kinematics& kin = *ctx.kinematics;
+  if (e.kin.lock() != ctx.kinematics || e.q != q) {
+    kin.compute(q, with_jacobians, &e.state);
+    e.kin = ctx.kinematics;
+    e.q = q;
+    e.has_jacobians = with_jacobians;
+  } else if (with_jacobians && !e.has_jacobians) {
+    kin.add_jacobians(&e.state);
+    e.has_jacobians = true;
+  }
+  return e.state;
+}
+
 // S * asinh(r / S): linear near 0, logarithmic beyond S, gradient never vanishes.
 template <typename T>
 T soft_saturate(const T& r, double S) {
@@ -153,12 +179,11 @@ void CompletenessFactor::evaluate(const double* const* s, double* r, double** J)
   const RobotConfig q = state_config(s[0]);
   const int n = num_residuals();
   if (!J || !J[0]) {
-    const Eigen::Isometry3d T = ctx_->kinematics->camera_pose(q);
+    const Eigen::Isometry3d& T = state_kinematics(*ctx_, q, false).T_world_camera;
     completeness_residuals<double>(T.linear(), T.translation(), *ctx_, r);
     return;
   }
-  KinematicState ks;
-  ctx_->kinematics->compute(q, false, &ks);
+  const KinematicState& ks = state_kinematics(*ctx_, q, false);
   const FrameJacobian Jcam =
       ctx_->kinematics->frame_jacobian(ks, kNumJoints, ks.T_world_camera.translation());
   // Perturb the camera by a world-frame twist (dv, dw): t' = t + dv, R' = (I + [dw]x) R.
@@ -188,8 +213,7 @@ int SelfObservationFactor::num_residuals() const {
 void SelfObservationFactor::evaluate(const double* const* s, double* r, double** J) const {
   const RobotModel& robot = ctx_->kinematics->robot();
   const bool want_J = J && J[0];
-  KinematicState ks;
-  ctx_->kinematics->compute(state_config(s[0]), want_J, &ks);
+  const KinematicState& ks = state_kinematics(*ctx_, state_config(s[0]), want_J);
   const Plane bottom_c = bottom_fov_plane(ctx_->camera(), ctx_->camera().height);
   const Plane bottom_w = transform_plane(ks.T_world_camera, bottom_c);
   const double ep = ctx_->config.self_observation_margin_m;
@@ -382,8 +406,7 @@ void CameraSpeedLimitFactor::evaluate(const double* const* s, double* r, double*
   // Camera twist V = J(q) q̇; |V_lin| and |V_ang| against the camera limits.
   const RobotConfig q = state_config(s[0]);
   const RobotConfig rate = state_config_rate(s[0]);
-  KinematicState ks;
-  ctx_->kinematics->compute(q, false, &ks);
+  const KinematicState& ks = state_kinematics(*ctx_, q, false);
   const Eigen::Vector3d pc = ks.T_world_camera.translation();
   const FrameJacobian Jc = ctx_->kinematics->frame_jacobian(ks, kNumJoints, pc);
   const Eigen::Matrix<double, 6, 1> V = Jc * rate;
@@ -487,8 +510,7 @@ int ObstacleFactor::num_residuals() const {
 void ObstacleFactor::evaluate(const double* const* s, double* r, double** J) const {
   const RobotModel& robot = ctx_->kinematics->robot();
   const bool want_J = J && J[0];
-  KinematicState ks;
-  ctx_->kinematics->compute(state_config(s[0]), want_J, &ks);
+  const KinematicState& ks = state_kinematics(*ctx_, state_config(s[0]), want_J);
   const int ns = static_cast<int>(robot.spheres.size());
   const double is = 1.0 / ctx_->config.sigma_obstacle_m;
   Eigen::Matrix<double, Eigen::Dynamic, kConfigDim> Jc;
@@ -531,8 +553,7 @@ FloorFactor::FloorFactor(std::shared_ptr<const PlanningContext> ctx) : Factor(st
 void FloorFactor::evaluate(const double* const* s, double* r, double** J) const {
   const RobotModel& robot = ctx_->kinematics->robot();
   const bool want_J = J && J[0];
-  KinematicState ks;
-  ctx_->kinematics->compute(state_config(s[0]), want_J, &ks);
+  const KinematicState& ks = state_kinematics(*ctx_, state_config(s[0]), want_J);
   const double is = 1.0 / ctx_->config.sigma_floor_m;
   const int n = num_residuals();
   Eigen::Matrix<double, Eigen::Dynamic, kConfigDim> Jc;
@@ -563,8 +584,7 @@ void FloorFactor::evaluate(const double* const* s, double* r, double** J) const 
 void CameraHorizontalFactor::evaluate(const double* const* s, double* r, double** J) const {
   const double is = 1.0 / ctx_->config.sigma_camera_horizontal;
   const bool want_J = J && J[0];
-  KinematicState ks;
-  ctx_->kinematics->compute(state_config(s[0]), false, &ks);
+  const KinematicState& ks = state_kinematics(*ctx_, state_config(s[0]), false);
   const Eigen::Vector3d x = ks.T_world_camera.linear().col(0);
   r[0] = x.z() * is;
   if (want_J) {

@@ -27,15 +27,20 @@ bool object_completely_in_view(const PinholeCamera& cam, const ImageBox& fov,
   return fill >= 0.5;
 }
 
-bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_wc,
-                       const Eigen::Vector3d& c_world, double r) {
-  const Eigen::Vector3d c = T_wc.inverse() * c_world;
+ViewFrustum::ViewFrustum(const PinholeCamera& cam)
+    : sides(frustum_planes(cam, ImageBox{0.0, 0.0, double(cam.width), double(cam.height)})) {}
+
+bool ViewFrustum::touches(const Eigen::Vector3d& c, double r) const {
   if (c.z() < kNearPlaneM - r) return false;
-  const ImageBox image{0.0, 0.0, double(cam.width), double(cam.height)};
-  for (const Plane& p : frustum_planes(cam, image)) {
+  for (const Plane& p : sides) {
     if (p.signed_distance(c) < -r) return false;
   }
   return true;
+}
+
+bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_wc,
+                       const Eigen::Vector3d& c_world, double r) {
+  return ViewFrustum(cam).touches(T_wc.inverse() * c_world, r);
 }
 
 PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
@@ -53,15 +58,18 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
   m.planning_time_s = planning_time_s;
   if (traj.states.empty()) return m;
 
+  const ViewFrustum frustum(cam);
+  KinematicState s;
   auto check = [&](const RobotConfig& c, bool* complete, bool* self_obs, bool* collide) {
-    const KinematicState s = kin.compute(c);
+    kin.compute(c, false, &s);
     *complete = object_completely_in_view(cam, fov, s.T_world_camera, target);
     *self_obs = false;
     *collide = false;
+    const Eigen::Isometry3d T_cw = s.T_world_camera.inverse();
     for (std::size_t i = 0; i < robot.spheres.size(); ++i) {
       const double r = robot.spheres[i].radius_m;
       const Eigen::Vector3d& p = s.sphere_centers_world[i];
-      *self_obs = *self_obs || sphere_in_frustum(cam, s.T_world_camera, p, r);
+      *self_obs = *self_obs || frustum.touches(T_cw * p, r);
       const bool hit_object = target.box.signed_distance(p) < r;
       const bool hit_map = map && !map->empty() && map->cell_distance(p) < r;
       const bool hit_floor = sphere_through_floor(robot.spheres[i], p);

@@ -56,39 +56,59 @@ double paper_circle_radius(const RobotModel& robot, const GravityBox& box) {
   return ((box.extent.x() + box.extent.y()) / 4.0) / std::sin(theta_x / 2.0);
 }
 
+Eigen::Matrix<double, 6, 1> look_at_residual(const Kinematics& kin, const Eigen::Vector3d& base,
+                                             const Eigen::Vector3d& target, const JointVector& q,
+                                             const Eigen::Vector3d* camera_in_base,
+                                             Eigen::Matrix<double, 6, kNumJoints>* J) {
+  constexpr double kPositionWeight = 0.3;  // a wish, not a must: the aim matters more
+  constexpr double kMinDepthM = 0.05;      // a target behind (or at) the camera: steep residuals
+  // The Jacobian from the camera's twist (v, w): with p = R^T (target - t),
+  // dp = R^T ([target - t]x w - v).
+  RobotConfig c;
+  c << base, q;
+  const KinematicState ks = kin.compute(c);
+  const Eigen::Isometry3d& T = ks.T_world_camera;
+  const Eigen::Vector3d d = target - T.translation();
+  const Eigen::Vector3d p = T.linear().transpose() * d;
+  const bool behind = p.z() < kMinDepthM;
+  const double z = behind ? kMinDepthM : p.z(), gain = behind ? 10.0 : 1.0;
+  Eigen::Matrix<double, 6, 1> r;
+  r << gain * p.x() / z, gain * p.y() / z, T.linear()(2, 0), 0.0, 0.0, 0.0;
+  const Eigen::Isometry3d T_world_base = se2_to_se3(base.x(), base.y(), base.z());
+  if (camera_in_base) {
+    const Eigen::Vector3d cb = T_world_base.inverse() * T.translation();
+    for (int k = 0; k < 3; ++k)
+      if (std::isfinite((*camera_in_base)[k])) r[3 + k] = kPositionWeight * (cb[k] - (*camera_in_base)[k]);
+  }
+  if (J) {
+    const FrameJacobian Jc = kin.frame_jacobian(ks, kNumJoints, T.translation());
+    const Eigen::Matrix<double, 3, kNumJoints> V = Jc.block<3, kNumJoints>(0, 3);
+    const Eigen::Matrix<double, 3, kNumJoints> W = Jc.block<3, kNumJoints>(3, 3);
+    const Eigen::Matrix<double, 3, kNumJoints> dp = T.linear().transpose() * (skew(d) * W - V);
+    for (int k = 0; k < 2; ++k)
+      J->row(k) = behind ? ((gain / z) * dp.row(k)).eval()
+                         : ((dp.row(k) * p.z() - p[k] * dp.row(2)) / (p.z() * p.z())).eval();
+    const Eigen::Vector3d x_axis = T.linear().col(0);
+    J->row(2) = x_axis.y() * W.row(0) - x_axis.x() * W.row(1);  // (w x x_axis).z
+    J->bottomRows<3>().setZero();
+    if (camera_in_base) {
+      const Eigen::Matrix<double, 3, kNumJoints> dcb = T_world_base.linear().transpose() * V;
+      for (int k = 0; k < 3; ++k)
+        if (std::isfinite((*camera_in_base)[k])) J->row(3 + k) = kPositionWeight * dcb.row(k);
+    }
+  }
+  return r;
+}
+
 JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base,
                            const Eigen::Vector3d& target, const JointVector& seed,
                            const Eigen::Vector3d* camera_in_base, double* residual_norm) {
   const RobotModel& robot = kin.robot();
   JointVector q = seed;
-  const Eigen::Isometry3d T_world_base = se2_to_se3(base.x(), base.y(), base.z());
-  constexpr double kPositionWeight = 0.3;  // a wish, not a must: the aim matters more
-  auto residual = [&](const JointVector& qq) {
-    RobotConfig c;
-    c << base, qq;
-    const Eigen::Isometry3d T = kin.camera_pose(c);
-    const Eigen::Vector3d p = T.inverse() * target;
-    Eigen::Matrix<double, 6, 1> r;
-    r << p.x() / std::max(p.z(), 0.05), p.y() / std::max(p.z(), 0.05),
-        T.linear().col(0).z(), 0.0, 0.0, 0.0;  // aim; x axis horizontal
-    if (p.z() < 0.05) r.head<2>() *= 10.0;
-    if (camera_in_base) {
-      const Eigen::Vector3d cb = T_world_base.inverse() * T.translation();
-      for (int k = 0; k < 3; ++k)
-        if (std::isfinite((*camera_in_base)[k])) r[3 + k] = kPositionWeight * (cb[k] - (*camera_in_base)[k]);
-    }
-    return r;
-  };
   constexpr double kReg = 1e-3;  // stay near the seed posture
   for (int it = 0; it < 60; ++it) {
-    const Eigen::Matrix<double, 6, 1> r = residual(q);
     Eigen::Matrix<double, 6, kNumJoints> J;
-    for (int k = 0; k < kNumJoints; ++k) {
-      JointVector qp = q, qm = q;
-      qp[k] += 1e-6;
-      qm[k] -= 1e-6;
-      J.col(k) = (residual(qp) - residual(qm)) / 2e-6;
-    }
+    const Eigen::Matrix<double, 6, 1> r = look_at_residual(kin, base, target, q, camera_in_base, &J);
     const Eigen::Matrix<double, kNumJoints, kNumJoints> H =
         J.transpose() * J + kReg * Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
     const JointVector step = H.ldlt().solve(-J.transpose() * r - kReg * (q - seed));
@@ -99,7 +119,7 @@ JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base,
     }
     if (step.norm() < 1e-9) break;
   }
-  if (residual_norm) *residual_norm = residual(q).head<3>().norm();
+  if (residual_norm) *residual_norm = look_at_residual(kin, base, target, q, camera_in_base, nullptr).head<3>().norm();
   return q;
 }
 
@@ -284,9 +304,11 @@ bool good_view(const Kinematics& kin, const ObservationTarget& t, const PlannerC
   const ImageBox fov = fov_box(cam, robot.camera.fov_margin_x_px, robot.camera.fov_margin_y_px);
   const KinematicState s = kin.compute(c);
   if (!object_completely_in_view(cam, fov, s.T_world_camera, t)) return false;
+  const ViewFrustum frustum(cam);
+  const Eigen::Isometry3d T_cw = s.T_world_camera.inverse();
   for (std::size_t k = 0; k < robot.spheres.size(); ++k) {
     const double r = robot.spheres[k].radius_m;
-    if (sphere_in_frustum(cam, s.T_world_camera, s.sphere_centers_world[k], r + 0.5 * cfg.self_observation_margin_m)) {
+    if (frustum.touches(T_cw * s.sphere_centers_world[k], r + 0.5 * cfg.self_observation_margin_m)) {
       return false;
     }
     if (map && !map->empty() && map->distance(s.sphere_centers_world[k]) < r + cfg.obstacle_safety_m) return false;

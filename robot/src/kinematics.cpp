@@ -26,13 +26,30 @@ const Eigen::Isometry3d& KinematicState::frame(int index) const {
   return T_world_frame[static_cast<std::size_t>(index)];
 }
 
-Kinematics::Kinematics(RobotModel robot) : robot_(std::move(robot)) {}
+Kinematics::Kinematics(RobotModel robot) : robot_(std::move(robot)) {
+  for (int k = 0; k < kNumJoints; ++k) {
+    cos_alpha_[k] = std::cos(robot_.arm.dh[k].alpha_rad);
+    sin_alpha_[k] = std::sin(robot_.arm.dh[k].alpha_rad);
+  }
+}
+
+Eigen::Isometry3d Kinematics::dh(int k, double q) const {
+  const DhRow& row = robot_.arm.dh[k];
+  const double th = q + row.theta_offset_rad;
+  const double ct = std::cos(th), st = std::sin(th);
+  const double ca = cos_alpha_[k], sa = sin_alpha_[k];
+  Eigen::Isometry3d T;
+  T.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  T.translation() << row.a_m * ct, row.a_m * st, row.d_m;
+  T.makeAffine();
+  return T;
+}
 
 void Kinematics::compute(const RobotConfig& c, bool with_jacobians, KinematicState* s) const {
   s->T_world_chassis = se2_to_se3(c[0], c[1], c[2]);
   s->T_world_frame[0] = s->T_world_chassis * robot_.chassis.T_base_arm;
   for (int k = 1; k <= kNumJoints; ++k) {
-    s->T_world_frame[k] = s->T_world_frame[k - 1] * dh_transform(robot_.arm.dh[k - 1], c[2 + k]);
+    s->T_world_frame[k] = s->T_world_frame[k - 1] * dh(k - 1, c[2 + k]);
   }
   s->T_world_camera = s->T_world_frame[kNumJoints] * robot_.camera.T_ee_camera;
   s->sphere_centers_world.resize(robot_.spheres.size());
@@ -40,7 +57,10 @@ void Kinematics::compute(const RobotConfig& c, bool with_jacobians, KinematicSta
     const auto& sp = robot_.spheres[i];
     s->sphere_centers_world[i] = s->frame(sp.frame) * sp.center;
   }
-  if (!with_jacobians) return;
+  if (with_jacobians) add_jacobians(s);
+}
+
+void Kinematics::add_jacobians(KinematicState* s) const {
   s->J_camera = frame_jacobian(*s, kNumJoints, s->T_world_camera.translation());
   s->J_spheres.resize(robot_.spheres.size());
   for (std::size_t i = 0; i < robot_.spheres.size(); ++i) {
@@ -56,7 +76,7 @@ KinematicState Kinematics::compute(const RobotConfig& c, bool with_jacobians) co
 
 Eigen::Isometry3d Kinematics::camera_pose(const RobotConfig& c) const {
   Eigen::Isometry3d T = se2_to_se3(c[0], c[1], c[2]) * robot_.chassis.T_base_arm;
-  for (int k = 1; k <= kNumJoints; ++k) T = T * dh_transform(robot_.arm.dh[k - 1], c[2 + k]);
+  for (int k = 1; k <= kNumJoints; ++k) T = T * dh(k - 1, c[2 + k]);
   return T * robot_.camera.T_ee_camera;
 }
 

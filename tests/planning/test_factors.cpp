@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "opo/core/geometry.h"
@@ -396,6 +397,90 @@ TEST(Factors, FloorJacobianAndDepths) {
     EXPECT_NEAR(r[k], cam * is, 1e-9 * is);
   }
   EXPECT_GT(rows, 30);
+}
+
+// Factors share one state's kinematics (computed once per configuration); two robots at the
+// same configuration, or a robot model freed and another built in its place, must never see
+// each other's poses.
+TEST(Factors, SharedKinematicsNeverMixRobots) {
+  const GravityBox box = test::make_box(0.0, 0.0, 0.6, 0.6, 0.6);
+  PlannerConfig cfg;
+  cfg.object_safety_m = 5.0;  // every sphere "penetrates": residuals are its distance to the box
+  auto ctx_a = test::make_context(box, cfg);
+  RobotModel lowered = ctx_a->kinematics->robot();
+  lowered.chassis.T_base_arm.translation().z() -= 0.4;
+  const RobotConfig c = looking_config(box, 1.0, 0.3);
+  const double* p[1];
+  const StateVector s = make_state(c, RobotConfig::Zero());
+  p[0] = s.data();
+  auto residuals = [&](const std::shared_ptr<PlanningContext>& ctx) {
+    const ObstacleFactor f(ctx);
+    std::vector<double> r(f.num_residuals());
+    f.evaluate(p, r.data(), nullptr);
+    return r;
+  };
+  auto reference = [&](const Kinematics& kin) {  // the sphere penetrations, from scratch
+    const KinematicState ks = kin.compute(c);
+    std::vector<double> r;
+    for (std::size_t i = 0; i < kin.robot().spheres.size(); ++i) {
+      const double pen = kin.robot().spheres[i].radius_m + ctx_a->config.object_safety_m -
+                         box.signed_distance(ks.sphere_centers_world[i]);
+      r.push_back(std::max(0.0, pen) / ctx_a->config.sigma_obstacle_m);
+    }
+    return r;
+  };
+  constexpr double kTol = 1e-12;
+  auto expect_equal = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], kTol) << "sphere " << i;
+  };
+  const std::vector<double> r_a = residuals(ctx_a);
+  expect_equal(r_a, reference(*ctx_a->kinematics));
+  for (int round = 0; round < 3; ++round) {
+    auto ctx_b = std::make_shared<PlanningContext>(*ctx_a);
+    ctx_b->kinematics = std::make_shared<const Kinematics>(lowered);
+    const std::vector<double> r_b = residuals(ctx_b);
+    expect_equal(r_b, reference(*ctx_b->kinematics));
+    EXPECT_NE(r_a, r_b);
+    expect_equal(residuals(ctx_a), r_a);
+  }  // each round frees robot b; the next may be built at its address
+}
+
+// The aiming IK's residuals (look_at_joints): analytic Jacobian against central differences,
+// with and without a wished camera position, the target in front of and behind the camera.
+TEST(Factors, LookAtResidualJacobian) {
+  const auto kin = test::bundled_kinematics();
+  std::mt19937 rng(12);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Vector3d wish(std::numeric_limits<double>::quiet_NaN(), -0.35, 1.0);
+  int behind = 0, in_front = 0;
+  for (int t = 0; t < 40; ++t) {
+    const Eigen::Vector3d base(n(rng), n(rng), n(rng));
+    const Eigen::Vector3d target = base + Eigen::Vector3d(2.0 * n(rng), 2.0 * n(rng), 0.8 + 0.3 * n(rng));
+    JointVector q;
+    for (int k = 0; k < kNumJoints; ++k) q[k] = 1.2 * n(rng);
+    for (const Eigen::Vector3d* cib : {static_cast<const Eigen::Vector3d*>(nullptr), &wish}) {
+      Eigen::Matrix<double, 6, kNumJoints> J;
+      const Eigen::Matrix<double, 6, 1> r = look_at_residual(*kin, base, target, q, cib, &J);
+      EXPECT_LT((r - look_at_residual(*kin, base, target, q, cib, nullptr)).norm(), 1e-12);
+      for (int k = 0; k < kNumJoints; ++k) {
+        JointVector qp = q, qm = q;
+        qp[k] += kFdStep;
+        qm[k] -= kFdStep;
+        const Eigen::Matrix<double, 6, 1> fd = (look_at_residual(*kin, base, target, qp, cib, nullptr) -
+                                                look_at_residual(*kin, base, target, qm, cib, nullptr)) /
+                                               (2 * kFdStep);
+        for (int i = 0; i < 6; ++i)
+          EXPECT_NEAR(J(i, k), fd[i], kRelTol * std::max(1.0, std::abs(fd[i]))) << "row " << i << ", joint " << k;
+      }
+    }
+    RobotConfig c;
+    c << base, q;
+    const Eigen::Vector3d p = kin->camera_pose(c).inverse() * target;
+    (p.z() < 0.05 ? behind : in_front) += 1;
+  }
+  EXPECT_GE(behind, 5);
+  EXPECT_GE(in_front, 5);
 }
 
 }  // namespace

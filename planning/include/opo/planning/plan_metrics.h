@@ -3,8 +3,10 @@
 // the core geometry (projection, frustum planes, box corners) and the robot's kinematics.
 #pragma once
 
+#include <array>
 #include <vector>
 
+#include "opo/core/plane.h"
 #include "opo/planning/distance_field.h"
 #include "opo/planning/planner.h"
 #include "opo/planning/timing.h"
@@ -61,6 +63,14 @@ bool object_completely_in_view(const PinholeCamera& cam, const ImageBox& fov,
                                const ObservationTarget& target);
 bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_world_camera,
                        const Eigen::Vector3d& center_world, double radius_m);
+// The same test against a camera's view volume built once (the four side planes of the full
+// image and the housing's near plane, in the camera frame), for many spheres and poses.
+struct ViewFrustum {
+  explicit ViewFrustum(const PinholeCamera& cam);
+  // Whether a sphere given in the camera frame reaches into the view.
+  bool touches(const Eigen::Vector3d& center_camera, double radius_m) const;
+  std::array<Plane, 4> sides;
+};
 // An arm sphere reaching below the floor (z = 0).
 inline bool sphere_through_floor(const AvoidanceSphere& sphere, const Eigen::Vector3d& center_world) {
   return sphere.on_arm() && center_world.z() < sphere.radius_m;

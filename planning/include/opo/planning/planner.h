@@ -100,6 +100,15 @@ JointVector look_at_joints(const Kinematics& kin, const Eigen::Vector3d& base_po
                            const Eigen::Vector3d* camera_in_base = nullptr,
                            double* residual_norm = nullptr);
 
+// The residuals look_at_joints minimises at joints q: the target's normalised image coordinates
+// (x / z, y / z; ten times steeper at depths under 5 cm), the height of the camera's x axis, and
+// 0.3 x the camera position's offset from camera_in_base (its finite coordinates; zero rows
+// without it). With J, also their analytic Jacobian with respect to q.
+Eigen::Matrix<double, 6, 1> look_at_residual(const Kinematics& kin, const Eigen::Vector3d& base_pose,
+                                             const Eigen::Vector3d& target_world, const JointVector& q,
+                                             const Eigen::Vector3d* camera_in_base,
+                                             Eigen::Matrix<double, 6, kNumJoints>* J);
+
 // Plans an observation trajectory. Infeasible requests return kInfeasible; bad input
 // kInvalidArgument.
 Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanRequest& request,

@@ -40,6 +40,8 @@ class Kinematics {
   // Poses of every frame, the camera and every sphere centre; Jacobians when asked.
   KinematicState compute(const RobotConfig& config, bool with_jacobians = false) const;
   void compute(const RobotConfig& config, bool with_jacobians, KinematicState* state) const;
+  // Fills the Jacobians (J_camera, J_spheres) of a state computed without them.
+  void add_jacobians(KinematicState* state) const;
 
   // Convenience: camera pose only (cheapest path).
   Eigen::Isometry3d camera_pose(const RobotConfig& config) const;
@@ -58,7 +60,11 @@ class Kinematics {
                                         const RobotConfig& rate) const;
 
  private:
+  // Transform of DH row k (0-based) at joint angle q; the row's constant alpha terms are cached.
+  Eigen::Isometry3d dh(int k, double q_rad) const;
+
   RobotModel robot_;
+  std::array<double, kNumJoints> cos_alpha_{}, sin_alpha_{};
 };
 
 // For each avoidance sphere: true when its position in the camera frame does not depend on the
