@@ -20,23 +20,25 @@ std::array<Eigen::Vector3d, 8> GravityBox::corners() const {
 }
 
 double GravityBox::signed_distance(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
-  const Eigen::Matrix3d R = rotation();
-  const Eigen::Vector3d local = R.transpose() * (p - center);
+  // Rotation about +z by yaw, applied by hand (this runs per sphere in every planner evaluation).
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  const Eigen::Vector3d d = p - center;
+  const Eigen::Vector3d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
   const Eigen::Vector3d q = local.cwiseAbs() - 0.5 * extent;
   const Eigen::Vector3d outside = q.cwiseMax(0.0);
   const double out_norm = outside.norm();
   const double inside = std::min(q.maxCoeff(), 0.0);
-  Eigen::Vector3d g_local = Eigen::Vector3d::Zero();
-  if (out_norm > 0.0) {
-    g_local = outside / out_norm;
-  } else {
-    int axis = 0;
-    q.maxCoeff(&axis);
-    g_local[axis] = 1.0;
-  }
   if (gradient) {
+    Eigen::Vector3d g_local = Eigen::Vector3d::Zero();
+    if (out_norm > 0.0) {
+      g_local = outside / out_norm;
+    } else {
+      int axis = 0;
+      q.maxCoeff(&axis);
+      g_local[axis] = 1.0;
+    }
     for (int i = 0; i < 3; ++i) g_local[i] *= (local[i] < 0.0 ? -1.0 : 1.0);
-    *gradient = R * g_local;
+    *gradient = Eigen::Vector3d(c * g_local.x() - s * g_local.y(), s * g_local.x() + c * g_local.y(), g_local.z());
   }
   return out_norm + inside;
 }
