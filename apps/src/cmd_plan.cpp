@@ -159,6 +159,7 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
         << " m, collisions " << phases.approach.collision_count
         << (plan->approach_crosses_blocked ? ", crosses cells where the chassis does not clear the map" : "");
   out << "\n";
+  if (!plan->start_collision.empty()) out << "  the start collides: " << plan->start_collision << "\n";
   if (!plan->complete) out << "  incomplete: " << plan->incomplete_reason << "\n";
   out << "wrote " << dir << "plan.json, camera.tum, plan.png, config_used.yaml\n";
   return 0;

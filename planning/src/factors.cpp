@@ -502,6 +502,34 @@ void ChassisStepFactor::evaluate(const double* const* s, double* r, double** J) 
   }
 }
 
+// ---------------------------------------------------------------- step limits
+StepLimitFactor::StepLimitFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s)
+    : Factor(std::move(ctx)), dt_(dt_s) {
+  if (!(dt_s > 0.0)) throw std::invalid_argument("StepLimitFactor: dt must be positive");
+}
+
+void StepLimitFactor::evaluate(const double* const* s, double* r, double** J) const {
+  const RobotModel& robot = ctx_->kinematics->robot();
+  const double is = 1.0 / (dt_ * ctx_->config.sigma_step_limit_radps);
+  // Row k: variable index in the state and its speed limit.
+  auto row = [&](int k) {
+    return k == 0 ? std::make_pair(kStatePose + 2, robot.chassis.max_angular_speed_radps)
+                  : std::make_pair(kStateJoints + k - 1, robot.arm.max_joint_speed_radps[k - 1]);
+  };
+  for (int k = 0; k < 2; ++k)
+    if (J && J[k]) Eigen::Map<RowJ>(J[k], num_residuals(), kStateDim).setZero();
+  for (int k = 0; k < num_residuals(); ++k) {
+    const auto [idx, limit] = row(k);
+    const double d = s[1][idx] - s[0][idx];
+    const double excess = std::abs(d) - std::min(limit * dt_, ctx_->config.max_state_step_rad);
+    r[k] = excess > 0.0 ? excess * is : 0.0;
+    if (excess <= 0.0) continue;
+    const double g = (d > 0.0 ? 1.0 : -1.0) * is;
+    if (J && J[0]) J[0][k * kStateDim + idx] = -g;
+    if (J && J[1]) J[1][k * kStateDim + idx] = g;
+  }
+}
+
 // ---------------------------------------------------------------- obstacles
 int ObstacleFactor::num_residuals() const {
   return static_cast<int>(ctx_->kinematics->robot().spheres.size());

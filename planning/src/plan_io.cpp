@@ -53,6 +53,7 @@ std::string plan_to_json(const Kinematics& kin, const Plan& plan, const Observat
   j["circle_radius_m"] = plan.circle_radius_m;
   j["approach_states"] = plan.approach_states;
   j["approach_crosses_blocked"] = plan.approach_crosses_blocked;
+  if (!plan.start_collision.empty()) j["start_collision"] = plan.start_collision;
   // "complete", or "incomplete" with the reason (Plan::incomplete_reason).
   j["status"] = plan.complete ? "complete" : "incomplete";
   j["observation_complete_rate"] = plan.observation_complete_rate;

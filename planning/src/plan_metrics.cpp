@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "opo/core/geometry.h"
 #include "opo/core/plane.h"
@@ -43,6 +44,28 @@ bool sphere_in_frustum(const PinholeCamera& cam, const Eigen::Isometry3d& T_wc,
   return ViewFrustum(cam).touches(T_wc.inverse() * c_world, r);
 }
 
+std::string configuration_collision(const Kinematics& kin, const KinematicState& s, const GravityBox& target_box,
+                                    const DistanceField* map) {
+  const RobotModel& robot = kin.robot();
+  double deepest = 0.0;
+  std::string what;
+  for (std::size_t i = 0; i < robot.spheres.size(); ++i) {
+    const AvoidanceSphere& sp = robot.spheres[i];
+    const Eigen::Vector3d& p = s.sphere_centers_world[i];
+    auto note = [&](double depth, const char* into) {
+      if (!(depth > deepest)) return;
+      deepest = depth;
+      std::ostringstream os;
+      os << "sphere " << i << " (" << (sp.on_arm() ? "arm" : "chassis") << ") " << depth << " m into " << into;
+      what = os.str();
+    };
+    note(sp.radius_m - target_box.signed_distance(p), "the target's box");
+    if (map && !map->empty()) note(sp.radius_m - map->cell_distance(p), "the map");
+    if (sphere_through_floor(sp, p)) note(sp.radius_m - p.z(), "the floor");
+  }
+  return what;
+}
+
 PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
                           const TimedTrajectory& timing, const ObservationTarget& target,
                           const DistanceField* map, double planning_time_s,
@@ -66,15 +89,9 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
     *self_obs = false;
     *collide = false;
     const Eigen::Isometry3d T_cw = s.T_world_camera.inverse();
-    for (std::size_t i = 0; i < robot.spheres.size(); ++i) {
-      const double r = robot.spheres[i].radius_m;
-      const Eigen::Vector3d& p = s.sphere_centers_world[i];
-      *self_obs = *self_obs || frustum.touches(T_cw * p, r);
-      const bool hit_object = target.box.signed_distance(p) < r;
-      const bool hit_map = map && !map->empty() && map->cell_distance(p) < r;
-      const bool hit_floor = sphere_through_floor(robot.spheres[i], p);
-      *collide = *collide || hit_object || hit_map || hit_floor;
-    }
+    for (std::size_t i = 0; i < robot.spheres.size() && !*self_obs; ++i)
+      *self_obs = frustum.touches(T_cw * s.sphere_centers_world[i], robot.spheres[i].radius_m);
+    *collide = !configuration_collision(kin, s, target.box, map).empty();
     return s.T_world_camera;
   };
 

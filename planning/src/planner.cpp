@@ -677,53 +677,71 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
       constexpr double kTurnStepRad = 0.15;
       const int n_turn_states = static_cast<int>(std::ceil(std::max(dq, dyaw) / kTurnStepRad)) + 4;
       n_approach = std::clamp(std::max(static_cast<int>(std::round(N * dist / (dist + loop_len))) + 3, n_turn_states), 3, N / 3);
-      // The chassis as a differential drive moves: along the searched path, or (the orbit,
-      // obstacle-blind) straight to the entry; blending the heading along the way would slide
-      // the chassis sideways.
-      const std::vector<Eigen::Vector2d> straight{s.head<2>(), entry.head<2>()};
-      const std::vector<Eigen::Vector3d> poses =
-          approach_poses(kin.robot(), approach_path ? *approach_path : straight, s, entry, n_approach);
-      entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
-      if (approach_path) {
-        // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop
-        // sees the centre 90 degrees left of the tangent heading), reached from the start joints
-        // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
-        // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
-        // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
-        // target behind the chassis, the camera looks across the robot's own body.
-        constexpr double kJointStepRad = 0.15;
-        constexpr double kMaxPanRad = kPi / 2;
-        const auto& l1 = kin.robot().arm.joint_limits[0];
-        const double lo = std::max(l1.lower_rad + 0.03, circle.joints[0] - kMaxPanRad);
-        const double hi = std::min(l1.upper_rad - 0.03, circle.joints[0] + kMaxPanRad);
-        std::vector<JointVector> look(poses.size(), circle.joints);
-        double pan = 0.0;
-        for (std::size_t k = 0; k < poses.size(); ++k) {
-          const Eigen::Vector2d to = box.center.head<2>() - poses[k].head<2>();
-          const double bearing = std::atan2(to.y(), to.x()) - poses[k].z() - kPi / 2;
-          pan = k == 0 ? wrap_angle(bearing) : pan + wrap_angle(bearing - pan);
-          look[k][0] = std::clamp(circle.joints[0] + pan, lo, hi);
+      // The approach's states are spread evenly in time; where a turn on the spot (or the arm's)
+      // still takes more than kTurnStepRad per state, more states (up to N / 3), so checks on
+      // the states hold between them.
+      const Eigen::Vector3d entry_wanted = entry;
+      auto build = [&](int n) {
+        configs.clear();
+        entry = entry_wanted;
+        // The chassis as a differential drive moves: along the searched path, or (the orbit,
+        // obstacle-blind) straight to the entry; blending the heading along the way would slide
+        // the chassis sideways.
+        const std::vector<Eigen::Vector2d> straight{s.head<2>(), entry.head<2>()};
+        const std::vector<Eigen::Vector3d> poses =
+            approach_poses(kin.robot(), approach_path ? *approach_path : straight, s, entry, n);
+        entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
+        if (approach_path) {
+          // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop
+          // sees the centre 90 degrees left of the tangent heading), reached from the start joints
+          // as fast as 0.15 rad per state allows, then into the loop's own posture over the last
+          // quarter. The wanted pan is unwrapped along the approach (it follows the bearing
+          // continuously) and clamped to +-90 degrees of the loop's posture: panned further, to a
+          // target behind the chassis, the camera looks across the robot's own body.
+          constexpr double kJointStepRad = 0.15;
+          constexpr double kMaxPanRad = kPi / 2;
+          const auto& l1 = kin.robot().arm.joint_limits[0];
+          const double lo = std::max(l1.lower_rad + 0.03, circle.joints[0] - kMaxPanRad);
+          const double hi = std::min(l1.upper_rad - 0.03, circle.joints[0] + kMaxPanRad);
+          std::vector<JointVector> look(poses.size(), circle.joints);
+          double pan = 0.0;
+          for (std::size_t k = 0; k < poses.size(); ++k) {
+            const Eigen::Vector2d to = box.center.head<2>() - poses[k].head<2>();
+            const double bearing = std::atan2(to.y(), to.x()) - poses[k].z() - kPi / 2;
+            pan = k == 0 ? wrap_angle(bearing) : pan + wrap_angle(bearing - pan);
+            look[k][0] = std::clamp(circle.joints[0] + pan, lo, hi);
+          }
+          const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
+                                        1, std::max(1, n / 2));
+          const int n_blend = std::max(1, n / 4);
+          for (int i = 0; i < n; ++i) {
+            const double a = std::min(1.0, double(i) / n_turn), b = std::clamp(double(i - (n - n_blend)) / n_blend, 0.0, 1.0);
+            const double wa = a * a * (3 - 2 * a), wb = b * b * (3 - 2 * b);
+            RobotConfig c;
+            c.head<3>() = poses[i];
+            c.tail<kNumJoints>() = (1 - wb) * ((1 - wa) * q_start + wa * look[i]) + wb * circle.joints;
+            configs.push_back(c);
+          }
+        } else {
+          for (int i = 0; i < n; ++i) {
+            const double a = double(i) / n;
+            const double sm = a * a * (3 - 2 * a);  // smoothstep
+            RobotConfig c;
+            c.head<3>() = poses[i];
+            c.tail<kNumJoints>() = q_start + sm * (circle.joints - q_start);
+            configs.push_back(c);
+          }
         }
-        const int n_turn = std::clamp(static_cast<int>(std::ceil((look.front() - q_start).cwiseAbs().maxCoeff() / kJointStepRad)),
-                                      1, std::max(1, n_approach / 2));
-        const int n_blend = std::max(1, n_approach / 4);
-        for (int i = 0; i < n_approach; ++i) {
-          const double a = std::min(1.0, double(i) / n_turn), b = std::clamp(double(i - (n_approach - n_blend)) / n_blend, 0.0, 1.0);
-          const double wa = a * a * (3 - 2 * a), wb = b * b * (3 - 2 * b);
-          RobotConfig c;
-          c.head<3>() = poses[i];
-          c.tail<kNumJoints>() = (1 - wb) * ((1 - wa) * q_start + wa * look[i]) + wb * circle.joints;
-          configs.push_back(c);
-        }
-      } else {
-        for (int i = 0; i < n_approach; ++i) {
-          const double a = double(i) / n_approach;
-          const double sm = a * a * (3 - 2 * a);  // smoothstep
-          RobotConfig c;
-          c.head<3>() = poses[i];
-          c.tail<kNumJoints>() = q_start + sm * (circle.joints - q_start);
-          configs.push_back(c);
-        }
+      };
+      build(n_approach);
+      // (The orbit's obstacle-blind approach keeps the paper's discretisation.)
+      for (int round = 0; approach_path && round < 3 && n_approach < N / 3; ++round) {
+        double step = 0.0;
+        for (std::size_t i = 1; i < configs.size(); ++i)
+          step = std::max(step, (configs[i].tail<kConfigDim - 2>() - configs[i - 1].tail<kConfigDim - 2>()).cwiseAbs().maxCoeff());
+        if (step <= kTurnStepRad) break;
+        n_approach = std::min(N / 3, static_cast<int>(std::ceil(n_approach * step / kTurnStepRad)));
+        build(n_approach);
       }
     }
     phi0 = entry.z() - kPi / 2;  // continue the unwrapped heading
@@ -1014,6 +1032,12 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
 
   Plan plan;
   plan.method = method;
+  if (req.start_pose) {
+    const Trajectory& init = method == PlanMethod::kOrbit ? init_orbit : init_opo;
+    plan.start_collision =
+        configuration_collision(*kin, kin->compute(state_config(init.states[0])), box, req.map.get());
+    if (!plan.start_collision.empty()) log::warn("the start configuration collides: " + plan.start_collision);
+  }
   if (method == PlanMethod::kOrbit) {
     plan.trajectory = init_orbit;
     plan.approach_states = n_approach_orbit;
@@ -1112,6 +1136,8 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       // bound and its length budget, the approach by nothing but this.
       if (i <= n_approach_opo && (cfg.sigma_step_nonholonomic_mps > 0 || cfg.sigma_step_speed_mps > 0))
         add(std::make_shared<ChassisStepFactor>(ctx, dt), {traj.states[i - 1].data(), s});
+      if (i <= n_approach_opo && cfg.sigma_step_limit_radps > 0)
+        add(std::make_shared<StepLimitFactor>(ctx, dt), {traj.states[i - 1].data(), s});
     }
   }
   // Start: the robot's current state (pose and joints held; velocity too when at rest).
@@ -1203,6 +1229,12 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   if (cfg.repair_iterations > 0) {
     auto v = violations(result);
     for (int done = 0; (v.first > 0.0 || v.second > 0) && done < cfg.repair_iterations;) {
+      // ctx is shared with the factors, which read their sigmas at every evaluation.
+      if (v.second > 0) {
+        ctx->config.sigma_obstacle_m /= cfg.repair_stiffening;
+        ctx->config.sigma_floor_m /= cfg.repair_stiffening;
+      }
+      if (v.first > 0.0) ctx->config.sigma_self_observation_m /= cfg.repair_stiffening;
       opts.max_num_iterations = std::min(std::max(1, cfg.max_iterations), cfg.repair_iterations - done);
       done += opts.max_num_iterations;
       const Trajectory before = traj;

@@ -5,6 +5,7 @@
 
 #include "opo/core/io.h"
 #include "opo/core/config_fields.h"
+#include "opo/core/geometry.h"
 
 namespace opo {
 namespace {
@@ -31,6 +32,8 @@ void visit_planner(C& c, V& v) {
   v("sigma_chassis_speed_mps", c.sigma_chassis_speed_mps, positive());
   v("sigma_step_speed_mps", c.sigma_step_speed_mps, non_negative());
   v("sigma_step_nonholonomic_mps", c.sigma_step_nonholonomic_mps, non_negative());
+  v("sigma_step_limit_radps", c.sigma_step_limit_radps, non_negative());
+  v("max_state_step_rad", c.max_state_step_rad, Range{0.0, kPi, true, false});
   v("self_observation_margin_m", c.self_observation_margin_m, non_negative());
   v("sigma_self_observation_m", c.sigma_self_observation_m, positive());
   v("qc_chassis", c.qc_chassis, positive());
@@ -55,6 +58,7 @@ void visit_planner(C& c, V& v) {
   v("sigma_camera_horizontal", c.sigma_camera_horizontal, positive());
   v("max_iterations", c.max_iterations, non_negative());
   v("repair_iterations", c.repair_iterations, non_negative());
+  v("repair_stiffening", c.repair_stiffening, Range{1.0, 1000.0, false, false});
   v("complete_view_rate", c.complete_view_rate, Range{0.0, 1.0, true, false});
   v("blocked_view_completeness_weight", c.blocked_view_completeness_weight, Range{0.0, 1.0, false, false});
   v("function_tolerance", c.function_tolerance, positive());

@@ -248,6 +248,34 @@ TEST(Factors, ChassisStepJacobianAndValues) {
   }
 }
 
+TEST(Factors, StepLimitJacobianAndValues) {
+  auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
+  const PlannerConfig& cfg = ctx->config;
+  const RobotModel& robot = ctx->kinematics->robot();
+  ASSERT_GT(cfg.sigma_step_limit_radps, 0.0);
+  const double dt = 0.2;
+  StepLimitFactor f(ctx, dt);
+  std::mt19937 rng(9);
+  int rows = 0;
+  for (int t = 0; t < 20; ++t)
+    rows += check_jacobian(f, {state_near(RobotConfig::Zero(), rng, 0.5), state_near(RobotConfig::Zero(), rng, 0.5)});
+  EXPECT_GT(rows, 40);  // steps of 0.5 rad exceed the limits (0.1-0.15 rad per 0.2 s)
+  // Analytic values: joint 2 stepping 0.1 rad past its limit (either way), the heading within its;
+  // each limit is the speed's over dt, at most max_state_step_rad.
+  constexpr double kTol = 1e-9, kExcess = 0.1;
+  auto limit = [&](double speed) { return std::min(speed * dt, cfg.max_state_step_rad); };
+  StateVector a = StateVector::Zero(), b = StateVector::Zero();
+  std::vector<double> r(f.num_residuals());
+  const double* p[2] = {a.data(), b.data()};
+  for (const double sign : {1.0, -1.0}) {
+    b[kStateJoints + 1] = sign * (limit(robot.arm.max_joint_speed_radps[1]) + kExcess);
+    b[kStatePose + 2] = 0.9 * limit(robot.chassis.max_angular_speed_radps);
+    f.evaluate(p, r.data(), nullptr);
+    for (int k = 0; k < f.num_residuals(); ++k)
+      EXPECT_NEAR(r[k], k == 2 ? kExcess / (dt * cfg.sigma_step_limit_radps) : 0.0, kTol) << "row " << k;
+  }
+}
+
 TEST(Factors, LimitAndConstraintJacobians) {
   auto ctx = test::make_context(test::make_box(3, 0, 1, 1, 1));
   std::mt19937 rng(6);

@@ -365,6 +365,27 @@ TEST(Planner, InfeasibleAndInvalidRequests) {
   EXPECT_NE(blocked.status().message().find("no free space"), std::string::npos);
 }
 
+// A start inside a wall cannot give a collision-free plan: the plan says which sphere collides
+// with what, and still leads out; a free start reports nothing.
+TEST(Planner, AStartThatCollidesIsReported) {
+  auto kin = test::bundled_kinematics();
+  std::vector<Eigen::Vector3d> wall;
+  for (double y = -1.5; y <= 1.5; y += 0.05)
+    for (double z = 0.1; z <= 1.5; z += 0.05) wall.emplace_back(3.0, y, z);
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 1.0, 1.0));
+  req.map = std::make_shared<DistanceField>(wall, Eigen::Vector3d(-6, -6, -0.2), Eigen::Vector3d(6, 6, 2.5), 0.05);
+  req.start_pose = Eigen::Vector3d(3.0, 0.0, kPi);
+  auto inside = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_TRUE(inside.is_ok()) << inside.status().message();
+  EXPECT_NE(inside->start_collision.find("(chassis)"), std::string::npos) << inside->start_collision;
+  EXPECT_NE(inside->start_collision.find("into the map"), std::string::npos) << inside->start_collision;
+  req.start_pose = Eigen::Vector3d(-3.0, 0.0, 0.0);
+  auto free_start = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_TRUE(free_start.is_ok()) << free_start.status().message();
+  EXPECT_EQ(free_start->start_collision, "");
+}
+
 TEST(Planner, NumericJacobiansGiveTheSamePlan) {
   PlanRequest req;
   req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.2, 0.8, 0.8));
@@ -401,18 +422,18 @@ TEST(Planner, Deterministic) {
 TEST(Planner, RandomProblems) {
   auto kin = test::bundled_kinematics();
   const std::vector<PlanRequest> problems = random_problems(*kin);
-  int ok = 0, infeasible = 0, good = 0, low_camera = 0, reported_infeasible = 0;
+  int ok = 0, infeasible = 0, good = 0, low_camera = 0, reported_infeasible = 0, start_collisions = 0;
   const int kProblems = static_cast<int>(problems.size());
   // The floor factor is a hinge with sigma 1 mm: a plan may sink a little below its clearance,
   // where no posture frames the object and the completeness factor pulls the camera down (a tall
   // object with a wall near it). None may come near the floor (docs/results.md: the counts).
   constexpr double kFloorToleranceM = 0.02;
   constexpr double kLowestCameraM = 0.1;
-  // A floor under the share of fully successful plans (observation phase complete, no
-  // self-observation, no collision, camera above the floor; the measured share is in
-  // docs/results.md). Misses are mostly loops pushed into the wall segment, and views of the
-  // robot.
-  constexpr double kMinSuccessRate = 0.88;
+  // The floor under the share of successful plans (observation phase complete or its
+  // infeasibility reported, no self-observation, no collision, camera above the floor; the
+  // measured share is in docs/results.md). Misses are mostly loops pushed into the wall
+  // segment.
+  constexpr double kMinSuccessRate = 0.95;
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
   for (int p = 0; p < kProblems; ++p) {
@@ -445,10 +466,15 @@ TEST(Planner, RandomProblems) {
     EXPECT_EQ(plan->complete, plan->incomplete_reason.empty()) << "problem " << p;
     const bool complete = obs.completeness_rate >= kMinCompleteness;
     const bool reported = !plan->complete && plan->feasibility.infeasible();
-    const bool success = (complete || reported) && m.self_observation_rate == 0.0 && m.collision_count == 0 &&
+    // A start that already collides cannot give a collision-free plan: it must say so, and the
+    // way out may collide only in the approach.
+    const bool start_collides = !plan->start_collision.empty();
+    start_collisions += start_collides;
+    const int collisions = start_collides ? obs.collision_count : m.collision_count;
+    const bool success = (complete || reported) && m.self_observation_rate == 0.0 && collisions == 0 &&
                          m.min_camera_height_m >= min_camera_height;
     good += success;
-    reported_infeasible += success && !complete;
+    reported_infeasible += success && (!complete || start_collides);
     if (!success) {
       test::record("unsuccessful_" + std::to_string(p), "unsuccessful %3d: box %.2f x %.2f x %.2f, start %s, map %s: completeness %.3f "
                   "self-obs %.3f collisions %d (approach %d); %s\n",
@@ -458,15 +484,16 @@ TEST(Planner, RandomProblems) {
     }
   }
   test::record("summary", "random problems: %d planned, %d infeasible; success (collision-free, robot-free, and observation "
-              "completeness >= %.2f or an infeasibility reported): %d / %d = %.1f%% (%d of them reported); camera below %.2f m: %d\n",
+              "completeness >= %.2f or an infeasibility reported): %d / %d = %.1f%% (%d of them reported, %d starts "
+              "colliding); camera below %.2f m: %d\n",
               ok, infeasible, kMinCompleteness, good, kProblems, 100.0 * good / kProblems, reported_infeasible,
-              min_camera_height, low_camera);
+              start_collisions, min_camera_height, low_camera);
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
   EXPECT_GE(double(good) / kProblems, kMinSuccessRate);
   // Between states, where the arm swings during an approach's turn on the spot (docs/results.md
   // has the count).
-  constexpr int kMaxLowCameraPlans = 5;
+  constexpr int kMaxLowCameraPlans = 3;
   EXPECT_LE(low_camera, kMaxLowCameraPlans);
   EXPECT_GE(lowest_camera, kLowestCameraM);
 }

@@ -234,6 +234,28 @@ class ChassisStepFactor : public Factor {
   double dt_;
 };
 
+// Between consecutive states, the steps of the chassis heading and of each arm joint beyond
+// what its speed limit allows in dt (the chassis' angular limit, ArmModel::max_joint_speed_radps)
+// and beyond max_state_step_rad, the resolution at which checks on the states (the robot out
+// of view, spheres clear) still hold between them:
+//   r_0 = max(0, |yaw[i+1] - yaw[i]| - min(w_max dt, s_max)) / (dt sigma_step_limit_radps)
+//   r_k = max(0, |q_k[i+1] - q_k[i]| - min(v_k dt, s_max)) / (dt sigma_step_limit_radps)
+// The velocity states bind the poses only softly (GP prior): without this, the optimiser can
+// swing the arm through a radian in one step of a short approach, between whose states the
+// camera sees the robot.
+class StepLimitFactor : public Factor {
+ public:
+  StepLimitFactor(std::shared_ptr<const PlanningContext> ctx, double dt_s);
+  const char* name() const override { return "step_limits"; }
+  int num_residuals() const override { return 1 + kNumJoints; }
+  int num_states() const override { return 2; }
+  PartMask parts() const override { return {true, false, true, false}; }
+  void evaluate(const double* const* s, double* r, double** J) const override;
+
+ private:
+  double dt_;
+};
+
 // Every sphere against the occupancy map's distance field and the target object's box:
 // max(0, r + safety - d) / sigma, one row per sphere (the larger of the two penetrations).
 class ObstacleFactor : public Factor {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "opo/core/plane.h"
@@ -75,5 +76,10 @@ struct ViewFrustum {
 inline bool sphere_through_floor(const AvoidanceSphere& sphere, const Eigen::Vector3d& center_world) {
   return sphere.on_arm() && center_world.z() < sphere.radius_m;
 }
+// What a configuration's spheres collide with, as the evaluator counts collisions (the target's
+// box, the map's occupied cells, the floor for arm spheres): the deepest, e.g. "sphere 9
+// (chassis) 0.12 m into the map"; empty when it is free.
+std::string configuration_collision(const Kinematics& kin, const KinematicState& state,
+                                    const GravityBox& target_box, const DistanceField* map);
 
 }  // namespace opo

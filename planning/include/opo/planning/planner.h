@@ -75,6 +75,9 @@ struct Plan {
   // The approach's path search had to cross cells where the chassis does not clear the map
   // (e.g. a start inside an obstacle's safety margin).
   bool approach_crosses_blocked = false;
+  // The start configuration already collides (configuration_collision: which sphere, with what,
+  // how deep); empty when it is free. No plan from it is collision-free; this one leads out.
+  std::string start_collision;
   SolverSummary solver;
   double planning_time_s = 0.0;
   // The observation phase's share of states that frame the whole object; it is complete at

@@ -49,6 +49,10 @@ struct PlannerConfig {
   // (differential drive). 0 = that part off.
   double sigma_step_speed_mps = 0.06;
   double sigma_step_nonholonomic_mps = 0.005;
+  // Between consecutive approach states (StepLimitFactor): heading and joint steps beyond their
+  // speed limits over dt or beyond max_state_step_rad, as a speed (0 = off).
+  double sigma_step_limit_radps = 0.002;
+  double max_state_step_rad = 0.15;
 
   // Self-observation prevention (paper eq. 21-24): spheres below the bottom FOV plane.
   double self_observation_margin_m = 0.1;  // e_p (paper 0.1, authors' code 0.05)
@@ -103,6 +107,10 @@ struct PlannerConfig {
   // from it for up to this many more iterations (in rounds of max_iterations), keeping the
   // better of the two (0 = never).
   int repair_iterations = 32;
+  // Before each repair round, the sigma of the violated hinge (obstacles and floor for a
+  // collision, self-observation for a view of the robot) is divided by this: a penalty method,
+  // so a constraint that lost against completeness becomes stiffer than it (1 = never).
+  double repair_stiffening = 10.0;
   // The observation phase counts as complete when at least this share of its states frames the
   // whole object (Plan::complete).
   double complete_view_rate = 0.95;
