@@ -1136,7 +1136,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       // bound and its length budget, the approach by nothing but this.
       if (i <= n_approach_opo && (cfg.sigma_step_nonholonomic_mps > 0 || cfg.sigma_step_speed_mps > 0))
         add(std::make_shared<ChassisStepFactor>(ctx, dt), {traj.states[i - 1].data(), s});
-      if (i <= n_approach_opo && cfg.sigma_step_limit_radps > 0)
+      if (cfg.sigma_step_limit_radps > 0)
         add(std::make_shared<StepLimitFactor>(ctx, dt), {traj.states[i - 1].data(), s});
     }
   }

@@ -49,8 +49,8 @@ struct PlannerConfig {
   // (differential drive). 0 = that part off.
   double sigma_step_speed_mps = 0.06;
   double sigma_step_nonholonomic_mps = 0.005;
-  // Between consecutive approach states (StepLimitFactor): heading and joint steps beyond their
-  // speed limits over dt or beyond max_state_step_rad, as a speed (0 = off).
+  // Between consecutive states (StepLimitFactor): heading and joint steps beyond their speed
+  // limits over dt or beyond max_state_step_rad, as a speed (0 = off).
   double sigma_step_limit_radps = 0.002;
   double max_state_step_rad = 0.15;
 
