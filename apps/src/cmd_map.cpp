@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "map_outputs.h"
 #include "opo/core/io.h"
+#include "opo/core/output_set.h"
 #include "opo/core/json.h"
 #include "opo/core/log.h"
 #include "opo/datasets/tum.h"
@@ -102,7 +103,9 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   if (o.use_groundtruth && !ds->has_groundtruth) {
     return report_error(err, cmd, Status::invalid_argument("--use-groundtruth-poses: '" + o.dataset + "' has no groundtruth.txt"));
   }
-  if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
+  // The output set appears whole at the end, or not at all (a failed run leaves --out as it was).
+  auto output = OutputSet::begin(o.out);
+  if (!output) return report_error(err, cmd, output.status());
   const bool has_masks = std::any_of(ds->frames.begin(), ds->frames.end(), [](const auto& f) { return !f.mask_path.empty(); });
   log::info(log::cat(ds->frames.size(), " frames; objects from ",
                      has_masks             ? "instance masks"
@@ -117,6 +120,13 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));
   });
   if (!mapped) return report_error(err, cmd, mapped.status());
+  if (mapped->slam->counters().mapped == 0) {
+    const SlamCounters& c = mapped->slam->counters();
+    return report_error(err, cmd,
+                        Status::internal(log::cat("nothing was mapped: none of the ", ds->frames.size(), " frames got a pose (",
+                                                  c.without_pose, " without one, ", c.fallbacks,
+                                                  " tracking fallbacks); no output written")));
+  }
   const ObjectSlam& slam = *mapped->slam;
   const OccupancyMap& occ = slam.octomap();
   const ObjectMap& objects = slam.objects();
@@ -139,9 +149,9 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<Eigen::Vector3f> map_points;
   for (const auto& p : occ.occupied_centers()) map_points.push_back(p.cast<float>());
 
-  // ---- outputs, each written atomically
+  // ---- outputs, into the staging folder, then put in place together
   const json::Json j = object_map_json(objects);
-  const fs::path dir(o.out);
+  const OutputSet& set = **output;
   const std::string tum = format_tum_trajectory(stamps, path, "camera trajectory used for mapping (T_world_camera)");
   const double n = std::max<double>(1, path.size());
   json::Json timing = {{"frames", path.size()},
@@ -158,23 +168,24 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
            << ", " << ds->intrinsics.cy << "], depth_scale: " << ds->depth_scale << "\n"
            << config_to_yaml(used);
   std::vector<unsigned char> png = render_map_png(occ, objects, path);
-  fs::create_directories(dir / "objects");
-  for (Status s : {write_file_atomic((dir / "objects.json").string(), json::dump(j)),
-                   occ.write((dir / "octomap.bt").string()),
-                   occ.write((dir / "octomap.ot").string()),
-                   write_points_pcd(map_points, (dir / "map.pcd").string()),
-                   write_points_ply(map_points, (dir / "map.ply").string()),
-                   write_file_atomic((dir / "trajectory.tum").string(), tum),
-                   write_file_atomic((dir / "timing.json").string(), json::dump(timing)),
-                   tracking.is_null() ? Status::ok() : write_file_atomic((dir / "tracking.json").string(), json::dump(tracking)),
-                   write_file_atomic((dir / "config_used.yaml").string(), cfg_used.str()),
-                   write_file_atomic((dir / "map.png").string(), std::string(png.begin(), png.end()))}) {
+  for (Status s : {set.write("objects.json", json::dump(j)),
+                   occ.write(set.path("octomap.bt")),
+                   occ.write(set.path("octomap.ot")),
+                   write_points_pcd(map_points, set.path("map.pcd")),
+                   write_points_ply(map_points, set.path("map.ply")),
+                   set.write("trajectory.tum", tum),
+                   set.write("timing.json", json::dump(timing)),
+                   tracking.is_null() ? Status::ok() : set.write("tracking.json", json::dump(tracking)),
+                   set.write("config_used.yaml", cfg_used.str()),
+                   set.write("map.png", std::string(png.begin(), png.end()))}) {
     if (!s) return report_error(err, cmd, s);
   }
+  set.path("objects/");  // the folder, also when there are no objects
   for (const auto& ob : objects.objects()) {
-    if (Status s = write_points_ply(ob.points, (dir / "objects" / (std::to_string(ob.id) + ".ply")).string()); !s)
+    if (Status s = write_points_ply(ob.points, set.path("objects/" + std::to_string(ob.id) + ".ply")); !s)
       return report_error(err, cmd, s);
   }
+  if (Status s = (*output)->commit(); !s) return report_error(err, cmd, s);
   if (tracked) {
     out << "tracked " << mapped->tracking.size() << " frames, " << counts.fallbacks
         << " fell back to the motion prediction (not mapped)";

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "opo/core/io.h"
+#include "opo/core/output_set.h"
 #include "opo/core/log.h"
 #include "opo/planning/plan_io.h"
 #include "opo/planning/plan_metrics.h"
@@ -118,7 +119,9 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
                                               std::max(res, cfg.map_resolution_m));
     log::info(log::cat("map: ", pts->size(), " occupied samples from ", o.map));
   }
-  if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
+  // The output set appears whole at the end, or not at all (a failed run leaves --out as it was).
+  auto output = OutputSet::begin(o.out);
+  if (!output) return report_error(err, cmd, output.status());
 
   // ---- plan
   const PlanMethod method = o.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo;
@@ -130,13 +133,12 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
                                             plan->planning_time_s);
   log::info(plan->solver.brief_report());
 
-  // ---- outputs: everything is built in memory first, then each file is written atomically.
+  // ---- outputs: everything is built in memory, written into the staging folder, then put in place.
   const PlanPhaseMetrics phases = evaluate_plan_phases(*kin, *plan, target, req.map.get());
   const std::string plan_json = plan_to_json(*kin, *plan, target, timing, metrics, phases);
   const std::string tum = camera_trajectory_tum(*kin, plan->trajectory, timing);
   const std::vector<unsigned char> png = render_plan_png(
       *kin, *plan, target, metrics, std::string("opo plan: ") + plan_method_name(method));
-  const std::string dir = o.out + "/";
   for (const auto& [name, content] :
        std::vector<std::pair<std::string, std::string>>{{"plan.json", plan_json},
                                                         {"camera.tum", tum},
@@ -144,8 +146,10 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
                                                         {"config_used.yaml", "# opo plan " + std::string(kOpoVersion) +
                                                                                  ": the planner configuration of this run (--config reads it)\n" +
                                                                                  planner_section_yaml(cfg)}}) {
-    if (Status s = write_file_atomic(dir + name, content); !s) return report_error(err, cmd, s);
+    if (Status s = (*output)->write(name, content); !s) return report_error(err, cmd, s);
   }
+  if (Status s = (*output)->commit(); !s) return report_error(err, cmd, s);
+  const std::string dir = o.out + "/";
   out << "plan (" << plan_method_name(method) << "): completeness " << metrics.completeness_rate
       << ", self-observation " << metrics.self_observation_rate << ", collisions "
       << metrics.collision_count << ", chassis path " << metrics.chassis_path_length_m

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "opo/apps/cli.h"
+#include "opo/core/io.h"
 #include "opo/core/json.h"
 #include "opo/planning/planner_config.h"
 #include "opo/sim/closed_loop.h"
@@ -43,7 +44,7 @@ TEST(CliPlan, WritesPlanCameraTrajectoryAndFigure) {
   const fs::path out = fresh_dir("plan_ok");
   const CliRun r = run({"plan", "--object", "2 1 0.4 0.3 1.0 0.6 0.8", "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(files_in(out), (std::vector<std::string>{"camera.tum", "config_used.yaml", "plan.json", "plan.png"}));
+  EXPECT_EQ(files_in(out), (std::vector<std::string>{".opo_output", "camera.tum", "config_used.yaml", "plan.json", "plan.png"}));
   // config_used.yaml is the common schema's planner section: opo plan and opo sim read it back.
   auto back = load_planner_config((out / "config_used.yaml").string());
   ASSERT_TRUE(back.is_ok()) << back.status().message();
@@ -121,7 +122,9 @@ TEST_P(CliPlanErrors, ClearMessageAndNothingWritten) {
   const CliRun r = run(args);
   EXPECT_EQ(r.code, GetParam().code) << r.err;
   EXPECT_NE(r.err.find(GetParam().message), std::string::npos) << r.err;
-  for (const auto& f : files_in(out)) ADD_FAILURE() << "left behind: " << f;
+  EXPECT_FALSE(fs::exists(out)) << "an empty output folder left behind";
+  for (const auto& f : files_in(out.parent_path()))
+    if (f.rfind(".plan_bad.", 0) == 0) ADD_FAILURE() << "left behind: " << f;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -141,6 +144,33 @@ INSTANTIATE_TEST_SUITE_P(
         BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--start-joints", "1.57 0 0 0.3 0 0 9"}, 2,
                 "start joints are outside the joint limits"}),
     [](const auto& info) { return "case" + std::to_string(info.index); });
+
+// A run into a folder that holds an earlier run replaces it whole; a failed run leaves it as it
+// was; a folder of other files is refused.
+TEST(CliPlan, TheOutputSetIsReplacedWholeOrNotAtAll) {
+  const fs::path out = fresh_dir("plan_again");
+  ASSERT_EQ(run({"plan", "--object", "2 1 0.4 0.3 1.0 0.6 0.8", "--out", out.string()}).code, 0);
+  { std::ofstream(out / "stale.txt") << "from an older version"; }
+  const auto before = read_text_file((out / "plan.json").string());
+  ASSERT_TRUE(before.is_ok());
+  const CliRun failed = run({"plan", "--object", "0 0 0.5 0 1 1 1", "--start", "0.1 0 0", "--out", out.string()});
+  EXPECT_EQ(failed.code, 1) << failed.err;
+  EXPECT_EQ(*read_text_file((out / "plan.json").string()), *before);
+  EXPECT_TRUE(fs::exists(out / "stale.txt"));
+  const CliRun again = run({"plan", "--object", "3 1 0.4 0.3 1.0 0.6 0.8", "--out", out.string()});
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(files_in(out), (std::vector<std::string>{".opo_output", "camera.tum", "config_used.yaml", "plan.json", "plan.png"}));
+  EXPECT_NE(*read_text_file((out / "plan.json").string()), *before);
+  for (const auto& f : files_in(out.parent_path()))
+    if (f.rfind(".plan_again.", 0) == 0) ADD_FAILURE() << "left behind: " << f;
+  const fs::path mine = fresh_dir("plan_mine");
+  fs::create_directories(mine);
+  { std::ofstream(mine / "notes.txt") << "mine"; }
+  const CliRun refused = run({"plan", "--object", "2 1 0.4 0.3 1.0 0.6 0.8", "--out", mine.string()});
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("not an opo run's"), std::string::npos) << refused.err;
+  EXPECT_EQ(files_in(mine), (std::vector<std::string>{"notes.txt"}));
+}
 
 TEST(CliPlan, UnwritableOutputFolder) {
   const fs::path file = fresh_dir("plan_file");

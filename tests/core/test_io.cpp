@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "opo/core/json.h"
+#include "opo/core/output_set.h"
 
 namespace opo {
 namespace {
@@ -59,6 +62,93 @@ TEST(Json, ParseErrorNamesFileAndLine) {
   ASSERT_FALSE(bad.is_ok());
   EXPECT_NE(bad.status().message().find("y.json.v: expected 4 numbers, got 3"), std::string::npos);
   EXPECT_FALSE(json::get_number(*good, "missing", "y.json").is_ok());
+}
+
+// Names in a folder (sorted), hidden ones included.
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(OutputSet, ANewSetReplacesTheOldWholeAndLeavesNothingElse) {
+  const fs::path root = fs::temp_directory_path() / "opo_test_output_set";
+  fs::remove_all(root);
+  const fs::path out = root / "runs" / "a";
+  {
+    auto set = OutputSet::begin(out.string());
+    ASSERT_TRUE(set.is_ok()) << set.status().message();
+    ASSERT_TRUE((*set)->write("old.txt", "1").is_ok());
+    ASSERT_TRUE((*set)->write("sub/x.txt", "2").is_ok());
+    EXPECT_FALSE(fs::exists(out));  // nothing visible before the commit
+    ASSERT_TRUE((*set)->commit().is_ok());
+  }
+  EXPECT_EQ(listing(out), (std::vector<std::string>{".opo_output", "old.txt", "sub"}));
+  {
+    auto set = OutputSet::begin(out.string());
+    ASSERT_TRUE(set.is_ok());
+    ASSERT_TRUE((*set)->write("new.txt", "3").is_ok());
+    EXPECT_EQ(listing(out), (std::vector<std::string>{".opo_output", "old.txt", "sub"}));  // the old set until the commit
+    ASSERT_TRUE((*set)->commit().is_ok());
+  }
+  EXPECT_EQ(listing(out), (std::vector<std::string>{".opo_output", "new.txt"}));  // replaced whole, not merged
+  EXPECT_EQ(listing(root / "runs"), (std::vector<std::string>{"a"}));  // no staging, no old set
+  fs::remove_all(root);
+}
+
+TEST(OutputSet, AFailedRunLeavesThePreviousStateAsItWas) {
+  const fs::path root = fs::temp_directory_path() / "opo_test_output_set_fail";
+  fs::remove_all(root);
+  const fs::path out = root / "deep" / "er" / "out";
+  {
+    auto set = OutputSet::begin(out.string());
+    ASSERT_TRUE(set.is_ok());
+    ASSERT_TRUE((*set)->write("half.txt", "x").is_ok());
+  }  // no commit: the run failed
+  EXPECT_FALSE(fs::exists(root / "deep"));  // the parents it created are gone too
+  fs::create_directories(out);
+  ASSERT_TRUE(write_file_atomic((out / "kept.txt").string(), "k").is_ok());
+  ASSERT_TRUE(write_file_atomic((out / ".opo_output").string(), "").is_ok());
+  {
+    auto set = OutputSet::begin(out.string());
+    ASSERT_TRUE(set.is_ok());
+    ASSERT_TRUE((*set)->write("half.txt", "x").is_ok());
+  }
+  EXPECT_EQ(listing(out), (std::vector<std::string>{".opo_output", "kept.txt"}));
+  EXPECT_EQ(listing(out.parent_path()), (std::vector<std::string>{"out"}));
+  // A killed run's staging folder (a pid that no longer runs) is removed by the next run.
+  const fs::path stale = out.parent_path() / ".out.staging.999999999";
+  fs::create_directories(stale);
+  {
+    auto set = OutputSet::begin(out.string());
+    ASSERT_TRUE(set.is_ok());
+  }
+  EXPECT_FALSE(fs::exists(stale));
+  fs::remove_all(root);
+}
+
+TEST(OutputSet, BadFoldersAreRejectedBeforeAnythingIsWritten) {
+  const fs::path root = fs::temp_directory_path() / "opo_test_output_set_bad";
+  fs::remove_all(root);
+  fs::create_directories(root);
+  ASSERT_TRUE(write_file_atomic((root / "file").string(), "f").is_ok());
+  auto on_file = OutputSet::begin((root / "file").string());
+  ASSERT_FALSE(on_file.is_ok());
+  EXPECT_NE(on_file.status().message().find("exists and is not a directory"), std::string::npos);
+  auto under_file = OutputSet::begin((root / "file" / "out").string());
+  EXPECT_FALSE(under_file.is_ok());
+  EXPECT_FALSE(OutputSet::begin("").is_ok());
+  // A folder of someone's files is never replaced.
+  fs::create_directories(root / "mine");
+  ASSERT_TRUE(write_file_atomic((root / "mine" / "thesis.tex").string(), "t").is_ok());
+  auto mine = OutputSet::begin((root / "mine").string());
+  ASSERT_FALSE(mine.is_ok());
+  EXPECT_NE(mine.status().message().find("not an opo run's"), std::string::npos) << mine.status().message();
+  EXPECT_EQ(listing(root), (std::vector<std::string>{"file", "mine"}));
+  EXPECT_EQ(listing(root / "mine"), (std::vector<std::string>{"thesis.tex"}));
+  fs::remove_all(root);
 }
 
 }  // namespace

@@ -223,7 +223,28 @@ TEST(OfflineMapper, BadInputsAreClearErrorsWithoutOutputs) {
     EXPECT_EQ(apps::run_cli({"map", "--dataset", kCabinet, "--use-groundtruth-poses", "--out", file.string()}, o6, e6), 2);
     EXPECT_NE(e6.str().find("exists and is not a directory"), std::string::npos) << e6.str();
   }
-  for (const auto& f : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << f.path();
+  // Ground truth that matches no frame's time: nothing gets a pose, so nothing is mapped.
+  {
+    const fs::path shifted = fs::path(::testing::TempDir()) / "shifted_ds";
+    fs::remove_all(shifted);
+    fs::create_directories(shifted);
+    for (const char* f : {"rgb.txt", "depth.txt", "camera.yaml"}) fs::copy_file(fs::path(kCabinet) / f, shifted / f);
+    for (const char* d : {"rgb", "depth"}) fs::create_directory_symlink(fs::path(kCabinet) / d, shifted / d);
+    std::ifstream in(fs::path(kCabinet) / "groundtruth.txt");
+    std::ofstream gt(shifted / "groundtruth.txt");
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream fields(line);
+      double t;
+      fields >> t;
+      gt << std::fixed << t + 1000.0 << fields.rdbuf() << "\n";
+    }
+    gt.close();
+    std::ostringstream o7, e7;
+    EXPECT_EQ(apps::run_cli({"map", "--dataset", shifted.string(), "--use-groundtruth-poses", "--out", out.string()}, o7, e7), 1);
+    EXPECT_NE(e7.str().find("nothing was mapped"), std::string::npos) << e7.str();
+  }
+  EXPECT_FALSE(fs::exists(out)) << "a failed run left its output folder behind";
 }
 
 TEST(OfflineMapper, ConfigRoundTripsAndRejectsBadKeysWithFileLineAndKey) {
