@@ -9,6 +9,7 @@
 #include "map_outputs.h"
 #include "opo/core/geometry.h"
 #include "opo/core/io.h"
+#include "opo/core/output_set.h"
 #include "opo/core/log.h"
 #include "opo/datasets/tum.h"
 #include "opo/eval/sim_metrics.h"
@@ -62,10 +63,14 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   SimConfig base = *loaded;
   if (o.frame_rate_hz > 0) base.sim.executor.frame_rate_hz = o.frame_rate_hz;
   if (o.true_poses) base.slam.track = false;
-  if (Status s = ensure_output_directory(o.out); !s) return report_error(err, cmd, s);
+  // The output set appears whole at the end, or not at all (a failed run leaves --out as it was).
+  auto output = OutputSet::begin(o.out);
+  if (!output) return report_error(err, cmd, output.status());
+  const OutputSet& set = **output;
+  const fs::path staging = set.staging();
   for (PlanMethod m : methods) {
     std::error_code ec;
-    fs::create_directories(fs::path(o.out) / plan_method_name(m), ec);
+    fs::create_directories(staging / plan_method_name(m), ec);
     if (ec) return report_error(err, cmd, Status::io_error("cannot create '" + o.out + "/" + plan_method_name(m) + "': " + ec.message()));
   }
   log::info(log::cat("scene ", scene->name, ": ", scene->objects.size(), " objects; running ", o.method,
@@ -83,7 +88,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
       std::unique_ptr<TumWriter> writer;
       SimFrameSink sink;
       if (o.save_frames) {
-        writer = std::make_unique<TumWriter>((fs::path(o.out) / plan_method_name(m) / "frames").string(),
+        writer = std::make_unique<TumWriter>((staging / plan_method_name(m) / "frames").string(),
                                              scene->robot.camera.intrinsics);
         sink = [&writer](const RgbdFrame& f, const std::optional<Eigen::Isometry3d>& odom) { return writer->add(f, odom); };
       }
@@ -105,7 +110,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     metrics.push_back(compute_sim_metrics(*scene, r));
     const SimConfig used = sim_config_for(base, r.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo, o.seed);
     if (Status s = write_sim_run(*scene, r, metrics.back(), config_used_yaml(used, "opo sim", scene->name),
-                                 fs::path(o.out) / r.method);
+                                 staging / r.method);
         !s)
       return report_error(err, cmd, s);
   }
@@ -117,11 +122,14 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
     std::vector<const SimRun*> rp = {&runs[0], &runs[1]};
     const std::string fig = scene->name + "_top.png";
     const std::vector<unsigned char> png = render_sim_png(*scene, rp, scene->name + ": ours (opo) vs orbiting" + fidelity_title_suffix(runs[0].fidelity));
-    for (Status s : {write_file_atomic((fs::path(o.out) / fig).string(), std::string(png.begin(), png.end())),
-                     write_file_atomic((fs::path(o.out) / "report.md").string(), sim_report_markdown(*scene, metrics, fig))}) {
+    for (Status s : {set.write(fig, std::string(png.begin(), png.end())),
+                     set.write("report.md", sim_report_markdown(*scene, metrics, fig))}) {
       if (!s) return report_error(err, cmd, s);
     }
-    out << "wrote " << o.out << "/report.md, " << fig << " and";
+  }
+  if (Status s = (*output)->commit(); !s) return report_error(err, cmd, s);
+  if (runs.size() == 2) {
+    out << "wrote " << o.out << "/report.md, " << scene->name << "_top.png and";
   } else {
     out << "wrote";
   }

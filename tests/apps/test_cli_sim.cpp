@@ -92,23 +92,23 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_EQ(observation, (*m)["observation_frames"].get<int>());
 }
 
-TEST(CliSim, FailureHalfWayLeavesNoResultFiles) {
-  // --save-frames into a folder whose frames/ is a file: the run stops at the first frame and
-  // no result file appears (they are written only at the end, each atomically).
+// The output set is put in place whole at the end (OutputSet): a run that fails leaves a
+// previous run's folder as it was, and no staging folder beside it.
+TEST(CliSim, AFailedRunLeavesThePreviousRunAsItWas) {
   const fs::path out = fs::path(::testing::TempDir()) / "opo_sim_fail_out";
   fs::remove_all(out);
   fs::create_directories(out / "opo");
-  std::ofstream(out / "opo" / "frames") << "not a folder";
+  std::ofstream(out / ".opo_output") << "";
+  std::ofstream(out / "opo" / "metrics.json") << "{\"previous\": true}";
   std::ostringstream o, e;
   EXPECT_EQ(apps::run_cli({"sim", "--scene", small_scene().string(), "--method", "opo", "--out", out.string(),
-                           "--save-frames"},
+                           "--config", (out / "missing.yaml").string()},
                           o, e),
-            1);
-  EXPECT_NE(e.str().find("frames"), std::string::npos) << e.str();
-  for (const char* f : {"metrics.json", "objects.json", "trajectory.tum", "ground_truth.tum", "odometry.tum", "frames.csv", "map.png"})
-    EXPECT_FALSE(fs::exists(out / "opo" / f)) << f;
-  for (const auto& entry : fs::recursive_directory_iterator(out))
-    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+            2);
+  std::ifstream in(out / "opo" / "metrics.json");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), "{\"previous\": true}");
+  for (const auto& entry : fs::directory_iterator(out.parent_path()))
+    EXPECT_NE(entry.path().filename().string().rfind(".opo_sim_fail_out.", 0), 0u) << entry.path();
 }
 
 TEST(CliSim, BadSceneAndFlagsAreUsageErrors) {

@@ -28,6 +28,8 @@ class OutputSet {
   OutputSet& operator=(const OutputSet&) = delete;
 
   const std::string& dir() const { return dir_; }
+  // The staging folder itself, for writers that take a folder.
+  const std::string& staging() const { return staging_; }
   // Where to write `name` (relative, may contain subfolders created on demand).
   std::string path(const std::string& name) const;
   // Writes one file of the set.
