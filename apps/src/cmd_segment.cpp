@@ -2,8 +2,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <functional>
 #include <memory>
 #include <ostream>
+#include <utility>
+#include <vector>
 
 #include "commands.h"
 #include "opo/core/io.h"
@@ -61,12 +67,34 @@ int run_segment(const SegmentOptions& o, std::ostream& out, std::ostream& err) {
   if (!cloud) return report_error(err, "segment", cloud.status());
   log::info(log::cat("segmenting ", cloud->size(), " points (", cloud->width, "x", cloud->height, ")"));
   const SegmentationResult r = segment_cloud(*cloud, cfg);
-  if (Status s = write_pcd_with_labels(o.cloud, r.labels, o.out); !s) return report_error(err, "segment", s);
-  if (!o.png.empty()) {
-    if (Status s = write_label_png(*cloud, r.labels, o.png); !s) return report_error(err, "segment", s);
+  // All outputs are written to temporary files beside their destinations first and moved into
+  // place only when every one was written: a failing --png leaves no label PCD behind.
+  std::vector<std::pair<std::string, std::string>> staged;  // temporary, destination
+  auto discard = [&]() {
+    for (const auto& [tmp, dest] : staged) std::remove(tmp.c_str());
+  };
+  auto stage = [&](const std::string& dest, const std::function<Status(const std::string&)>& write) {
+    const std::string tmp = dest + ".tmp." + std::to_string(::getpid());
+    staged.emplace_back(tmp, dest);
+    return write(tmp);
+  };
+  std::vector<std::function<Status()>> writes = {
+      [&] { return stage(o.out, [&](const std::string& t) { return write_pcd_with_labels(o.cloud, r.labels, t); }); }};
+  if (!o.png.empty())
+    writes.push_back([&] { return stage(o.png, [&](const std::string& t) { return write_label_png(*cloud, r.labels, t); }); });
+  if (!o.truth_png.empty() && !truth.empty())
+    writes.push_back([&] { return stage(o.truth_png, [&](const std::string& t) { return write_label_png(*cloud, truth, t); }); });
+  for (const auto& w : writes) {
+    if (Status s = w(); !s) {
+      discard();
+      return report_error(err, "segment", s);
+    }
   }
-  if (!o.truth_png.empty() && !truth.empty()) {
-    if (Status s = write_label_png(*cloud, truth, o.truth_png); !s) return report_error(err, "segment", s);
+  for (const auto& [tmp, dest] : staged) {
+    if (Status s = commit_temp_file(tmp, dest); !s) {
+      discard();
+      return report_error(err, "segment", s);
+    }
   }
   out << "segments: " << r.num_segments << ", support plane: " << (r.plane_found ? "yes" : "no");
   if (!truth.empty()) out << ", mean best-match IoU vs the input's labels: " << mean_best_match_iou(truth, r.labels);

@@ -53,6 +53,17 @@ TEST(CliSegment, BadInputs) {
   EXPECT_EQ(apps::run_cli({"segment", "--cloud", bad.string(), "--out", out.string()}, o2, e2), 2);
   EXPECT_NE(e2.str().find("not a readable PCD"), std::string::npos) << e2.str();
   EXPECT_FALSE(fs::exists(out));
+  // A --png that cannot be written: no label PCD either, and no temporary file.
+  std::ostringstream o3, e3;
+  const fs::path cloud = fs::path(OPO_DATASETS_DIR) / "mosd" / "test1.pcd";
+  ASSERT_TRUE(fs::exists(cloud)) << cloud;
+  EXPECT_EQ(apps::run_cli({"segment", "--cloud", cloud.string(), "--out", out.string(), "--png", "/nonexistent/labels.png"},
+                          o3, e3),
+            1);
+  EXPECT_NE(e3.str().find("/nonexistent/labels.png"), std::string::npos) << e3.str();
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& f : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(f.path().filename().string().rfind("never.pcd", 0), std::string::npos) << f.path();
 }
 
 }  // namespace
