@@ -118,6 +118,17 @@ TEST(Cli, MalformedRobotYamlIsExitTwo) {
   EXPECT_NE(r.err.find("bad_robot.yaml:2:"), std::string::npos) << r.err;
 }
 
+TEST(Cli, AMistypedCommandIsNamedWithASuggestion) {
+  const auto r = run({"plna", "--object", "0 0 0.5 0 1 1 1"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown command 'plna' (did you mean 'plan'?)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the commands are"), std::string::npos) << r.err;
+  const auto far = run({"frobnicate"});
+  EXPECT_EQ(far.code, 2);
+  EXPECT_NE(far.err.find("unknown command 'frobnicate';"), std::string::npos) << far.err;
+  EXPECT_NE(run({}).err.find("A subcommand is required"), std::string::npos);
+}
+
 TEST(Cli, HelpExitsZero) {
   EXPECT_EQ(run({"--help"}).code, 0);
   EXPECT_EQ(run({"fk", "--help"}).code, 0);
