@@ -8,6 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "opo/core/io.h"
 #include "opo/perception/cloud.h"
@@ -21,27 +24,140 @@ int field_index(const pcl::PCLPointCloud2& blob, const std::string& name) {
   return -1;
 }
 
-Result<pcl::PCLPointCloud2> read_blob(const std::string& path) {
-  if (!std::filesystem::exists(path)) return Status::not_found("cloud '" + path + "' does not exist");
-  // PCL's reader is not robust to arbitrary bytes: check the header ourselves first.
-  {
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    bool fields = false, points = false, data = false;
-    for (int k = 0; k < 40 && std::getline(in, line); ++k) {
-      if (line.rfind("FIELDS ", 0) == 0) fields = true;
-      if (line.rfind("WIDTH ", 0) == 0 || line.rfind("POINTS ", 0) == 0) points = true;
-      if (line.rfind("DATA ", 0) == 0) {
-        data = true;
-        break;
+// The largest cloud opo reads (points), and fields per point: bounds on what a header may ask
+// to allocate.
+constexpr std::uint64_t kMaxPcdPoints = 50'000'000;
+constexpr std::size_t kMaxPcdFields = 64;
+
+// PCL's reader trusts the header (it allocates what WIDTH x HEIGHT or a compressed block's
+// stated size ask for, and reads non-numbers in ASCII data as 0): the header is parsed and
+// checked against the file here first, so a bad file is rejected before anything large is
+// allocated, with the file and line named.
+Status check_pcd(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::io_error("cannot open cloud '" + path + "'");
+  const auto fail = [&](int line, const std::string& what) {
+    return Status::parse_error("cloud '" + path + "'" + (line > 0 ? ":" + std::to_string(line) : "") +
+                               " is not a readable PCD file: " + what);
+  };
+  auto to_count = [](const std::string& t, std::uint64_t* v) {
+    if (t.empty() || t.size() > 12 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    *v = std::stoull(t);
+    return true;
+  };
+  std::vector<std::string> fields;
+  std::vector<std::uint64_t> sizes, counts;
+  std::vector<char> types;
+  std::uint64_t width = 0, height = 0, points = 0;
+  bool have_width = false, have_height = false, have_points = false;
+  std::string data;
+  std::string line;
+  int n = 0;
+  while (data.empty() && std::getline(in, line)) {
+    ++n;
+    if (n > 100) return fail(0, "no DATA line in the first 100 lines");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    std::vector<std::string> values;
+    for (std::string v; ls >> v;) values.push_back(v);
+    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "FIELDS") {
+      fields = values;
+      if (fields.empty() || fields.size() > kMaxPcdFields)
+        return fail(n, "FIELDS must name 1 to " + std::to_string(kMaxPcdFields) + " fields");
+    } else if (key == "SIZE" || key == "COUNT") {
+      auto& dst = key == "SIZE" ? sizes : counts;
+      dst.clear();
+      for (const auto& v : values) {
+        std::uint64_t x;
+        if (!to_count(v, &x) || x == 0 || (key == "SIZE" && x != 1 && x != 2 && x != 4 && x != 8) || x > 1024)
+          return fail(n, key + " value '" + v + "' is not " + (key == "SIZE" ? "1, 2, 4 or 8" : "a count from 1 to 1024"));
+        dst.push_back(x);
       }
-    }
-    if (!fields || !points || !data) {
-      return Status::parse_error("cloud '" + path +
-                                 "' is not a readable PCD file (expected a header with FIELDS, "
-                                 "WIDTH/POINTS and DATA lines)");
+    } else if (key == "TYPE") {
+      types.clear();
+      for (const auto& v : values) {
+        if (v != "F" && v != "U" && v != "I") return fail(n, "TYPE value '" + v + "' is not F, U or I");
+        types.push_back(v[0]);
+      }
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      std::uint64_t x;
+      if (values.size() != 1 || !to_count(values[0], &x) || x > kMaxPcdPoints)
+        return fail(n, key + " must be one count up to " + std::to_string(kMaxPcdPoints));
+      (key == "WIDTH" ? width : key == "HEIGHT" ? height : points) = x;
+      (key == "WIDTH" ? have_width : key == "HEIGHT" ? have_height : have_points) = true;
+    } else if (key == "DATA") {
+      if (values.size() != 1 || (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed"))
+        return fail(n, "DATA must be ascii, binary or binary_compressed");
+      data = values[0];
+    } else {
+      return fail(n, "unknown header line '" + key + "'");
     }
   }
+  if (data.empty()) return fail(0, "expected a header with FIELDS, WIDTH/POINTS and DATA lines");
+  if (fields.empty()) return fail(0, "no FIELDS line");
+  if (counts.empty()) counts.assign(fields.size(), 1);
+  if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size())
+    return fail(0, std::to_string(fields.size()) + " FIELDS but " + std::to_string(sizes.size()) + " SIZE, " +
+                       std::to_string(types.size()) + " TYPE and " + std::to_string(counts.size()) + " COUNT values");
+  if (!have_width) width = points;
+  if (!have_height) height = 1;
+  if (!have_points) points = width * height;
+  if (width * height != points || points == 0 || points > kMaxPcdPoints)
+    return fail(0, "WIDTH x HEIGHT (" + std::to_string(width) + " x " + std::to_string(height) + ") and POINTS (" +
+                       std::to_string(points) + ") disagree, or are 0 or over " + std::to_string(kMaxPcdPoints));
+  std::uint64_t point_step = 0, values_per_point = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    point_step += sizes[i] * counts[i];
+    values_per_point += counts[i];
+  }
+  const std::uint64_t data_bytes = points * point_step;
+  const std::streamoff header_end = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::uint64_t file_bytes = static_cast<std::uint64_t>(in.tellg());
+  const std::uint64_t body = file_bytes - static_cast<std::uint64_t>(header_end);
+  if (data == "binary" && body < data_bytes)
+    return fail(0, "the header's " + std::to_string(points) + " points of " + std::to_string(point_step) + " bytes need " +
+                       std::to_string(data_bytes) + " bytes of data, the file has " + std::to_string(body));
+  if (data == "binary_compressed") {
+    std::uint32_t sizes_le[2] = {0, 0};
+    in.seekg(header_end);
+    if (body < 8 || !in.read(reinterpret_cast<char*>(sizes_le), 8)) return fail(0, "the compressed block's sizes are missing");
+    if (sizes_le[0] > body - 8)
+      return fail(0, "the compressed block claims " + std::to_string(sizes_le[0]) + " bytes, the file has " + std::to_string(body - 8));
+    if (sizes_le[1] != data_bytes)
+      return fail(0, "the compressed block unpacks to " + std::to_string(sizes_le[1]) + " bytes, the header's points need " +
+                         std::to_string(data_bytes));
+  }
+  if (data == "ascii") {
+    in.clear();
+    in.seekg(header_end);
+    std::uint64_t rows = 0;
+    while (rows < points && std::getline(in, line)) {
+      ++n;
+      std::istringstream ls(line);
+      std::uint64_t k = 0;
+      for (std::string t; ls >> t; ++k) {
+        char* end = nullptr;
+        std::strtod(t.c_str(), &end);
+        if (end == t.c_str() || *end != '\0') return fail(n, "'" + t + "' is not a number");
+      }
+      if (k == 0) continue;  // a blank line
+      if (k != values_per_point)
+        return fail(n, std::to_string(k) + " values where each point has " + std::to_string(values_per_point));
+      ++rows;
+    }
+    if (rows < points) return fail(0, "the header says " + std::to_string(points) + " points, the data has " + std::to_string(rows));
+  }
+  return Status::ok();
+}
+
+Result<pcl::PCLPointCloud2> read_blob(const std::string& path) {
+  if (!std::filesystem::exists(path)) return Status::not_found("cloud '" + path + "' does not exist");
+  if (Status s = check_pcd(path); !s) return s;
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   if (reader.read(path, blob) < 0) return Status::parse_error("cloud '" + path + "' is not a readable PCD file");

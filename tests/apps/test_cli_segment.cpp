@@ -66,6 +66,59 @@ TEST(CliSegment, BadInputs) {
     EXPECT_EQ(f.path().filename().string().rfind("never.pcd", 0), std::string::npos) << f.path();
 }
 
+// Malformed PCD files: each rejected before anything is allocated, exit 2, the file (and line
+// where there is one) and what is wrong named, nothing written.
+struct BadPcd {
+  std::string name, content, message;
+};
+
+class CliSegmentBadPcd : public ::testing::TestWithParam<BadPcd> {};
+
+TEST_P(CliSegmentBadPcd, RejectedWithFileLineAndWhat) {
+  const fs::path cloud = fs::path(::testing::TempDir()) / ("bad_" + GetParam().name + ".pcd");
+  { std::ofstream(cloud, std::ios::binary) << GetParam().content; }
+  const fs::path out = fs::path(::testing::TempDir()) / ("bad_" + GetParam().name + "_out.pcd");
+  fs::remove(out);
+  std::ostringstream o, e;
+  EXPECT_EQ(apps::run_cli({"segment", "--cloud", cloud.string(), "--out", out.string()}, o, e), 2) << e.str();
+  EXPECT_NE(e.str().find(cloud.string()), std::string::npos) << e.str();
+  EXPECT_NE(e.str().find(GetParam().message), std::string::npos) << e.str();
+  EXPECT_FALSE(fs::exists(out));
+}
+
+const std::string kHeader = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+
+std::string lying_compressed() {
+  std::string s = kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n";
+  const std::uint32_t sizes[2] = {16, 2000000000u};  // 16 bytes that unpack to 2 GB
+  s.append(reinterpret_cast<const char*>(sizes), 8);
+  s.append(16, '\0');
+  return s;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, CliSegmentBadPcd,
+    ::testing::Values(
+        BadPcd{"lying_compressed", lying_compressed(), "unpacks to 2000000000 bytes, the header's points need 24"},
+        BadPcd{"compressed_past_end",
+               kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" + std::string("\xff\xff\x00\x00\x18\x00\x00\x00", 8),
+               "the compressed block claims 65535 bytes"},
+        BadPcd{"truncated_binary", kHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA binary\n" + std::string(20, '\0'),
+               "need 36 bytes of data, the file has 20"},
+        BadPcd{"points_disagree", kHeader + "WIDTH 3\nHEIGHT 2\nPOINTS 5\nDATA ascii\n1 2 3\n", "and POINTS (5) disagree"},
+        BadPcd{"huge_width", kHeader + "WIDTH 99999999999\nHEIGHT 1\nDATA ascii\n1 2 3\n", ":6 is not a readable PCD file: WIDTH must be one count up to 50000000"},
+        BadPcd{"zero_points", kHeader + "WIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n", "are 0 or over"},
+        BadPcd{"fields_sizes", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+               "3 FIELDS but 2 SIZE, 3 TYPE and 3 COUNT values"},
+        BadPcd{"bad_size", "FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":2 is not a readable PCD file: SIZE value '3'"},
+        BadPcd{"bad_type", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":3 is not a readable PCD file: TYPE value 'Q'"},
+        BadPcd{"ascii_word", kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 five 6\n", ":11 is not a readable PCD file: 'five' is not a number"},
+        BadPcd{"ascii_short_row", kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n", "2 values where each point has 3"},
+        BadPcd{"ascii_missing_rows", kHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n", "the header says 3 points, the data has 1"},
+        BadPcd{"unknown_line", kHeader + "COLOUR red\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":6 is not a readable PCD file: unknown header line 'COLOUR'"},
+        BadPcd{"bad_data", kHeader + "WIDTH 1\nPOINTS 1\nDATA zipped\n", "DATA must be ascii, binary or binary_compressed"}),
+    [](const auto& info) { return info.param.name; });
+
 }  // namespace
 }  // namespace opo
 
