@@ -41,10 +41,13 @@ Status commit_temp_file(const std::string& tmp, const std::string& path) {
   return Status::ok();
 }
 
-Result<std::string> read_text_file(const std::string& path) {
+Result<std::string> read_text_file(const std::string& path, std::uintmax_t max_bytes) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return Status::not_found("file '" + path + "' does not exist");
   if (fs::is_directory(path, ec)) return Status::invalid_argument("'" + path + "' is a directory");
+  if (const std::uintmax_t size = fs::file_size(path, ec); !ec && size > max_bytes)
+    return Status::invalid_argument("file '" + path + "' is " + std::to_string(size >> 20) + " MiB; opo reads text files of at most " +
+                                    std::to_string(max_bytes >> 20) + " MiB");
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::io_error("cannot open '" + path + "': " + std::strerror(errno));
   std::ostringstream ss;

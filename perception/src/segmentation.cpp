@@ -107,7 +107,7 @@ void visit_segmentation(C& c, V& v) {
   v("remove_support_plane", c.remove_support_plane);
   v("plane_distance_m", c.plane_distance_m, positive());
   v("plane_normal_angle_deg", c.plane_normal_angle_deg, in(0, 90));
-  v("plane_iterations", c.plane_iterations, at_least(1));
+  v("plane_iterations", c.plane_iterations, in(1, 100000));
   v("min_plane_points", c.min_plane_points, at_least(1));
   v("min_segment_points", c.min_segment_points, at_least(1));
   v("seed", c.seed);

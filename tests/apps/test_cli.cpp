@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -127,6 +128,21 @@ TEST(Cli, AMistypedCommandIsNamedWithASuggestion) {
   EXPECT_EQ(far.code, 2);
   EXPECT_NE(far.err.find("unknown command 'frobnicate';"), std::string::npos) << far.err;
   EXPECT_NE(run({}).err.find("A subcommand is required"), std::string::npos);
+}
+
+TEST(Cli, AnOversizedRobotYamlIsRefusedUnread) {
+  namespace fs = std::filesystem;
+  const fs::path big = fs::path(::testing::TempDir()) / "opo_big_robot.yaml";
+  {
+    std::ofstream f(big);
+    const std::string line = "# " + std::string(1022, 'x') + "\n";
+    for (int i = 0; i < 33 * 1024; ++i) f << line;  // 33 MiB
+  }
+  const auto r = run({"plan", "--robot", big.string(), "--object", "0 0 0.5 0 1 1 1", "--out",
+                      (fs::path(::testing::TempDir()) / "opo_big_out").string()});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("opo reads text files of at most 32 MiB"), std::string::npos) << r.err;
+  fs::remove(big);
 }
 
 TEST(Cli, HelpExitsZero) {

@@ -73,6 +73,17 @@ std::vector<std::string> listing(const fs::path& dir) {
   return out;
 }
 
+TEST(Io, ATextFileOverTheCapIsRefusedBeforeItIsRead) {
+  const fs::path p = fs::temp_directory_path() / "opo_test_io_cap.yaml";
+  ASSERT_TRUE(write_file_atomic(p.string(), std::string(3000000, '#')).is_ok());
+  auto capped = read_text_file(p.string(), 1u << 20);
+  ASSERT_FALSE(capped.is_ok());
+  EXPECT_NE(capped.status().message().find("is 2 MiB; opo reads text files of at most 1 MiB"), std::string::npos)
+      << capped.status().message();
+  EXPECT_TRUE(read_text_file(p.string()).is_ok());  // under the default cap
+  fs::remove(p);
+}
+
 TEST(OutputSet, ANewSetReplacesTheOldWholeAndLeavesNothingElse) {
   const fs::path root = fs::temp_directory_path() / "opo_test_output_set";
   fs::remove_all(root);

@@ -1,6 +1,7 @@
 // File helpers: atomic writes (temp file + rename) so a crash never leaves half a result.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -15,8 +16,11 @@ Status write_file_atomic(const std::string& path, const std::string& content);
 // For writers that need their own file name (PCD, PLY, OctoMap): write to tmp, then call this.
 Status commit_temp_file(const std::string& tmp, const std::string& path);
 
-// Whole file as a string.
-Result<std::string> read_text_file(const std::string& path);
+// The largest text file opo reads whole (configs, robot and scene YAML, JSON): 32 MiB.
+constexpr std::uintmax_t kMaxTextFileBytes = 32u << 20;
+
+// Whole file as a string; a file over max_bytes is refused before it is read.
+Result<std::string> read_text_file(const std::string& path, std::uintmax_t max_bytes = kMaxTextFileBytes);
 
 // Creates the directory (and parents) if missing; fails with a clear message when it is not
 // writable or a file of that name exists.
