@@ -65,6 +65,10 @@ int run_segment(const SegmentOptions& o, std::ostream& out, std::ostream& err) {
   std::vector<std::uint32_t> truth;
   auto cloud = load_pcd(o.cloud, &truth);
   if (!cloud) return report_error(err, "segment", cloud.status());
+  if (cloud->size() > static_cast<std::size_t>(cfg.max_points))
+    return report_error(err, "segment",
+                        Status::invalid_argument(log::cat("cloud '", o.cloud, "' has ", cloud->size(), " points; opo segment takes at most ",
+                                                          cfg.max_points, " (the segmentation config's max_points)")));
   log::info(log::cat("segmenting ", cloud->size(), " points (", cloud->width, "x", cloud->height, ")"));
   const SegmentationResult r = segment_cloud(*cloud, cfg);
   // All outputs are written to temporary files beside their destinations first and moved into

@@ -111,6 +111,7 @@ void visit_segmentation(C& c, V& v) {
   v("min_plane_points", c.min_plane_points, at_least(1));
   v("min_segment_points", c.min_segment_points, at_least(1));
   v("seed", c.seed);
+  v("max_points", c.max_points, in(1, 50000000));
 }
 
 OPO_CONFIG_IO(SegmentationConfig, visit_segmentation)

@@ -53,6 +53,20 @@ TEST(CliSegment, BadInputs) {
   EXPECT_EQ(apps::run_cli({"segment", "--cloud", bad.string(), "--out", out.string()}, o2, e2), 2);
   EXPECT_NE(e2.str().find("not a readable PCD"), std::string::npos) << e2.str();
   EXPECT_FALSE(fs::exists(out));
+  // A cloud over the size cap is refused with the cap named (a config lowers it to 1000 here).
+  {
+    const fs::path small_cap = fs::path(::testing::TempDir()) / "seg_cap.yaml";
+    std::ofstream(small_cap) << "max_points: 1000\n";
+    std::ostringstream oc, ec;
+    EXPECT_EQ(apps::run_cli({"segment", "--cloud", std::string(OPO_DATASETS_DIR) + "/mosd/test1.pcd", "--config",
+                             small_cap.string(), "--out", out.string()},
+                            oc, ec),
+              2);
+    EXPECT_NE(ec.str().find("has 307200 points; opo segment takes at most 1000 (the segmentation config's max_points)"),
+              std::string::npos)
+        << ec.str();
+    EXPECT_FALSE(fs::exists(out));
+  }
   // A --png that cannot be written: no label PCD either, and no temporary file.
   std::ostringstream o3, e3;
   const fs::path cloud = fs::path(OPO_DATASETS_DIR) / "mosd" / "test1.pcd";

@@ -49,6 +49,9 @@ struct SegmentationConfig {
   // Segments.
   int min_segment_points = 150;
   unsigned seed = 7;
+  // The largest cloud segmented (points); a larger one is refused (opo segment) rather than
+  // left to run for minutes: an unorganised cloud's cost grows faster than its size.
+  int max_points = 1000000;
 
   Status validate() const;
 };
