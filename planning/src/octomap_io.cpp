@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "opo/core/stderr_capture.h"
 #include "opo/planning/distance_field.h"
 
 namespace opo {
@@ -13,6 +14,7 @@ Result<std::vector<Eigen::Vector3d>> load_octomap_occupied(const std::string& pa
                                                            double floor_z_m, double* resolution) {
   if (!std::filesystem::exists(path)) return Status::not_found("map '" + path + "' does not exist");
   std::unique_ptr<octomap::OcTree> tree;
+  StderrCapture chatter;  // OctoMap reports what is wrong on stderr; it goes into the message
   if (path.size() > 3 && path.substr(path.size() - 3) == ".ot") {
     std::unique_ptr<octomap::AbstractOcTree> a(octomap::AbstractOcTree::read(path));
     tree.reset(dynamic_cast<octomap::OcTree*>(a.release()));
@@ -20,7 +22,10 @@ Result<std::vector<Eigen::Vector3d>> load_octomap_occupied(const std::string& pa
     tree = std::make_unique<octomap::OcTree>(0.05);
     if (!tree->readBinary(path)) tree.reset();
   }
-  if (!tree) return Status::parse_error("map '" + path + "' is not a readable OctoMap (.bt or .ot)");
+  const std::string said = chatter.text();
+  if (!tree)
+    return Status::parse_error("map '" + path + "' is not a readable OctoMap (.bt or .ot)" +
+                               (said.empty() ? "" : " (OctoMap: " + said + ")"));
   if (resolution) *resolution = tree->getResolution();
   std::vector<Eigen::Vector3d> pts;
   for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {

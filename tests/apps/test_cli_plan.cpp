@@ -7,6 +7,7 @@
 #include "opo/apps/cli.h"
 #include "opo/core/io.h"
 #include "opo/core/json.h"
+#include "opo/core/stderr_capture.h"
 #include "opo/planning/planner_config.h"
 #include "opo/sim/closed_loop.h"
 
@@ -170,6 +171,23 @@ TEST(CliPlan, TheOutputSetIsReplacedWholeOrNotAtAll) {
   EXPECT_EQ(refused.code, 2) << refused.err;
   EXPECT_NE(refused.err.find("not an opo run's"), std::string::npos) << refused.err;
   EXPECT_EQ(files_in(mine), (std::vector<std::string>{"notes.txt"}));
+}
+
+// A corrupt OctoMap: OctoMap's own complaint goes into opo's message, and nothing else reaches
+// stderr before it.
+TEST(CliPlan, ACorruptMapIsExplainedWithoutLibraryChatter) {
+  const fs::path map = fresh_dir("corrupt.bt");
+  { std::ofstream(map, std::ios::binary) << "not an octree at all\n"; }
+  std::string chatter;
+  CliRun r;
+  {
+    StderrCapture capture;
+    r = run({"plan", "--object", "0 0 0.5 0 1 1 1", "--map", map.string(), "--out", fresh_dir("plan_corrupt").string()});
+    chatter = capture.text();
+  }
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("is not a readable OctoMap (.bt or .ot) (OctoMap: ERROR:"), std::string::npos) << r.err;
+  EXPECT_EQ(chatter, "");
 }
 
 TEST(CliPlan, UnwritableOutputFolder) {
