@@ -12,6 +12,7 @@
 #include "opo/core/geometry.h"
 #include "opo/core/io.h"
 #include "opo/core/log.h"
+#include "opo/core/stderr_capture.h"
 #include "opo/core/yaml.h"
 
 namespace opo {
@@ -239,8 +240,20 @@ Result<RgbdFrame> load_tum_frame(const TumDataset& ds, std::size_t index) {
   f.timestamp_s = r.timestamp_s;
   f.T_world_camera = r.T_world_camera;
   f.detections = r.detections;
-  const cv::Mat depth = cv::imread(r.depth_path, cv::IMREAD_ANYDEPTH);
-  if (depth.empty()) return Status::parse_error("depth image '" + r.depth_path + "' cannot be decoded (corrupt or truncated?)");
+  // The image libraries' complaints (libjpeg's "Corrupt JPEG data ...") go into opo's message
+  // or a warning naming the file, not to stderr ahead of them.
+  std::string said;
+  auto read_image = [&said](const std::string& path, int flags) {
+    StderrCapture chatter;
+    cv::Mat m = cv::imread(path, flags);
+    said = chatter.text();
+    if (!m.empty() && !said.empty()) log::warn("'" + path + "': " + said);
+    return m;
+  };
+  auto because = [&said]() { return said.empty() ? std::string() : " (" + said + ")"; };
+  const cv::Mat depth = read_image(r.depth_path, cv::IMREAD_ANYDEPTH);
+  if (depth.empty())
+    return Status::parse_error("depth image '" + r.depth_path + "' cannot be decoded (corrupt or truncated?)" + because());
   if (depth.type() != CV_16UC1) return Status::parse_error("depth image '" + r.depth_path + "' is not 16-bit single channel");
   if (depth.cols != ds.intrinsics.width || depth.rows != ds.intrinsics.height) {
     return Status::parse_error("depth image '" + r.depth_path + "' is " + std::to_string(depth.cols) + "x" +
@@ -254,8 +267,9 @@ Result<RgbdFrame> load_tum_frame(const TumDataset& ds, std::size_t index) {
     for (int u = 0; u < depth.cols; ++u)
       f.depth.depth_m[static_cast<std::size_t>(v) * depth.cols + u] =
           static_cast<float>(depth.at<std::uint16_t>(v, u) / ds.depth_scale);
-  const cv::Mat bgr = cv::imread(r.rgb_path, cv::IMREAD_COLOR);
-  if (bgr.empty()) return Status::parse_error("colour image '" + r.rgb_path + "' cannot be decoded (corrupt or truncated?)");
+  const cv::Mat bgr = read_image(r.rgb_path, cv::IMREAD_COLOR);
+  if (bgr.empty())
+    return Status::parse_error("colour image '" + r.rgb_path + "' cannot be decoded (corrupt or truncated?)" + because());
   if (bgr.cols != depth.cols || bgr.rows != depth.rows) {
     return Status::parse_error("colour image '" + r.rgb_path + "' size differs from its depth image");
   }
@@ -271,7 +285,7 @@ Result<RgbdFrame> load_tum_frame(const TumDataset& ds, std::size_t index) {
       o[2] = p[0];
     }
   if (!r.mask_path.empty()) {
-    const cv::Mat m = cv::imread(r.mask_path, cv::IMREAD_ANYDEPTH);
+    const cv::Mat m = read_image(r.mask_path, cv::IMREAD_ANYDEPTH);
     if (m.empty() || m.type() != CV_16UC1 || m.cols != depth.cols || m.rows != depth.rows) {
       return Status::parse_error("mask '" + r.mask_path + "' is not a 16-bit image of the depth size");
     }
