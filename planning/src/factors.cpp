@@ -13,6 +13,14 @@ namespace {
 using Jet6 = ceres::Jet<double, 6>;
 using RowJ = Eigen::Matrix<double, Eigen::Dynamic, kStateDim, Eigen::RowMajor>;
 
+// The value of a double or of a Jet (its scalar part), for branches taken on values only. Ceres'
+// own helper for this is internal API.
+inline double scalar_part(double x) { return x; }
+template <int N>
+double scalar_part(const ceres::Jet<double, N>& x) {
+  return x.a;
+}
+
 // Copies a config-space Jacobian (rows x 10) into state columns (pose 0..2, joints 6..12).
 void config_to_state_jacobian(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, kConfigDim>>& Jc,
                               double* J_state) {
@@ -83,23 +91,23 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
   const Eigen::Matrix<T, 3, 3> K = cam.K().cast<T>();
   const Eigen::Matrix<T, 3, 3> C = K * (M - c * c.transpose()) * K.transpose();
   // The branch is decided on scalar parts only; inside test: cᵀ M⁻¹ c <= 1.
-  const double c33 = ceres::internal::AsScalar(C(2, 2));
-  const double cz = ceres::internal::AsScalar(c(2));
-  Eigen::Vector3d c_scalar(ceres::internal::AsScalar(c(0)), ceres::internal::AsScalar(c(1)), cz);
+  const double c33 = scalar_part(C(2, 2));
+  const double cz = scalar_part(c(2));
+  Eigen::Vector3d c_scalar(scalar_part(c(0)), scalar_part(c(1)), cz);
   Eigen::Matrix3d Mc;
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) Mc(i, j) = ceres::internal::AsScalar(M(i, j));
+    for (int j = 0; j < 3; ++j) Mc(i, j) = scalar_part(M(i, j));
   const double m = c_scalar.dot(Mc.ldlt().solve(c_scalar));
   const T disc_x = C(0, 2) * C(0, 2) - C(0, 0) * C(2, 2);
   const T disc_y = C(1, 2) * C(1, 2) - C(1, 1) * C(2, 2);
-  bool ok = m > 1.0 && cz > 0.0 && c33 < 0.0 && ceres::internal::AsScalar(disc_x) > 0.0 &&
-            ceres::internal::AsScalar(disc_y) > 0.0;
+  bool ok = m > 1.0 && cz > 0.0 && c33 < 0.0 && scalar_part(disc_x) > 0.0 &&
+            scalar_part(disc_y) > 0.0;
   // Box corners in the camera; a corner at or behind the camera counts as a failure too.
   const auto corners = ctx.target_box.corners();
   Eigen::Matrix<T, 3, 1> pc[8];
   for (int k = 0; k < 8; ++k) {
     pc[k] = R_wc.transpose() * (corners[k].cast<T>() - t_wc);
-    ok = ok && ceres::internal::AsScalar(pc[k](2)) > 0.05;
+    ok = ok && scalar_part(pc[k](2)) > 0.05;
   }
   if (!ok) {
     // Bounded fallback: bearing to the object centre, plus backing away along the optical axis
@@ -121,7 +129,7 @@ void completeness_residuals(const Eigen::Matrix<T, 3, 3>& R_wc, const Eigen::Mat
     const double W = f.width(), H = f.height();
     const Eigen::Vector2d fc = f.center();
     T tw, th;
-    if (ceres::internal::AsScalar(w) * H >= ceres::internal::AsScalar(hgt) * W) {
+    if (scalar_part(w) * H >= scalar_part(hgt) * W) {
       tw = T(W);
       th = W * hgt / w;
     } else {
