@@ -1229,12 +1229,6 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   if (cfg.repair_iterations > 0) {
     auto v = violations(result);
     for (int done = 0; (v.first > 0.0 || v.second > 0) && done < cfg.repair_iterations;) {
-      // ctx is shared with the factors, which read their sigmas at every evaluation.
-      if (v.second > 0) {
-        ctx->config.sigma_obstacle_m /= cfg.repair_stiffening;
-        ctx->config.sigma_floor_m /= cfg.repair_stiffening;
-      }
-      if (v.first > 0.0) ctx->config.sigma_self_observation_m /= cfg.repair_stiffening;
       opts.max_num_iterations = std::min(std::max(1, cfg.max_iterations), cfg.repair_iterations - done);
       done += opts.max_num_iterations;
       const Trajectory before = traj;

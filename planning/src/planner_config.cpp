@@ -58,7 +58,6 @@ void visit_planner(C& c, V& v) {
   v("sigma_camera_horizontal", c.sigma_camera_horizontal, positive());
   v("max_iterations", c.max_iterations, non_negative());
   v("repair_iterations", c.repair_iterations, non_negative());
-  v("repair_stiffening", c.repair_stiffening, Range{1.0, 1000.0, false, false});
   v("complete_view_rate", c.complete_view_rate, Range{0.0, 1.0, true, false});
   v("blocked_view_completeness_weight", c.blocked_view_completeness_weight, Range{0.0, 1.0, false, false});
   v("function_tolerance", c.function_tolerance, positive());

@@ -302,12 +302,12 @@ TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
 }
 
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
-  // Problem 43 of RandomProblems (a 5.2 x 2.6 m object with a wall segment near it, the robot
-  // 4.2 m away): after the 16 LM steps the plan still sees the robot (asserted below); the repair
+  // Problem 139 of RandomProblems (a 3.9 x 0.5 m object with a wall segment near it, the robot
+  // off the loop): after the 16 LM steps the plan still sees the robot (asserted below); the repair
   // rounds continue LM while the plan's own evaluation finds the robot in view or a collision,
   // and keep a round only when it is better.
   auto kin = test::bundled_kinematics();
-  const PlanRequest req = random_problems(*kin)[43];
+  const PlanRequest req = random_problems(*kin)[139];
   PlannerConfig no_repair;
   no_repair.repair_iterations = 0;
   const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);

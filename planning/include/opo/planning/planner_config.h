@@ -107,10 +107,6 @@ struct PlannerConfig {
   // from it for up to this many more iterations (in rounds of max_iterations), keeping the
   // better of the two (0 = never).
   int repair_iterations = 32;
-  // Before each repair round, the sigma of the violated hinge (obstacles and floor for a
-  // collision, self-observation for a view of the robot) is divided by this: a penalty method,
-  // so a constraint that lost against completeness becomes stiffer than it (1 = never).
-  double repair_stiffening = 10.0;
   // The observation phase counts as complete when at least this share of its states frames the
   // whole object (Plan::complete).
   double complete_view_rate = 0.95;
