@@ -8,7 +8,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+
+#include "opo/core/io.h"
 
 namespace opo {
 
@@ -90,13 +91,7 @@ std::string OutputSet::path(const std::string& name) const {
 }
 
 Status OutputSet::write(const std::string& name, const std::string& content) const {
-  const std::string p = path(name);
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  if (!out) return Status::io_error("cannot open '" + p + "' for writing: " + std::strerror(errno));
-  out.write(content.data(), static_cast<std::streamsize>(content.size()));
-  out.flush();
-  if (!out) return Status::io_error("writing '" + (fs::path(dir_) / name).string() + "' failed (disk full?)");
-  return Status::ok();
+  return write_file_atomic(path(name), content);
 }
 
 Status OutputSet::commit() {

@@ -241,7 +241,7 @@ class ChassisStepFactor : public Factor {
 //   r_0 = max(0, |yaw[i+1] - yaw[i]| - min(w_max dt, s_max)) / (dt sigma_step_limit_radps)
 //   r_k = max(0, |q_k[i+1] - q_k[i]| - min(v_k dt, s_max)) / (dt sigma_step_limit_radps)
 // The velocity states bind the poses only softly (GP prior): without this, the optimiser can
-// swing the arm through a radian in one step of a short approach, between whose states the
+// swing the arm far in one step of a short approach, between whose states the
 // camera sees the robot.
 class StepLimitFactor : public Factor {
  public:
