@@ -54,6 +54,7 @@ std::string plan_to_json(const Kinematics& kin, const Plan& plan, const Observat
   j["approach_states"] = plan.approach_states;
   j["approach_crosses_blocked"] = plan.approach_crosses_blocked;
   if (!plan.start_collision.empty()) j["start_collision"] = plan.start_collision;
+  if (!plan.cut_short.empty()) j["cut_short"] = plan.cut_short;
   // "complete", or "incomplete" with the reason (Plan::incomplete_reason).
   j["status"] = plan.complete ? "complete" : "incomplete";
   j["observation_complete_rate"] = plan.observation_complete_rate;

@@ -96,6 +96,7 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
   };
 
   int n_complete = 0, n_self = 0;
+  bool was_clear = false;
   std::vector<Eigen::Isometry3d> poses;
   std::vector<double> times;
   const int n = traj.size();
@@ -114,6 +115,8 @@ PlanMetrics evaluate_plan(const Kinematics& kin, const Trajectory& traj,
       n_complete += complete;
       n_self += self_obs;
       m.collision_count += collide;
+      if (!collide) was_clear = true;
+      if (collide && was_clear && m.first_collision_t_s < 0) m.first_collision_t_s = t;
       if (k == 0) {
         m.state_complete.push_back(complete);
         m.state_self_observed.push_back(self_obs);

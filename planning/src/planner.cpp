@@ -471,18 +471,36 @@ double loop_length(const std::vector<double>& shape) {
   return len;
 }
 
+// The shortest free sector an observation arc is worth driving: 45 degrees.
+constexpr int kMinArcSamples = kLoopSamples / 8 + 1;
+
+// The longest run of consecutive free directions (cyclic, counter-clockwise): its first
+// direction and its length in directions (kLoopSamples: the whole loop is free).
+std::pair<int, int> longest_free_sector(const std::vector<bool>& blocked) {
+  const int n = static_cast<int>(blocked.size());
+  int best_first = 0, best_len = 0;
+  for (int k = 0; k < n; ++k) {
+    if (blocked[k] || !blocked[(k + n - 1) % n]) continue;  // runs start after a blocked direction
+    int len = 0;
+    while (len < n && !blocked[(k + len) % n]) ++len;
+    if (len > best_len) best_first = k, best_len = len;
+  }
+  if (best_len == 0 && std::find(blocked.begin(), blocked.end(), true) == blocked.end()) best_len = n;
+  return {best_first, best_len};
+}
+
 // Bends the loop around obstacles: every azimuth whose pose on the circle collides with the map
 // gets the nearest free radius (inward first, down to r_min, then outward up to 1.3 R); the view
 // there may be incomplete, which the optimiser then improves. Azimuths without any free radius
-// keep the circle (the obstacle factor is left to clear them); false when more than a quarter
-// of the directions have no free radius.
+// keep the circle and are marked in `blocked` (the observation phase is then an arc over the
+// longest free sector); false when that sector is shorter than kMinArcSamples.
 bool bend_loop(const Kinematics& kin, const GravityBox& box, const std::vector<double>& r_min,
-               const DistanceField* map, double safety, Circle* circle) {
+               const DistanceField* map, double safety, Circle* circle, std::vector<bool>* blocked_dirs) {
+  blocked_dirs->assign(kLoopSamples, false);
   if (!map || map->empty()) return true;
   auto free_at = [&](double phi, double r) { return pose_is_free(kin, box, phi, r, circle->joints, map, safety); };
   std::vector<double> r(kLoopSamples);
   const double R = circle->radius_m;
-  int blocked = 0;
   for (int k = 0; k < kLoopSamples; ++k) {
     const double phi = 2 * kPi * k / kLoopSamples;
     const double r0 = circle->shape.empty() ? R : circle->shape[k];
@@ -495,9 +513,9 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, const std::vector<d
       if (free_at(phi, x)) r[k] = x;
     for (double x = r0 + 0.05; x <= 1.3 * R && r[k] < 0; x += 0.05)
       if (free_at(phi, x)) r[k] = x;
-    if (r[k] < 0) {  // no free radius: keep the circle; the obstacle factor pushes it out
+    if (r[k] < 0) {  // no free radius: keep the circle (the arc leaves this direction out)
       r[k] = r0;
-      ++blocked;
+      (*blocked_dirs)[k] = true;
     }
   }
   // Smooth (mean over 25 degrees) where the smoothed loop stays free.
@@ -508,11 +526,27 @@ bool bend_loop(const Kinematics& kin, const GravityBox& box, const std::vector<d
     out[k] = free_at(2 * kPi * k / kLoopSamples, sum / 5) ? sum / 5 : r[k];
   }
   circle->shape = out;
-  if (blocked > 0)
-    log::warn(log::cat(blocked, " of ", kLoopSamples, " loop directions have no free radius in [", *std::min_element(r_min.begin(), r_min.end()), ", ",
-                       1.3 * R, "] m; the optimiser's obstacle factor has to clear them"));
-  // Mostly blocked (more than a quarter of the directions): no loop worth optimising.
-  return blocked <= kLoopSamples / 4;
+  return longest_free_sector(*blocked_dirs).second >= kMinArcSamples;
+}
+
+// Where the observation phase starts and how far it goes: `span` > 0 counter-clockwise, driving
+// forward; < 0 clockwise, driving backward (the heading stays along the counter-clockwise
+// tangent, so the arm's posture keeps the camera on the object).
+struct ObservationArc {
+  double entry_phi = -kPi / 2;
+  double span = 2 * kPi;
+};
+
+// The arc over the free sector (first direction, length in directions): entered at the end
+// nearer the start azimuth phi_s (inside the sector: the nearer end; behind a blocked sector:
+// the end the shorter way round), driven to the other end.
+ObservationArc sector_arc(std::pair<int, int> sector, double phi_s) {
+  const double step = 2 * kPi / kLoopSamples;
+  const double phi_a = step * sector.first, len = step * (sector.second - 1);
+  double u = std::fmod(phi_s - phi_a, 2 * kPi);
+  if (u < 0) u += 2 * kPi;
+  const double to_a = u <= len ? u : 2 * kPi - u, to_b = u <= len ? len - u : u - len;
+  return to_a <= to_b ? ObservationArc{phi_a, len} : ObservationArc{phi_a + len, -len};
 }
 
 // Azimuth (about the box centre) of the loop's entry: toward the start pose.
@@ -560,11 +594,11 @@ std::vector<Eigen::Vector3d> approach_poses(const RobotModel& robot, const std::
   return out;
 }
 
-// The loop's configurations: n states from azimuth phi0 over `span` counter-clockwise (2 pi:
-// once around, the last state on the first; unwrapped: the heading continues from
-// phi0 + pi/2), headings along the path; joint 1 turns the other way by the heading's deviation
-// from the circle's tangent, so the arm (and the camera) keeps the orientation it has on the
-// circle.
+// The loop's configurations: n states from azimuth phi0 over `span` (> 0 counter-clockwise,
+// 2 pi: once around, the last state on the first; < 0 clockwise, driven backward; unwrapped:
+// the heading continues from phi0 + pi/2), headings along the counter-clockwise path; joint 1
+// turns the other way by the heading's deviation from the circle's tangent, so the arm (and the
+// camera) keeps the orientation it has on the circle.
 std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& box, const Circle& circle, double phi0,
                                       double span, int n) {
   auto point = [&](double phi) {
@@ -578,7 +612,7 @@ std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& b
     const double phi = phi0 + step * i;
     // The path's direction by central differences along the shape (beyond the arc's ends too:
     // the shape is periodic).
-    const Eigen::Vector2d d = point(phi + step) - point(phi - step);
+    const Eigen::Vector2d d = point(phi + std::abs(step)) - point(phi - std::abs(step));
     const double tangent = phi + kPi / 2;
     const double heading = circle.shape.empty() ? tangent
                                                 : tangent + wrap_angle(std::atan2(d.y(), d.x()) - tangent);
@@ -590,8 +624,8 @@ std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& b
   return out;
 }
 
-// The observation phase's arc: from the entry azimuth phi0, counter-clockwise, the shortest
-// stretch of the loop after which every sample of the box's sides and top has been in some
+// The observation phase's arc: from the entry azimuth phi0, counter-clockwise (direction > 0)
+// or clockwise (< 0), the shortest stretch of the loop after which every sample of the box's sides and top has been in some
 // state's image at an incidence (the angle between the face's normal and the ray to the camera)
 // of at most max_incidence, plus the margin, at most once around. A sample that no state of the
 // whole loop sees that squarely (the sides of a low object under a camera looking down on it)
@@ -599,10 +633,11 @@ std::vector<RobotConfig> loop_configs(const Kinematics& kin, const GravityBox& b
 // whole object sees a face at once; going on around brings views of the same faces at other
 // angles, and back to the entry only the ones already seen.
 double observation_span(const Kinematics& kin, const GravityBox& box, const Circle& circle, double phi0,
-                        double max_incidence, double slack, double margin) {
+                        double direction, double max_incidence, double slack, double margin) {
   constexpr int kStates = 145;  // 2.5 degrees apart
   constexpr int kGrid = 6;      // samples per face side
-  const std::vector<RobotConfig> configs = loop_configs(kin, box, circle, phi0, 2 * kPi, kStates);
+  const std::vector<RobotConfig> configs =
+      loop_configs(kin, box, circle, phi0, direction < 0 ? -2 * kPi : 2 * kPi, kStates);
   std::vector<Eigen::Isometry3d> T_camera_world;
   T_camera_world.reserve(configs.size());
   for (const RobotConfig& c : configs) T_camera_world.push_back(kin.camera_pose(c).inverse());
@@ -649,17 +684,16 @@ double observation_span(const Kinematics& kin, const GravityBox& box, const Circ
 // search), turning the camera toward the target from the first states on; without one (the
 // orbit, obstacle-blind as in the paper) it turns, drives straight and turns onto the loop, the
 // arm blending into the loop's posture.
-Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle, double span,
-                              int N, double* entry_phi_out, int* n_approach_out = nullptr,
+Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, const Circle& circle,
+                              const ObservationArc& arc, int N, int* n_approach_out = nullptr,
                               const std::vector<Eigen::Vector2d>* approach_path = nullptr) {
   const GravityBox& box = req.target.box;
   const double R = circle.radius_m;
-  double phi0 = -kPi / 2;
-  if (req.start_pose) phi0 = entry_azimuth(box, *req.start_pose);
-  *entry_phi_out = phi0;
+  const double span = arc.span;
+  double phi0 = arc.entry_phi;
   Eigen::Vector3d entry = circle_pose(box, circle.radius_at(phi0), phi0);
   std::vector<RobotConfig> configs;
-  // Approach: from the robot's pose to the circle's nearest point (only when it is off it).
+  // Approach: from the robot's pose to the observation phase's entry (only when it is off it).
   int n_approach = 0;
   if (req.start_pose) {
     Eigen::Vector3d s = *req.start_pose;
@@ -670,7 +704,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
     const JointVector q_start = req.start_joints.value_or(circle.joints);
     const double dq = (q_start - circle.joints).cwiseAbs().maxCoeff();
     if (dist > 0.02 || dyaw > 0.02 || dq > 0.02) {
-      const double loop_len = span * R;
+      const double loop_len = std::abs(span) * R;
       // Enough states for the drive's share of the trajectory, and for the arm and the chassis to
       // turn at kTurnStepRad per state (a short approach with a long turn otherwise makes the
       // ramping completeness factor swing the camera toward the floor).
@@ -873,6 +907,7 @@ ViewFeasibility scan_view_feasibility(const Kinematics& kin, const ObservationTa
 std::string incomplete_reason(const Plan& plan, const PlannerConfig& cfg, const GravityBox& box) {
   std::ostringstream os;
   os.precision(3);
+  if (!plan.cut_short.empty()) os << plan.cut_short << "; ";
   os << "the observation phase frames the whole object in " << 100.0 * plan.observation_complete_rate
      << " % of its states (complete: " << 100.0 * cfg.complete_view_rate << " %): ";
   const ViewFeasibility& f = plan.feasibility;
@@ -917,6 +952,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   // Both circles are computed for either method: they share N and Δt.
   Result<Circle> opo_circle = Status::internal("unset");
   bool bent_loop = false;  // the map blocks the loop's shape somewhere; it bends around obstacles
+  std::vector<bool> blocked_dirs(kLoopSamples, false);  // directions without any free radius
   // Per azimuth: no closer than the footprint's clearance from the box's faces.
   const std::vector<double> r_min = box_clearance_radii(box, robot.chassis.footprint_radius_m + cfg.object_safety_m);
   {
@@ -946,13 +982,13 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
                           *std::min_element(loop.shape.begin(), loop.shape.end()), " .. ", loop.radius_m, " m"));
       if (loop_is_free(loop)) {
         opo_circle = loop;
-      } else if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &loop)) {
+      } else if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &loop, &blocked_dirs)) {
         bent_loop = true;
         log::info(log::cat("no free loop around the object; it bends around obstacles (R <= ", loop.radius_m, " m)"));
         opo_circle = loop;
       } else {
         opo_circle = Status::infeasible(
-            "no free space for a loop around the object: more than a quarter of its directions collide with the map");
+            "no free space for a loop around the object: no free sector of 45 degrees around it");
       }
     } else {
       // No posture sees the object completely from a circle: the paper's circle, grown while
@@ -963,7 +999,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
         bent.radius_m = circle_radius(robot, req.target, cfg, PlanMethod::kOpo);
         bent.joints = look_at_joints(*kin, circle_pose(box, bent.radius_m, -kPi / 2), box.center, default_posture(),
                                      nullptr, nullptr);
-        if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &bent)) {
+        if (bend_loop(*kin, box, r_min, req.map.get(), cfg.obstacle_safety_m, &bent, &blocked_dirs)) {
           bent_loop = true;
           log::info(log::cat("no free circle around the object; the loop bends around obstacles (R = ", bent.radius_m, " m)"));
           opo_circle = bent;
@@ -976,12 +1012,35 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   auto orbit_circle = make_circle(PlanMethod::kOrbit, circle_radius(robot, req.target, cfg, PlanMethod::kOrbit));
   if (!orbit_circle) return orbit_circle.status();
 
-  // The optimised method's approach: a path search from the start to the loop's entry around
-  // the map's obstacles and the target (approach_path.h).
+  // The observation phases. The orbit goes once around from the start's azimuth (the paper's
+  // baseline). The optimised method's is the arc that covers the object (observation_span), or,
+  // where the map leaves no free pose in some directions, an arc over the longest free sector.
+  const double phi_start = req.start_pose ? entry_azimuth(box, *req.start_pose) : -kPi / 2;
+  const ObservationArc orbit_arc{phi_start, 2 * kPi};
+  ObservationArc opo_arc{phi_start, 2 * kPi};
+  const std::pair<int, int> free_sector = longest_free_sector(blocked_dirs);
+  if (free_sector.second < kLoopSamples) {
+    opo_arc = sector_arc(free_sector, phi_start);
+    log::info(log::cat("the map leaves no free loop pose in ",
+                       std::count(blocked_dirs.begin(), blocked_dirs.end(), true), " of ", kLoopSamples,
+                       " directions: the observation phase is an arc of ", std::abs(opo_arc.span) * 180 / kPi,
+                       " degrees over the longest free sector, driven ", opo_arc.span > 0 ? "forward" : "backward"));
+  }
+  if (opo_circle && cfg.observation_arc) {
+    const double needed = observation_span(*kin, box, *opo_circle, opo_arc.entry_phi, opo_arc.span,
+                                           cfg.coverage_incidence_deg * kPi / 180, cfg.coverage_slack_deg * kPi / 180,
+                                           cfg.arc_margin_deg * kPi / 180);
+    opo_arc.span = std::copysign(std::min(needed, std::abs(opo_arc.span)), opo_arc.span);
+    log::debug(log::cat("observation arc: ", opo_arc.span * 180 / kPi, " degrees from azimuth ",
+                        opo_arc.entry_phi * 180 / kPi));
+  }
+
+  // The optimised method's approach: a path search from the start to the observation phase's
+  // entry around the map's obstacles and the target (approach_path.h).
   std::vector<Eigen::Vector2d> approach;
   bool approach_blocked = false;
   if (opo_circle && req.start_pose) {
-    const double phi = entry_azimuth(box, *req.start_pose);
+    const double phi = opo_arc.entry_phi;
     const Eigen::Vector3d entry = circle_pose(box, opo_circle->radius_at(phi), phi);
     ApproachGridConfig grid;
     grid.chassis_clearance_m = robot.chassis.footprint_radius_m + cfg.obstacle_safety_m;
@@ -994,20 +1053,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     if (approach_blocked)
       log::info(log::cat("the approach path (", path.length_m, " m) crosses cells where the chassis does not clear the map"));
   }
-  double phi_opo = 0, phi_orbit = 0;
   int n_approach_orbit = 0, n_approach_opo = 0;
-  // The orbit goes once around (the paper's baseline); the optimised method's observation phase
-  // is the arc that covers the object (observation_span).
-  double span_opo = 2 * kPi;
-  if (opo_circle && cfg.observation_arc) {
-    const double phi = req.start_pose ? entry_azimuth(box, *req.start_pose) : -kPi / 2;
-    span_opo = observation_span(*kin, box, *opo_circle, phi, cfg.coverage_incidence_deg * kPi / 180,
-                                cfg.coverage_slack_deg * kPi / 180, cfg.arc_margin_deg * kPi / 180);
-    log::debug(log::cat("observation arc: ", span_opo * 180 / kPi, " degrees from azimuth ", phi * 180 / kPi));
-  }
-  Trajectory init_orbit =
-      initial_trajectory(*kin, req, *orbit_circle, 2 * kPi, cfg.num_states, &phi_orbit, &n_approach_orbit);
-  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, span_opo, cfg.num_states, &phi_opo, &n_approach_opo,
+  Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, orbit_arc, cfg.num_states, &n_approach_orbit);
+  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, opo_arc, cfg.num_states, &n_approach_opo,
                                                         approach.empty() ? nullptr : &approach)
                                    : init_orbit;
   // Both are timed with the target's distance setting the camera's speed limit.
@@ -1226,6 +1274,7 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     return std::make_pair(m.self_observation_rate, m.collision_count);
   };
   Trajectory result = clamped(traj);
+  int collisions_left = -1;  // in the result's evaluation (< 0: not evaluated)
   if (cfg.repair_iterations > 0) {
     auto v = violations(result);
     for (int done = 0; (v.first > 0.0 || v.second > 0) && done < cfg.repair_iterations;) {
@@ -1255,15 +1304,43 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
       plan.solver.termination = ceres::TerminationTypeToString(more.termination_type);
       plan.solver.final_factor_cost = factor_costs();
     }
+    collisions_left = v.second;
   }
   for (const auto& st : result.states)
     if (!st.allFinite()) return Status::internal("the optimiser produced a non-finite state");
   plan.trajectory = result;
+  if (collisions_left != 0) {
+    // A start that collides leads out along the approach, which may brush the obstacle again on
+    // its way out: such a plan is checked from its observation phase on.
+    const int from = plan.start_collision.empty() ? 0 : std::min(plan.approach_states, result.size() - 1);
+    Trajectory checked = result;
+    checked.states.erase(checked.states.begin(), checked.states.begin() + from);
+    const TimedTrajectory tt = time_parameterize(*kin, result);
+    const PlanMetrics m = evaluate_plan(*kin, checked, time_parameterize(*kin, checked), req.target, req.map.get(), 0.0);
+    if (m.first_collision_t_s >= 0) {
+      const double t_collision = tt.t_s[static_cast<std::size_t>(from)] + m.first_collision_t_s;
+      // Keep the states before the colliding sample, less a margin for the map's voxels.
+      constexpr int kCutStatesShort = 2;
+      int keep = 0;
+      while (keep < result.size() && tt.t_s[static_cast<std::size_t>(keep)] < t_collision) ++keep;
+      keep = std::max(1, keep - kCutStatesShort);
+      const int first = static_cast<int>(std::upper_bound(tt.t_s.begin(), tt.t_s.end(), t_collision) - tt.t_s.begin()) - 1;
+      KinematicState ks;
+      kin->compute(tt.config_at(result, t_collision), false, &ks);
+      std::ostringstream os;
+      os << "the optimised plan collides with the map after state " << first << " of " << result.size() << " ("
+         << configuration_collision(*kin, ks, box, req.map.get()) << "); it ends at state " << keep - 1;
+      plan.cut_short = os.str();
+      log::warn(plan.cut_short);
+      plan.trajectory.states.resize(static_cast<std::size_t>(keep));
+      plan.approach_states = std::min(plan.approach_states, keep);
+    }
+  }
   if (debug)
     log::debug("execution, approach + loop: initial " + phase_times(init_opo, n_approach_opo) + "; optimised " +
                phase_times(result, n_approach_opo));
   plan.observation_complete_rate = complete_state_rate(*kin, plan.trajectory, plan.approach_states, req.target);
-  plan.complete = plan.observation_complete_rate >= cfg.complete_view_rate;
+  plan.complete = plan.cut_short.empty() && plan.observation_complete_rate >= cfg.complete_view_rate;
   if (!plan.complete) {
     if (!bent_loop)
       plan.feasibility = scan_view_feasibility(*kin, req.target, cfg, r_min, feasibility_radius, opo_circle->joints,

@@ -386,6 +386,72 @@ TEST(Planner, AStartThatCollidesIsReported) {
   EXPECT_EQ(free_start->start_collision, "");
 }
 
+// An object 0.7 m from a wall: no pose between them frames it, so the observation phase is an
+// arc over the free side, entered at the end nearer the start and driven to the other, forward
+// (counter-clockwise) or backward (clockwise, heading kept on the counter-clockwise tangent);
+// it never crosses the wall's side and nothing collides.
+TEST(Planner, AnObjectAgainstAWallGetsAnArc) {
+  auto kin = test::bundled_kinematics();
+  constexpr double kWallX = 1.2;
+  std::vector<Eigen::Vector3d> wall;
+  for (double y = -4.0; y <= 4.0; y += 0.05)
+    for (double z = 0.1; z <= 2.0; z += 0.05) wall.emplace_back(kWallX, y, z);
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 1.0, 1.0));
+  req.map = std::make_shared<DistanceField>(wall, Eigen::Vector3d(-6, -6, -0.2), Eigen::Vector3d(6, 6, 2.5), 0.05);
+  const double footprint = kin->robot().chassis.footprint_radius_m;
+  // From below (azimuth -90 degrees, near the arc's clockwise end) the arc is driven backward;
+  // from above, forward.
+  for (const double y_start : {-2.5, 2.5}) {
+    req.start_pose = Eigen::Vector3d(0.0, y_start, 0.0);
+    auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+    ASSERT_TRUE(plan.is_ok()) << plan.status().message();
+    EXPECT_EQ(plan->cut_short, "");
+    const PlanMetrics m =
+        evaluate_plan(*kin, plan->trajectory, time_parameterize(*kin, plan->trajectory), req.target, req.map.get(), 0.0);
+    EXPECT_EQ(m.collision_count, 0) << y_start;
+    EXPECT_EQ(m.self_observation_rate, 0.0) << y_start;
+    EXPECT_TRUE(plan->complete || plan->feasibility.infeasible()) << plan->incomplete_reason;
+    int backward = 0, moving = 0;
+    const auto& st = plan->trajectory.states;
+    for (std::size_t i = static_cast<std::size_t>(plan->approach_states); i < st.size(); ++i) {
+      EXPECT_LT(st[i][0], kWallX - footprint) << "state " << i << " from y " << y_start;
+      if (i + 1 == st.size()) continue;
+      const Eigen::Vector2d step(st[i + 1][0] - st[i][0], st[i + 1][1] - st[i][1]);
+      if (step.norm() < 1e-3) continue;
+      ++moving;
+      backward += step.dot(Eigen::Vector2d(std::cos(st[i][2]), std::sin(st[i][2]))) < 0;
+    }
+    ASSERT_GT(moving, 0);
+    // Nearly all of the arc's steps go one way (the ends may turn in place).
+    constexpr double kMinOneWayShare = 0.9;
+    if (y_start < 0) {
+      EXPECT_GE(double(backward) / moving, kMinOneWayShare) << backward << " of " << moving;
+    } else {
+      EXPECT_LE(double(backward) / moving, 1 - kMinOneWayShare) << backward << " of " << moving;
+    }
+  }
+}
+
+// Problem 43 of RandomProblems (a 5.2 x 2.6 m low object with the wall segment beside it): LM
+// and its repair rounds leave an arm sphere in the wall. The plan ends before the collision,
+// is incomplete and says where; what is left collides nowhere.
+TEST(Planner, APlanThatStillCollidesIsCutShort) {
+  auto kin = test::bundled_kinematics();
+  const PlanRequest req = random_problems(*kin)[43];
+  auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_TRUE(plan.is_ok()) << plan.status().message();
+  ASSERT_NE(plan->cut_short, "");  // the case still needs the cut
+  EXPECT_NE(plan->cut_short.find("collides with the map after state"), std::string::npos) << plan->cut_short;
+  EXPECT_LT(plan->trajectory.size(), PlannerConfig().num_states);
+  EXPECT_FALSE(plan->complete);
+  EXPECT_NE(plan->incomplete_reason.find(plan->cut_short), std::string::npos) << plan->incomplete_reason;
+  const PlanMetrics m =
+      evaluate_plan(*kin, plan->trajectory, time_parameterize(*kin, plan->trajectory), req.target, req.map.get(), 0.0);
+  EXPECT_EQ(m.collision_count, 0);
+  EXPECT_LT(m.first_collision_t_s, 0.0);
+}
+
 TEST(Planner, NumericJacobiansGiveTheSamePlan) {
   PlanRequest req;
   req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.2, 0.8, 0.8));
@@ -464,7 +530,9 @@ TEST(Planner, RandomProblems) {
     // Complete, or incomplete with a reason that is an infeasibility the planner found (not the
     // optimiser falling short); either way free of the robot's own view and of collisions.
     EXPECT_EQ(plan->complete, plan->incomplete_reason.empty()) << "problem " << p;
-    const bool complete = obs.completeness_rate >= kMinCompleteness;
+    // A plan cut short before a collision it could not clear is a failure, however complete its
+    // remaining states are.
+    const bool complete = obs.completeness_rate >= kMinCompleteness && plan->cut_short.empty();
     const bool reported = !plan->complete && plan->feasibility.infeasible();
     // A start that already collides cannot give a collision-free plan: it must say so, and the
     // way out may collide only in the approach.

@@ -24,6 +24,9 @@ struct PlanMetrics {
   // Samples with a sphere inside occupied space (map or object box) or an arm sphere through the
   // floor (z = 0).
   int collision_count = 0;
+  // Time of the first colliding sample once the robot is clear of everything (a start that
+  // already collides leads out first); < 0: none.
+  double first_collision_t_s = -1.0;
   double min_camera_height_m = 0.0;  // lowest camera height over the samples
   double max_camera_speed_mps = 0.0, mean_camera_speed_mps = 0.0;
   double max_camera_angular_speed_radps = 0.0, mean_camera_angular_speed_radps = 0.0;

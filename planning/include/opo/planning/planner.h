@@ -78,6 +78,10 @@ struct Plan {
   // The start configuration already collides (configuration_collision: which sphere, with what,
   // how deep); empty when it is free. No plan from it is collision-free; this one leads out.
   std::string start_collision;
+  // The optimised trajectory still collided with the map after LM and its repair rounds: the plan
+  // ends a few states before the first collision (the robot does not drive into what it has
+  // mapped), is incomplete, and says where here. Empty: it runs as optimised.
+  std::string cut_short;
   SolverSummary solver;
   double planning_time_s = 0.0;
   // The observation phase's share of states that frame the whole object; it is complete at
