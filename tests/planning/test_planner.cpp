@@ -497,8 +497,7 @@ TEST(Planner, RandomProblems) {
   constexpr double kLowestCameraM = 0.1;
   // The floor under the share of successful plans (observation phase complete or its
   // infeasibility reported, no self-observation, no collision, camera above the floor; the
-  // measured share is in docs/results.md). Misses are mostly loops pushed into the wall
-  // segment.
+  // measured share and the misses are in docs/results.md).
   constexpr double kMinSuccessRate = 0.95;
   double lowest_camera = 1e9;
   const double min_camera_height = PlannerConfig().min_camera_height_m - kFloorToleranceM;
