@@ -7,6 +7,7 @@
 
 #include "opo/core/config_fields.h"
 #include "opo/core/geometry.h"
+#include "opo/planning/plan_io.h"
 
 namespace opo {
 namespace {
@@ -173,6 +174,14 @@ Result<bool> ActiveMapper::observe_next(int round) {
     rec.incomplete_reason = plan->incomplete_reason;
     rec.plan_infeasible = !plan->complete && plan->feasibility.infeasible();
     if (!plan->complete) say("  " + plan->incomplete_reason);
+    {
+      const Kinematics& kin = *robot_.kinematics();
+      const TimedTrajectory timing = time_parameterize(kin, plan->trajectory);
+      const PlanMetrics metrics = evaluate_plan(kin, plan->trajectory, timing, req.target, req.map.get(),
+                                                plan->planning_time_s);
+      rec.plans_json.push_back(plan_to_json(kin, *plan, req.target, timing, metrics,
+                                            evaluate_plan_phases(kin, *plan, req.target, req.map.get())));
+    }
     if (watched_method) watch(*plan, box, attempt < cfg_.max_replans_per_target);
     auto done = execute(plan->trajectory, start, 0.0, ActivePhase::kObservation, round);
     const std::unique_ptr<PlanWatch> watched = std::move(watch_);

@@ -135,7 +135,7 @@ int run_sim(const SimOptions& o, std::ostream& out, std::ostream& err) {
   }
   for (const auto& r : runs) out << " " << o.out << "/" << r.method << "/";
   out << " (metrics.json, objects.json, trajectory.tum, ground_truth.tum, odometry.tum, frames.csv, config_used.yaml, map.png, "
-         "octomap.bt"
+         "octomap.bt, plans/"
       << (o.save_frames ? ", frames/" : "") << ")\n";
   return 0;
 }

@@ -92,6 +92,18 @@ Status write_sim_run(const Scene& scene, const SimRun& run, const SimMetrics& m,
                    run.occupancy->write((dir / "octomap.bt").string())}) {
     if (!s) return s;
   }
+  // Every plan the loop made: plans/target<k>_plan<a>.json (k: the round, a: 0 first, then replans).
+  for (std::size_t k = 0; k < run.targets.size(); ++k) {
+    const auto& plans = run.targets[k].plans_json;
+    if (plans.empty()) continue;
+    std::error_code ec;
+    fs::create_directories(dir / "plans", ec);
+    if (ec) return Status::io_error("cannot create " + (dir / "plans").string() + ": " + ec.message());
+    for (std::size_t a = 0; a < plans.size(); ++a) {
+      const std::string name = "target" + std::to_string(k + 1) + "_plan" + std::to_string(a) + ".json";
+      if (Status s = write_file_atomic((dir / "plans" / name).string(), plans[a]); !s) return s;
+    }
+  }
   return Status::ok();
 }
 

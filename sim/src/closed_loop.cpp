@@ -70,6 +70,7 @@ SimRun assemble(const Scene& scene, const SimConfig& cfg, const ActiveRun& a, co
     rec.execution_time_s = t.execution_time_s;
     rec.chassis_path_length_m = t.chassis_path_length_m;
     rec.frames = t.frames;
+    rec.plans_json = t.plans_json;
     std::vector<GravityBox> boxes;
     for (const auto& o : scene.objects)
       if (std::find(rec.truth_ids.begin(), rec.truth_ids.end(), o.id) != rec.truth_ids.end()) boxes.push_back(o.truth);

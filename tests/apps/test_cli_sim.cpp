@@ -90,6 +90,15 @@ TEST(CliSim, SmallSceneClosedLoopWritesEveryResult) {
   EXPECT_EQ(lines, (*m)["frames"].get<int>());
   EXPECT_EQ(tracked, lines);
   EXPECT_EQ(observation, (*m)["observation_frames"].get<int>());
+  // Every plan the loop made, as opo plan writes it: one per target at least.
+  const int targets = static_cast<int>((*m)["targets"].size());
+  ASSERT_GT(targets, 0);
+  for (int k = 1; k <= targets; ++k) {
+    auto plan = json::load_file((out / "opo" / "plans" / ("target" + std::to_string(k) + "_plan0.json")).string());
+    ASSERT_TRUE(plan.is_ok()) << plan.status().message();
+    EXPECT_EQ((*plan)["method"], "opo");
+    EXPECT_GT((*plan)["states"].size(), 0u);
+  }
 }
 
 // The output set is put in place whole at the end (OutputSet): a run that fails leaves a

@@ -89,6 +89,9 @@ struct ActiveTarget {
   std::vector<std::string> replan_reasons;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
+  // plan.json (plan_io.h) of every plan made for the target, the first and each replan, against
+  // the map it was planned in.
+  std::vector<std::string> plans_json;
 };
 
 struct ActiveRun {

@@ -69,6 +69,7 @@ struct SimTargetRecord {
   std::vector<std::string> replan_reasons;
   double planning_time_s = 0.0, execution_time_s = 0.0, chassis_path_length_m = 0.0;
   int frames = 0;
+  std::vector<std::string> plans_json;  // ActiveTarget::plans_json
 };
 
 struct SimRun {
