@@ -88,6 +88,8 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     auto k = parse_number_list(o.intrinsics, "--intrinsics (fx fy cx cy)", 4);
     if (!k) return report_error(err, cmd, k.status());
     topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
+    if (Status s = topt.intrinsics->validate(); !s)
+      return report_error(err, cmd, Status::invalid_argument("--intrinsics: " + s.message()));
   }
   if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
   // The recordings' preset, then the user's file (the slam section is used), then the flags.

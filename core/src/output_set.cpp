@@ -70,7 +70,8 @@ Result<std::unique_ptr<OutputSet>> OutputSet::begin(const std::string& dir_text)
   set->staging_ = (parent / (staging_prefix(dir) + std::to_string(::getpid()))).string();
   fs::remove_all(set->staging_, ec);
   if (!fs::create_directory(set->staging_, ec) || ec)
-    return Status::io_error("cannot create the staging folder '" + set->staging_ + "': " + ec.message());
+    return Status::io_error("cannot write output folder '" + dir_text + "': its staging folder '" + set->staging_ +
+                            "' cannot be created: " + ec.message());
   if (Status s = set->write(kMarker, "opo output set: the next run with this --out replaces this folder whole\n"); !s)
     return s;
   return set;

@@ -228,7 +228,9 @@ Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& op
   }
   for (const auto& w : ds.warnings) log::warn(w);
   if (ds.frames.empty()) {
-    return Status::parse_error("dataset '" + dir + "' has no usable frames (" + std::to_string(ds.skipped_frames) + " skipped)");
+    return Status::parse_error("dataset '" + dir + "' has no usable frames (" + std::to_string(ds.skipped_frames) +
+                               " skipped" + (ds.warnings.empty() ? std::string() : "; the first: " + ds.warnings.front()) +
+                               ")");
   }
   return ds;
 }

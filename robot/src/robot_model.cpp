@@ -143,6 +143,13 @@ RobotModel read_robot(const Reader& root) {
   m.chassis.max_linear_speed_mps = ch.get_double("max_linear_speed_mps");
   m.chassis.max_angular_speed_radps = ch.get_double("max_angular_speed_radps");
   m.chassis.footprint_radius_m = ch.get_double("footprint_radius_m", m.chassis.footprint_radius_m);
+  // Reported with the file, line and key (RobotModel::validate checks the same without them).
+  auto positive = [](const Reader& r, const char* key, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) r.child(key).fail("must be a positive number");
+  };
+  positive(ch, "max_linear_speed_mps", m.chassis.max_linear_speed_mps);
+  positive(ch, "max_angular_speed_radps", m.chassis.max_angular_speed_radps);
+  if (ch.has("footprint_radius_m")) positive(ch, "footprint_radius_m", m.chassis.footprint_radius_m);
 
   const Reader arm = root.child("arm");
   arm.expect_map({"dh", "joint_limits_rad", "max_joint_speed_radps"});
@@ -192,6 +199,11 @@ RobotModel read_robot(const Reader& root) {
   m.camera.max_linear_speed_mps = cam.get_double("max_linear_speed_mps", 0.5);
   m.camera.max_angular_speed_radps = cam.get_double("max_angular_speed_radps", 0.5);
   m.camera.max_target_image_speed_pxps = cam.get_double("max_target_image_speed_pxps", 0.0);
+  if (cam.has("max_linear_speed_mps")) positive(cam, "max_linear_speed_mps", m.camera.max_linear_speed_mps);
+  if (cam.has("max_angular_speed_radps")) positive(cam, "max_angular_speed_radps", m.camera.max_angular_speed_radps);
+  if (cam.has("max_target_image_speed_pxps") &&
+      (!(m.camera.max_target_image_speed_pxps >= 0.0) || !std::isfinite(m.camera.max_target_image_speed_pxps)))
+    cam.child("max_target_image_speed_pxps").fail("must be a number >= 0 (0 = off)");
 
   if (root.has("spheres")) {
     const Reader sp = root.child("spheres");
