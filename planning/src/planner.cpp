@@ -563,16 +563,26 @@ double path_length(const std::vector<Eigen::Vector2d>& p) {
 
 // The approach's chassis poses from a path (start ... entry): turn on the spot toward each
 // segment, drive it, and at the end turn to the loop's entry heading - what a differential
-// drive does. Returns n poses spread evenly over the time this takes at the chassis limits
-// (the first is the start; the entry itself is the loop's first state and not included).
+// drive does. With may_reverse, a segment is driven backward where that turns the chassis less
+// (to it, and for the last segment on to the entry heading). Returns n poses spread evenly over
+// the time this takes at the chassis limits (the first is the start; the entry itself is the
+// loop's first state and not included).
 std::vector<Eigen::Vector3d> approach_poses(const RobotModel& robot, const std::vector<Eigen::Vector2d>& path,
-                                            const Eigen::Vector3d& start, const Eigen::Vector3d& entry, int n) {
+                                            const Eigen::Vector3d& start, const Eigen::Vector3d& entry, int n,
+                                            bool may_reverse) {
   std::vector<Eigen::Vector3d> key{start};
   constexpr double kMinSegmentM = 0.05;  // shorter segments keep the heading
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Eigen::Vector2d d = path[i] - path[i - 1];
     double heading = key.back().z();
-    if (d.norm() > kMinSegmentM) heading += wrap_angle(std::atan2(d.y(), d.x()) - heading);
+    if (d.norm() > kMinSegmentM) {
+      const double forward = heading + wrap_angle(std::atan2(d.y(), d.x()) - heading);
+      const double backward = heading + wrap_angle(std::atan2(d.y(), d.x()) + kPi - heading);
+      auto turning = [&](double h) {
+        return std::abs(h - heading) + (i + 1 == path.size() ? std::abs(wrap_angle(entry.z() - h)) : 0.0);
+      };
+      heading = may_reverse && turning(backward) < turning(forward) ? backward : forward;
+    }
     key.emplace_back(path[i - 1].x(), path[i - 1].y(), heading);
     key.emplace_back(path[i].x(), path[i].y(), heading);
   }
@@ -723,7 +733,7 @@ Trajectory initial_trajectory(const Kinematics& kin, const PlanRequest& req, con
         // the chassis sideways.
         const std::vector<Eigen::Vector2d> straight{s.head<2>(), entry.head<2>()};
         const std::vector<Eigen::Vector3d> poses =
-            approach_poses(kin.robot(), approach_path ? *approach_path : straight, s, entry, n);
+            approach_poses(kin.robot(), approach_path ? *approach_path : straight, s, entry, n, approach_path != nullptr);
         entry.z() = poses.size() > 1 ? poses.back().z() + wrap_angle(entry.z() - poses.back().z()) : entry.z();
         if (approach_path) {
           // The arm: the loop's posture, joint 1 panning the camera toward the target (the loop

@@ -302,12 +302,12 @@ TEST(Planner, AReportThatDidNotConvergeNamesTheFactorHoldingTheCost) {
 }
 
 TEST(Planner, RepairIterationsRemoveALastViewOfTheRobot) {
-  // Problem 139 of RandomProblems (a 3.9 x 0.5 m object with a wall segment near it, the robot
-  // off the loop): after the 16 LM steps the plan still sees the robot (asserted below); the repair
+  // Problem 114 of RandomProblems (a 3.0 x 1.0 x 1.6 m object, no map, the robot off the loop):
+  // after the 16 LM steps the plan still sees the robot (asserted below); the repair
   // rounds continue LM while the plan's own evaluation finds the robot in view or a collision,
   // and keep a round only when it is better.
   auto kin = test::bundled_kinematics();
-  const PlanRequest req = random_problems(*kin)[139];
+  const PlanRequest req = random_problems(*kin)[114];
   PlannerConfig no_repair;
   no_repair.repair_iterations = 0;
   const Evaluated before = plan_and_evaluate(req, PlanMethod::kOpo, no_repair);
@@ -431,6 +431,41 @@ TEST(Planner, AnObjectAgainstAWallGetsAnArc) {
       EXPECT_LE(double(backward) / moving, 1 - kMinOneWayShare) << backward << " of " << moving;
     }
   }
+}
+
+// A loop entry behind the robot: the approach drives backward to it and turns a quarter turn
+// onto the loop, rather than turning round, driving and turning a quarter turn more (about
+// 270 degrees on the spot).
+TEST(Planner, AnEntryBehindTheRobotIsReachedBackward) {
+  auto kin = test::bundled_kinematics();
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(test::make_box(0, 0, 1.0, 1.0, 1.0));
+  req.start_pose = Eigen::Vector3d(0.0, -4.0, -kPi / 2);  // facing away from the object
+  auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_TRUE(plan.is_ok()) << plan.status().message();
+  ASSERT_GT(plan->approach_states, 2);
+  const auto& st = plan->trajectory.states;
+  double turned = 0.0;
+  int backward = 0, moving = 0;
+  for (int i = 1; i <= plan->approach_states; ++i) {
+    turned += std::abs(st[i][2] - st[i - 1][2]);
+    const Eigen::Vector2d step(st[i][0] - st[i - 1][0], st[i][1] - st[i - 1][1]);
+    if (step.norm() < 0.01) continue;
+    ++moving;
+    backward += step.dot(Eigen::Vector2d(std::cos(st[i - 1][2]), std::sin(st[i - 1][2]))) < 0;
+  }
+  // A quarter turn, and what the optimiser adds while it aims the camera; 270 degrees forward.
+  constexpr double kMaxApproachTurnRad = 0.75 * kPi;
+  EXPECT_LT(turned, kMaxApproachTurnRad);
+  ASSERT_GT(moving, 0);
+  EXPECT_GT(backward, moving / 2) << backward << " of " << moving;
+  // The orbit keeps the paper's approach: it turns round and drives forward.
+  auto orbit = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOrbit);
+  ASSERT_TRUE(orbit.is_ok());
+  double orbit_turned = 0.0;
+  for (int i = 1; i <= orbit->approach_states; ++i)
+    orbit_turned += std::abs(orbit->trajectory.states[i][2] - orbit->trajectory.states[i - 1][2]);
+  EXPECT_GT(orbit_turned, kPi);
 }
 
 // Problem 43 of RandomProblems (a 5.2 x 2.6 m low object with the wall segment beside it): LM
