@@ -593,9 +593,9 @@ TEST(Planner, RandomProblems) {
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
   EXPECT_GE(double(good) / kProblems, kMinSuccessRate);
-  // Between states, where the arm swings during an approach's turn on the spot (docs/results.md
-  // has the count).
-  constexpr int kMaxLowCameraPlans = 3;
+  // A camera below the floor margin came from the arm swinging during long turns on the spot;
+  // since the approach reverses instead of turning round, none (docs/results.md).
+  constexpr int kMaxLowCameraPlans = 1;
   EXPECT_LE(low_camera, kMaxLowCameraPlans);
   EXPECT_GE(lowest_camera, kLowestCameraM);
 }
