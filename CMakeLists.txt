@@ -12,6 +12,13 @@ endif()
 
 option(OPO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OPO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on everything opo compiles (scripts/sanitize.sh);
+# any finding aborts the test that hit it.
+option(OPO_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(OPO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(cmake/Dependencies.cmake)
 include(cmake/OpoModule.cmake)
