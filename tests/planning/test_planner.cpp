@@ -593,8 +593,8 @@ TEST(Planner, RandomProblems) {
   RecordProperty("success_rate", std::to_string(double(good) / kProblems));
   EXPECT_GT(ok, kProblems * 9 / 10);
   EXPECT_GE(double(good) / kProblems, kMinSuccessRate);
-  // A camera below the floor margin came from the arm swinging during long turns on the spot;
-  // since the approach reverses instead of turning round, none (docs/results.md).
+  // The camera sinks below the floor margin only where the arm swings during a long turn on
+  // the spot, which the approach avoids by reversing (the count is in docs/results.md).
   constexpr int kMaxLowCameraPlans = 1;
   EXPECT_LE(low_camera, kMaxLowCameraPlans);
   EXPECT_GE(lowest_camera, kLowestCameraM);
