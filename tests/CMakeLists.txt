@@ -31,6 +31,7 @@ opo_add_test(test_planning_timing_metrics planning/test_timing_metrics.cpp opo::
 opo_add_test(test_planning_planner_config planning/test_planner_config.cpp opo::planning)
 opo_add_test(test_planning_approach_path planning/test_approach_path.cpp opo::planning)
 opo_add_test(test_perception_segmentation perception/test_segmentation.cpp opo::perception)
+opo_add_test(test_perception_floor perception/test_floor.cpp opo::perception)
 opo_add_test(test_datasets_tum datasets/test_tum.cpp opo::datasets)
 opo_add_test(test_mapping_occupancy_map mapping/test_occupancy_map.cpp opo::mapping opo::datasets opo::planning octomap)
 opo_add_test(test_mapping_object_sdf mapping/test_object_sdf.cpp opo::mapping opo::datasets)
