@@ -1,4 +1,4 @@
 # The active loop (ActiveMapper) against the Robot interface.
 opo_add_module(active
-  SOURCES src/active_mapper.cpp
+  SOURCES src/active_mapper.cpp src/recording_plans.cpp
   PUBLIC_DEPS opo::slam opo::planning)

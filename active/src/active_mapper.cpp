@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "opo/active/recording_plans.h"
 #include "opo/core/config_fields.h"
 #include "opo/core/geometry.h"
 #include "opo/planning/plan_io.h"
@@ -346,11 +347,7 @@ Eigen::Vector3d ActiveMapper::estimated_chassis() const {
 }
 
 bool ActiveMapper::confirmed(const ObjectCluster& c) const {
-  for (const auto& o : slam_.objects().objects())
-    if (o.n_observations >= cfg_.min_observations_for_target &&
-        std::find(c.object_ids.begin(), c.object_ids.end(), o.id) != c.object_ids.end())
-      return true;
-  return false;
+  return cluster_confirmed(slam_.objects(), c, cfg_.min_observations_for_target);
 }
 
 bool ActiveMapper::explored(const GravityBox& box) const {
@@ -360,13 +357,7 @@ bool ActiveMapper::explored(const GravityBox& box) const {
 }
 
 std::shared_ptr<const DistanceField> ActiveMapper::distance_field() const {
-  std::vector<Eigen::Vector3d> occ;
-  const double min_z = std::max(planner_.floor_clearance_m, cfg_.obstacle_min_height_m);
-  for (const Eigen::Vector3d& p : slam_.octomap().occupied_centers())
-    if (p.z() > min_z) occ.push_back(p);
-  if (occ.empty()) return nullptr;
-  const Eigen::Vector3d margin(cfg_.workspace_margin_m, cfg_.workspace_margin_m, 0.0);
-  return std::make_shared<DistanceField>(occ, workspace_.min - margin, workspace_.max + margin, cfg_.obstacle_voxel_m);
+  return obstacle_field(slam_.octomap(), cfg_, planner_, workspace_);
 }
 
 Result<Execution> ActiveMapper::execute(const Trajectory& traj, const Eigen::Vector3d& planned_from,

@@ -14,7 +14,7 @@
 namespace opo::apps {
 
 std::vector<Command> all_commands() { return {make_fk_command(), make_project_command(), make_plan_command(),
-          make_segment_command(), make_map_command(), make_sim_command(), make_scene_command(), make_eval_command()}; }
+          make_segment_command(), make_map_command(), make_run_command(), make_sim_command(), make_scene_command(), make_eval_command()}; }
 
 const char* const kOpoVersion = OPO_VERSION;
 

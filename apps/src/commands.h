@@ -29,6 +29,7 @@ Command make_map_command();
 Command make_sim_command();
 Command make_scene_command();
 Command make_eval_command();
+Command make_run_command();
 
 std::vector<Command> all_commands();
 

@@ -1,5 +1,11 @@
 #include "map_outputs.h"
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
 namespace opo::apps {
 
 json::Json object_map_json(const ObjectMap& objects) {
@@ -31,6 +37,70 @@ json::Json object_map_json(const ObjectMap& objects) {
                              {"yaw_rad", c.box.yaw_rad}, {"extent", json::from_vector(c.box.extent)}});
   }
   return j;
+}
+
+std::vector<unsigned char> render_map_png(const OccupancyMap& occ, const ObjectMap& objects,
+                                          const std::vector<Eigen::Isometry3d>& path, const std::vector<MapFigurePath>& plans,
+                                          const std::string& title) {
+  const auto occupied = occ.occupied_centers();
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (const auto& p : occupied) {
+    lo = lo.cwiseMin(p.head<2>());
+    hi = hi.cwiseMax(p.head<2>());
+  }
+  for (const auto& T : path) {
+    lo = lo.cwiseMin(T.translation().head<2>());
+    hi = hi.cwiseMax(T.translation().head<2>());
+  }
+  for (const auto& p : plans)
+    for (const auto& q : p.xy) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  if (lo.x() > hi.x()) lo = hi = Eigen::Vector2d::Zero();
+  const int S = 800;
+  const double span = std::max((hi - lo).maxCoeff(), 1.0) * 1.1;
+  const Eigen::Vector2d mid = 0.5 * (lo + hi);
+  auto px = [&](const Eigen::Vector2d& p) {
+    return cv::Point(static_cast<int>(S / 2 + (p.x() - mid.x()) / span * S), static_cast<int>(S / 2 - (p.y() - mid.y()) / span * S));
+  };
+  cv::Mat img(S, S, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (const auto& p : occupied) {
+    const double shade = std::clamp(200.0 - 60.0 * p.z(), 60.0, 220.0);
+    cv::circle(img, px(p.head<2>()), 1, cv::Scalar(shade, shade, shade), cv::FILLED);
+  }
+  for (const auto& o : objects.objects()) {
+    const auto c = o.box.corners();
+    std::vector<cv::Point> poly = {px(c[0].head<2>()), px(c[1].head<2>()), px(c[3].head<2>()), px(c[2].head<2>())};
+    cv::polylines(img, poly, true, cv::Scalar(0, 90, 220), 2, cv::LINE_AA);
+    std::vector<cv::Point> ell;
+    for (int i = 0; i < 72; ++i) ell.push_back(px(o.ellipsoid.surface_point(2 * M_PI * i / 72, 0).head<2>()));
+    cv::polylines(img, ell, true, cv::Scalar(0, 160, 255), 1, cv::LINE_AA);
+    cv::putText(img, o.label + " " + std::to_string(o.id), px(o.box.center.head<2>()), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(0, 60, 160), 1, cv::LINE_AA);
+  }
+  for (std::size_t i = 1; i < path.size(); ++i)
+    cv::line(img, px(path[i - 1].translation().head<2>()), px(path[i].translation().head<2>()), cv::Scalar(200, 120, 0), 2, cv::LINE_AA);
+  const cv::Scalar plan_colours[] = {cv::Scalar(40, 160, 40), cv::Scalar(160, 40, 160), cv::Scalar(40, 40, 200),
+                                     cv::Scalar(160, 120, 40)};
+  for (std::size_t k = 0; k < plans.size(); ++k) {
+    const cv::Scalar col = plan_colours[k % 4];
+    for (std::size_t i = 1; i < plans[k].xy.size(); ++i)
+      cv::line(img, px(plans[k].xy[i - 1]), px(plans[k].xy[i]), col, 2, cv::LINE_AA);
+    if (!plans[k].xy.empty()) {
+      cv::circle(img, px(plans[k].xy.front()), 5, col, cv::FILLED, cv::LINE_AA);
+      cv::putText(img, plans[k].label, px(plans[k].xy.front()) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45, col, 1,
+                  cv::LINE_AA);
+    }
+  }
+  cv::putText(img, title, cv::Point(10, 20),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const int m_px = static_cast<int>(S / span);
+  cv::line(img, cv::Point(20, S - 20), cv::Point(20 + m_px, S - 20), cv::Scalar(0, 0, 0), 2);
+  cv::putText(img, "1 m", cv::Point(24, S - 28), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
+  std::vector<unsigned char> png;
+  cv::imencode(".png", img, png);
+  return png;
 }
 
 }  // namespace opo::apps

@@ -1,8 +1,13 @@
 // Outputs shared by `opo map` and `opo sim` (one objects.json schema).
 #pragma once
 
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
 #include "opo/core/json.h"
 #include "opo/mapping/object_map.h"
+#include "opo/mapping/occupancy_map.h"
 
 namespace opo::apps {
 
@@ -10,5 +15,18 @@ namespace opo::apps {
 // rotation_xyzw, radii}, n_observations, n_points}], "clusters": [{id, object_ids, center,
 // yaw_rad, extent}]}
 json::Json object_map_json(const ObjectMap& objects);
+
+// A chassis path drawn over the map (a plan), labelled at its start.
+struct MapFigurePath {
+  std::vector<Eigen::Vector2d> xy;
+  std::string label;
+};
+
+// Top view: occupied voxels (grey by height), object boxes (blue) and ellipsoids (orange), the
+// camera path (blue line), the plans' chassis paths (coloured, a dot at each start), 1 m scale.
+std::vector<unsigned char> render_map_png(
+    const OccupancyMap& occ, const ObjectMap& objects, const std::vector<Eigen::Isometry3d>& path,
+    const std::vector<MapFigurePath>& plans = {},
+    const std::string& title = "opo map: occupancy (grey), object boxes (blue), ellipsoids (orange), camera path");
 
 }  // namespace opo::apps

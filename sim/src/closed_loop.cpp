@@ -14,6 +14,7 @@ void visit_sim_config(C& c, V& v) {
   v("planner", c.planner);
   v("active", c.active);
   v("sim", c.sim);
+  v("run", c.run);
 }
 
 // The true objects whose centres lie in the cluster box (grown by the explored margin).

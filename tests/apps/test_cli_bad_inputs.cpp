@@ -286,6 +286,29 @@ std::vector<BadInput> cases() {
        {{"rec/rgb.txt", "1.0 rgb/1.png\n"}, {"rec/depth.txt", "1.0 depth/1.png\n"},
         {"rec/groundtruth.txt", "1.0 0 0 0 0 0 0 1\n"}, camera_yaml}});
 
+  // ---- opo run: its own flags and section; the recording is read as opo map reads it
+  add({"run_start_count", {"run", "--dataset", kTum, "--start", "1 2", "--out", "{out}"}, 2, "--start"});
+  add({"run_start_nan", {"run", "--dataset", kTum, "--start", "1 nan 0", "--out", "{out}"}, 2, "--start"});
+  add({"run_method_unknown", {"run", "--dataset", kTum, "--method", "spiral", "--out", "{out}"}, 2, "--method"});
+  add({"run_dataset_missing", {"run", "--dataset", "/nonexistent/recording", "--out", "{out}"}, 2, "/nonexistent/recording"});
+  add({"run_robot_missing", {"run", "--dataset", kTum, "--robot", "/nonexistent/robot.yaml", "--out", "{out}"}, 2,
+       "/nonexistent/robot.yaml"});
+  add({"run_config_floor_tilt", {"run", "--dataset", kTum, "--config", "{f}", "--out", "{out}"}, 2, "max_tilt_deg",
+       "run.yaml", "run:\n  floor:\n    max_tilt_deg: 95\n"});
+  add({"run_config_share_nan", {"run", "--dataset", kTum, "--config", "{f}", "--out", "{out}"}, 2, "well_observed_share",
+       "run.yaml", "run:\n  well_observed_share: .nan\n"});
+  add({"run_config_duplicate", {"run", "--dataset", kTum, "--config", "{f}", "--out", "{out}"}, 2, "run.yaml:3", "run.yaml",
+       "run:\n  max_plans: 3\n  max_plans: 4\n"});
+  add({"run_dataset_bad_line", {"run", "--dataset", "{dir}/rec", "--use-groundtruth-poses", "--out", "{out}"}, 2,
+       "rgb.txt:2", "", "",
+       {camera_yaml, {"rec/rgb.txt", "1.0 rgb/1.png\nonly-one-field\n"}, {"rec/depth.txt", "1.0 depth/1.png\n"},
+        {"rec/groundtruth.txt", "1.0 0 0 0 0 0 0 1\n"}}});
+  add({"run_dataset_corrupt_image", {"run", "--dataset", "{dir}/rec", "--out", "{out}"}, 1, "1.png", "", "",
+       {camera_yaml, {"rec/rgb.txt", "1.0 rgb/1.png\n"}, {"rec/depth.txt", "1.0 depth/1.png\n"},
+        {"rec/rgb/1.png", "not a png"}, {"rec/depth/1.png", "not a png"}}});
+  add({"run_out_is_a_file", {"run", "--dataset", kTum, "--use-groundtruth-poses", "--out", "{f}"}, 2, "out.txt", "out.txt",
+       "a file\n"});
+
   // ---- outputs
   add({"plan_out_is_a_file", {"plan", "--object", kObject, "--out", "{f}"}, 2, "out.txt", "out.txt", "a file\n"});
   add({"plan_out_foreign_folder", {"plan", "--object", kObject, "--out", "{dir}/photos"}, 2, "photos", "", "",

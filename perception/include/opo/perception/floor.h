@@ -39,7 +39,7 @@ struct FloorEstimate {
   double height_m = 0.0;  // the plane's z at the inliers' centroid
 };
 
-// RANSAC over `points` (NaN-free). kNotFound when no candidate has min_inliers.
+// RANSAC over `points` (NaN ones skipped). kInfeasible when no candidate has min_inliers points.
 Result<FloorEstimate> estimate_floor(const std::vector<Eigen::Vector3d>& points, const FloorConfig& config);
 
 // T_levelled_world: with `rotate`, the smallest rotation taking the floor's normal to +z (about

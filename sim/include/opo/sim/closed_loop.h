@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "opo/active/active_mapper.h"
+#include "opo/active/recording_plans.h"
 #include "opo/core/config.h"
 #include "opo/planning/planner_config.h"
 #include "opo/sim/scene.h"
@@ -21,6 +22,7 @@ namespace opo {
 //   planner: PlannerConfig
 //   active: ActiveConfig
 //   sim: SimRobotConfig (sensor, executor, self filter)
+//   run: RunConfig (opo run: floor estimate, cluster scores, plan selection)
 // In the simulator, slam.track false maps with the true poses (the robot reports them as a
 // drift-free localisation).
 struct SimConfig {
@@ -28,6 +30,7 @@ struct SimConfig {
   PlannerConfig planner;
   ActiveConfig active;
   SimRobotConfig sim;
+  RunConfig run;  // opo run: the floor, the clusters' scores, which get plans
   Status validate() const;
 };
 void read_config(const yaml::Reader& r, SimConfig* c);

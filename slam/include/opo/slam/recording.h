@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "opo/datasets/tum.h"
@@ -14,6 +15,9 @@ namespace opo {
 struct RecordingRun {
   std::unique_ptr<ObjectSlam> slam;  // finalised
   std::vector<TrackResult> tracking;  // per frame, when tracked
+  // Per dataset frame: the pose it was mapped at; nullopt when it was not mapped (no pose, or a
+  // tracking fallback).
+  std::vector<std::optional<Eigen::Isometry3d>> mapped_pose;
   double ms_load = 0, total_s = 0;
 };
 
@@ -25,5 +29,11 @@ struct RecordingRun {
 // progress(i, n, fps) is called after every frame when given.
 Result<RecordingRun> map_recording(const TumDataset& dataset, ObjectSlamConfig config,
                                    const std::function<void(std::size_t, std::size_t, double)>& progress = nullptr);
+
+// World points of the recording at the poses its frames were mapped with: up to max_frames
+// mapped frames spread evenly over it, every pixel_stride-th pixel and row, depth within the
+// SLAM's range. What the floor estimate (opo run) fits.
+Result<std::vector<Eigen::Vector3d>> mapped_points(const TumDataset& dataset, const RecordingRun& run, int max_frames,
+                                                   int pixel_stride);
 
 }  // namespace opo
