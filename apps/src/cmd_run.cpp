@@ -64,16 +64,27 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (!v) return report_error(err, cmd, v.status());
     start = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
   }
-  auto loaded = load_run_config("tum_rgbd.yaml", o.config);
+  auto ds = open_tum_dataset(o.dataset, topt);
+  if (!ds) return report_error(err, cmd, ds.status());
+  // The recordings' preset; a robot's recording with odometry.txt also gets the wheeled robot's
+  // tracking (odometry prior, structural references), as opo sim's recordings are made with.
+  std::vector<std::string> presets = {"tum_rgbd.yaml"};
+  if (ds->has_odometry) presets.push_back("wheeled_robot.yaml");
+  auto loaded = load_run_config(presets.front(), "");
   if (!loaded) return report_error(err, cmd, loaded.status());
   SimConfig cfg = *loaded;
+  for (std::size_t k = 1; k < presets.size(); ++k) {
+    auto path = find_preset(presets[k]);
+    if (!path) return report_error(err, cmd, path.status());
+    if (Status s = load_config_file(*path, &cfg); !s) return report_error(err, cmd, s);
+  }
+  if (!o.config.empty())
+    if (Status s = load_config_file(o.config, &cfg); !s) return report_error(err, cmd, s);
   if (o.use_groundtruth) cfg.slam.track = false;
   if (!o.method.empty()) cfg.active.method = o.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo;
   auto robot = load_robot_yaml(o.robot);
   if (!robot) return report_error(err, cmd, robot.status());
   auto kin = std::make_shared<const Kinematics>(*robot);
-  auto ds = open_tum_dataset(o.dataset, topt);
-  if (!ds) return report_error(err, cmd, ds.status());
   if (o.use_groundtruth && !ds->has_groundtruth)
     return report_error(err, cmd, Status::invalid_argument("--use-groundtruth-poses: '" + o.dataset + "' has no groundtruth.txt"));
   auto output = OutputSet::begin(o.out);
@@ -83,7 +94,10 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   // ---- 1. map
   // Motion-capture poses are gravity-aligned; tracked ones drift, and the floor then says where up is.
   const bool gravity_aligned = !cfg.slam.track;
-  log::info(log::cat("[1/4] mapping ", ds->frames.size(), " frames, poses from ",
+  std::string preset_names;
+  for (const std::string& p : presets) preset_names += (preset_names.empty() ? "" : " + ") + p;
+  log::info(log::cat("[1/4] mapping ", ds->frames.size(), " frames (config: ", preset_names,
+                     o.config.empty() ? "" : " + " + o.config, "), poses from ",
                      cfg.slam.track ? (gravity_aligned ? "the tracker (first frame at its ground-truth pose)"
                                                        : "the tracker (first frame: level camera at the origin)")
                                     : "groundtruth.txt"));
@@ -190,7 +204,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   for (const auto& p : slam.octomap().occupied_centers()) map_points.push_back(p.cast<float>());
   const std::vector<unsigned char> png = render_map_png(
       slam.octomap(), slam.objects(), slam.trajectory(), figure_paths,
-      "opo run: occupancy (grey), objects (blue/orange), camera path (blue), plans (coloured, dot = start)");
+      "opo run: obstacles (grey), objects (red boxes, orange ellipsoids), camera path (blue), plans (coloured, dot = start)",
+      std::max(cfg.planner.floor_clearance_m, cfg.active.obstacle_min_height_m));
   json::Json run_json = {
       {"dataset", o.dataset},
       {"frames", ds->frames.size()},
@@ -244,7 +259,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   }
   std::ostringstream cfg_used;
   SimConfig used = cfg;
-  cfg_used << "# opo run " << kOpoVersion << ": the configuration of this run (sections slam, planner, active, run)\n# dataset: "
+  cfg_used << "# opo run " << kOpoVersion << ": the configuration of this run (sections slam, planner, active, run)\n# presets: "
+           << preset_names << (o.config.empty() ? "" : " + " + o.config) << "\n# dataset: "
            << o.dataset << "\n# intrinsics: [" << ds->intrinsics.fx << ", " << ds->intrinsics.fy << ", " << ds->intrinsics.cx
            << ", " << ds->intrinsics.cy << "], depth_scale: " << ds->depth_scale << "\n"
            << config_to_yaml(used);

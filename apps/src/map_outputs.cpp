@@ -41,8 +41,10 @@ json::Json object_map_json(const ObjectMap& objects) {
 
 std::vector<unsigned char> render_map_png(const OccupancyMap& occ, const ObjectMap& objects,
                                           const std::vector<Eigen::Isometry3d>& path, const std::vector<MapFigurePath>& plans,
-                                          const std::string& title) {
-  const auto occupied = occ.occupied_centers();
+                                          const std::string& title, double min_z) {
+  std::vector<Eigen::Vector3d> occupied;
+  for (const auto& p : occ.occupied_centers())
+    if (p.z() >= min_z) occupied.push_back(p);
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   for (const auto& p : occupied) {
     lo = lo.cwiseMin(p.head<2>());

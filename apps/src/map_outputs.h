@@ -22,11 +22,13 @@ struct MapFigurePath {
   std::string label;
 };
 
-// Top view: occupied voxels (grey by height), object boxes (blue) and ellipsoids (orange), the
-// camera path (blue line), the plans' chassis paths (coloured, a dot at each start), 1 m scale.
+// Top view: occupied voxels above min_z (grey by height), object boxes (red) and ellipsoids
+// (orange), the camera path (blue line), the plans' chassis paths (coloured, a dot at each
+// start), 1 m scale.
 std::vector<unsigned char> render_map_png(
     const OccupancyMap& occ, const ObjectMap& objects, const std::vector<Eigen::Isometry3d>& path,
     const std::vector<MapFigurePath>& plans = {},
-    const std::string& title = "opo map: occupancy (grey), object boxes (blue), ellipsoids (orange), camera path");
+    const std::string& title = "opo map: occupancy (grey), object boxes (red), ellipsoids (orange), camera path",
+    double min_z = -1e300);
 
 }  // namespace opo::apps

@@ -198,6 +198,21 @@ Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& op
       else dets.push_back({v[0], {d}});
     }
   }
+  // masks/labels.txt: "id label" per line, the class of each instance id.
+  const std::string labels_path = (fs::path(dir) / "masks" / "labels.txt").string();
+  if (fs::exists(labels_path)) {
+    auto rows = read_rows(labels_path);
+    if (!rows) return rows.status();
+    for (const Row& r : *rows) {
+      double id = 0;
+      if (r.cols.size() != 2 || !to_double(r.cols[0], &id) || id != std::floor(id) || id < 1 || id > 65535)
+        return line_error(labels_path, r.line, "expected 'id label' with an instance id from 1 to 65535");
+      const std::size_t k = static_cast<std::size_t>(id);
+      if (ds.instance_labels.size() <= k) ds.instance_labels.resize(k + 1);
+      if (!ds.instance_labels[k].empty()) return line_error(labels_path, r.line, "instance id " + r.cols[0] + " given twice");
+      ds.instance_labels[k] = r.cols[1];
+    }
+  }
   for (const Stamped& c : *rgb) {
     const Stamped* d = nearest(*depth, c.t, opt.max_time_difference_s);
     const std::string rgb_path = (fs::path(ds.root) / c.value).string();
@@ -292,6 +307,7 @@ Result<RgbdFrame> load_tum_frame(const TumDataset& ds, std::size_t index) {
       return Status::parse_error("mask '" + r.mask_path + "' is not a 16-bit image of the depth size");
     }
     f.instance_mask.assign(m.begin<std::uint16_t>(), m.end<std::uint16_t>());
+    f.instance_labels = ds.instance_labels;
   }
   return f;
 }
@@ -349,6 +365,9 @@ Status TumWriter::add(const RgbdFrame& f, const std::optional<Eigen::Isometry3d>
     if (Status s = write_file_atomic((fs::path(dir_) / "rgb" / (stamp + ".png")).string(), std::string(png.begin(), png.end())); !s) return s;
     rgb_txt_ += stamp + " rgb/" + stamp + ".png\n";
   }
+  for (std::size_t id = 1; id < f.instance_labels.size(); ++id)
+    if (!f.instance_labels[id].empty() && f.instance_labels[id].find_first_of(" \t\n") == std::string::npos)
+      labels_.emplace(static_cast<int>(id), f.instance_labels[id]);
   if (!f.instance_mask.empty()) {
     cv::Mat m(f.depth.height, f.depth.width, CV_16UC1, const_cast<std::uint16_t*>(f.instance_mask.data()));
     cv::imencode(".png", m, png);
@@ -391,6 +410,11 @@ Status TumWriter::finish() {
   }
   if (any_odometry_) {
     if (Status s = write_file_atomic((fs::path(dir_) / "odometry.txt").string(), odom_txt_); !s) return s;
+  }
+  if (!labels_.empty()) {
+    std::string text = "# instance id, label (the class of each id of masks/<t>.png)\n";
+    for (const auto& [id, label] : labels_) text += std::to_string(id) + " " + label + "\n";
+    if (Status s = write_file_atomic((fs::path(dir_) / "masks" / "labels.txt").string(), text); !s) return s;
   }
   return Status::ok();
 }

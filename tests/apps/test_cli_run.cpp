@@ -9,10 +9,13 @@
 #include "opo/apps/cli.h"
 #include "opo/core/json.h"
 #include "opo/datasets/tum.h"
+#include "opo/eval/object_eval.h"
+#include "opo/eval/sim_metrics.h"
 #include "opo/eval/trajectory_metrics.h"
 #include "opo/planning/distance_field.h"
 #include "opo/robot/kinematics.h"
 #include "opo/robot/robot_model.h"
+#include "opo/sim/scene.h"
 
 namespace opo {
 namespace {
@@ -25,6 +28,9 @@ constexpr double kFloorHeightTolM = 0.02;
 constexpr double kFloorTiltTolDeg = 1.0;
 // Voxels the planner treats as obstacles: above the floor's speckle (ActiveConfig default).
 constexpr double kObstacleMinHeightM = 0.15;
+// A simulator recording replayed: the objects within the simulator run's own accuracy.
+constexpr double kReplaySizeIouTol = 0.05;
+constexpr double kReplayCentreTolM = 0.03;
 
 struct CliRun {
   int code;
@@ -167,6 +173,61 @@ TEST(CliRun, CabinetTrackedIsLevelledOnTheMotionCaptureFloor) {
   const Eigen::Vector3d under_cabinet = A * Eigen::Vector3d(cab["center"][0].get<double>(), cab["center"][1].get<double>(), 0.0);
   ::testing::Test::RecordProperty("levelled_floor_height_in_mocap_m", std::to_string(under_cabinet.z()));
   expect_plans_clear_of(out, objects);
+}
+
+// The objects of an objects.json as labelled boxes.
+std::vector<LabelledBox> boxes_of(const json::Json& objects) {
+  std::vector<LabelledBox> out;
+  for (const auto& o : objects["objects"]) {
+    LabelledBox b;
+    b.id = o["id"].get<std::string>();
+    b.label = o["label"].get<std::string>();
+    for (int k = 0; k < 3; ++k) {
+      b.box.center[k] = o["center"][k].get<double>();
+      b.box.extent[k] = o["extent"][k].get<double>();
+    }
+    b.box.yaw_rad = o["yaw_rad"].get<double>();
+    out.push_back(b);
+  }
+  return out;
+}
+
+// A new user's recording: the look-around of an unseen generated scene, written by
+// opo sim --save-frames; opo run with only --dataset and --out.
+TEST(CliRun, ASimulatorRecordingReplaysToTheSimulatorsOwnAccuracy) {
+  const fs::path dir = fresh_dir("run_replay");
+  fs::create_directories(dir);
+  std::ofstream(dir / "look.yaml") << "active:\n  max_targets: 0\n";
+  const std::string sim_out = (dir / "sim").string();
+  const CliRun sim = run({"sim", "--scene", "generated:25", "--method", "opo", "--save-frames", "--config",
+                          (dir / "look.yaml").string(), "--out", sim_out});
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const fs::path out = dir / "run";
+  const CliRun r = run({"run", "--dataset", sim_out + "/opo/frames", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  // The simulator's truth, and the simulator run's own score of its map.
+  ASSERT_EQ(run({"scene", "generate", "--seed", "25", "--out", (dir / "scene.yaml").string()}).code, 0);
+  auto scene = load_scene((dir / "scene.yaml").string());
+  ASSERT_TRUE(scene.is_ok()) << scene.status().message();
+  const json::Json sim_metrics = load(fs::path(sim_out) / "opo" / "metrics.json");
+  const MapScore replay = evaluate_object_map(truth_boxes(*scene), boxes_of(load(out / "objects.json")));
+  ::testing::Test::RecordProperty("replay_size_iou", std::to_string(replay.mean_size_iou));
+  ::testing::Test::RecordProperty("sim_size_iou", std::to_string(sim_metrics["mean_size_iou"].get<double>()));
+  ::testing::Test::RecordProperty("replay_trans_err_m", std::to_string(replay.mean_trans_err_m));
+  ::testing::Test::RecordProperty("sim_trans_err_m", std::to_string(sim_metrics["mean_trans_err_m"].get<double>()));
+  EXPECT_EQ(replay.missed, sim_metrics["objects_missed"].get<int>());
+  EXPECT_GE(replay.mean_size_iou, sim_metrics["mean_size_iou"].get<double>() - kReplaySizeIouTol);
+  EXPECT_LE(replay.mean_trans_err_m, sim_metrics["mean_trans_err_m"].get<double>() + kReplayCentreTolM);
+  // The floor of the simulator's room is z = 0 and its first pose exact: levelling moves little.
+  const json::Json run_json = load(out / "run.json");
+  EXPECT_LE(run_json["floor"]["tilt_deg"].get<double>(), kFloorTiltTolDeg);
+  EXPECT_LE(std::abs(run_json["floor"]["height_m"].get<double>()), kFloorHeightTolM);
+  // After the look-around alone some cluster is not observed well and gets a plan.
+  const json::Json objects = load(out / "objects.json");
+  int planned = 0;
+  for (const auto& c : objects["clusters"]) planned += c.contains("plan");
+  EXPECT_GE(planned, 1) << r.out;
 }
 
 TEST(CliRun, ARecordingWithoutFramesFailsAndWritesNothing) {

@@ -189,5 +189,33 @@ TEST(Tum, OdometryRoundTripAndMalformedOdometryNamesItsLine) {
   EXPECT_NE(bad.status().message().find("odometry.txt:3: column 4"), std::string::npos) << bad.status().message();
 }
 
+TEST(Tum, InstanceLabelsRoundTripAndABadLabelLineNamesItself) {
+  auto ds = open_tum_dataset(kCabinet);
+  ASSERT_TRUE(ds.is_ok());
+  RgbdFrame f = load_tum_frame(*ds, 0).value();
+  f.instance_mask.assign(640 * 480, 0);
+  f.instance_mask[1000] = 3;
+  f.instance_labels = {"", "", "", "chair"};
+  const fs::path out = fs::path(::testing::TempDir()) / "tum_labels";
+  fs::remove_all(out);
+  ASSERT_TRUE(write_tum_dataset(out.string(), {f}, ds->intrinsics, ds->depth_scale).is_ok());
+  auto back = open_tum_dataset(out.string());
+  ASSERT_TRUE(back.is_ok()) << back.status().message();
+  ASSERT_EQ(back->instance_labels.size(), 4u);
+  EXPECT_EQ(back->instance_labels[3], "chair");
+  auto f0 = load_tum_frame(*back, 0);
+  ASSERT_TRUE(f0.is_ok());
+  EXPECT_EQ(f0->instance_labels, f.instance_labels);
+  std::ofstream(out / "masks" / "labels.txt") << "3 chair\n3 table\n";
+  auto twice = open_tum_dataset(out.string());
+  ASSERT_FALSE(twice.is_ok());
+  EXPECT_NE(twice.status().message().find("labels.txt:2: instance id 3 given twice"), std::string::npos)
+      << twice.status().message();
+  std::ofstream(out / "masks" / "labels.txt") << "0 floor\n";
+  auto zero = open_tum_dataset(out.string());
+  ASSERT_FALSE(zero.is_ok());
+  EXPECT_NE(zero.status().message().find("labels.txt:1: expected 'id label'"), std::string::npos) << zero.status().message();
+}
+
 }  // namespace
 }  // namespace opo

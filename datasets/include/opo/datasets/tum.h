@@ -7,6 +7,7 @@
 // file and line; missing images skip their frame with a warning and are counted.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,8 @@ struct TumDataset {
   bool has_groundtruth = false;
   bool has_odometry = false;    // odometry.txt present
   bool has_detections = false;  // detections_2d.txt present
+  // masks/labels.txt: the class label of each instance id (index = id; empty: unnamed).
+  std::vector<std::string> instance_labels;
 };
 
 Result<PinholeCamera> tum_preset(const std::string& name);
@@ -71,6 +74,7 @@ class TumWriter {
   double scale_;
   std::string rgb_txt_, depth_txt_, gt_txt_, odom_txt_;
   bool any_pose_ = false, any_odometry_ = false, dirs_ready_ = false;
+  std::map<int, std::string> labels_;  // instance id -> label, for masks/labels.txt
   std::size_t count_ = 0;
 };
 
