@@ -9,6 +9,7 @@ slam:
     resolution_m: 0.05
     max_range_m: 5.0
     pixel_stride: 4             # 19 200 rays per frame: the room is covered within a few frames
+    fuse_colour: false          # the simulator's runs export no coloured map
   objects:
     association_distance_m: 0.25  # same-label neighbours (chairs) stay apart
     min_observations: 5

@@ -9,6 +9,7 @@ slam:
     resolution_m: 0.05
     max_range_m: 5.0
     pixel_stride: 2
+    fuse_colour: true
   objects:
     voxel_m: 0.02
     association_distance_m: 0.6

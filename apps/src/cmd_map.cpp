@@ -99,8 +99,6 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     tracking = recording_tracking_json(*ds, *mapped, &warning);
     if (!warning.empty()) log::warn(warning);
   }
-  std::vector<Eigen::Vector3f> map_points;
-  for (const auto& p : occ.occupied_centers()) map_points.push_back(p.cast<float>());
 
   // ---- outputs, into the staging folder, then put in place together
   const json::Json j = object_map_json(objects);
@@ -124,19 +122,13 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   for (Status s : {set.write("objects.json", json::dump(j)),
                    occ.write(set.path("octomap.bt")),
                    occ.write(set.path("octomap.ot")),
-                   write_points_pcd(map_points, set.path("map.pcd")),
-                   write_points_ply(map_points, set.path("map.ply")),
+                   write_map_exports(set, occ, objects),
                    set.write("trajectory.tum", tum),
                    set.write("timing.json", json::dump(timing)),
                    tracking.is_null() ? Status::ok() : set.write("tracking.json", json::dump(tracking)),
                    set.write("config_used.yaml", cfg_used.str()),
                    set.write("map.png", std::string(png.begin(), png.end()))}) {
     if (!s) return report_error(err, cmd, s);
-  }
-  set.path("objects/");  // the folder, also when there are no objects
-  for (const auto& ob : objects.objects()) {
-    if (Status s = write_points_ply(ob.points, set.path("objects/" + std::to_string(ob.id) + ".ply")); !s)
-      return report_error(err, cmd, s);
   }
   if (Status s = (*output)->commit(); !s) return report_error(err, cmd, s);
   if (tracked) {
@@ -150,7 +142,8 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   out << "mapped " << counts.mapped << " frames (" << ds->skipped_frames << " skipped, " << frames_without_pose
       << " without a pose) with " << (tracked ? "tracked" : "ground-truth") << " poses; " << objects.objects().size() << " objects, "
       << occ.num_occupied() << " occupied voxels\nwrote " << o.out
-      << "/: objects.json, octomap.bt, octomap.ot, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, timing.json, "
+      << "/: objects.json, octomap.bt, octomap.ot, map.pcd, map.ply, objects/<id>.ply, ellipsoids.ply, trajectory.tum, "
+         "timing.json, "
          "config_used.yaml, map.png\n";
   return 0;
 }

@@ -200,8 +200,6 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     }
     objects["clusters"].push_back(row);
   }
-  std::vector<Eigen::Vector3f> map_points;
-  for (const auto& p : slam.octomap().occupied_centers()) map_points.push_back(p.cast<float>());
   const std::vector<unsigned char> png = render_map_png(
       slam.octomap(), slam.objects(), slam.trajectory(), figure_paths,
       "opo run: obstacles (grey), objects (red boxes, orange ellipsoids), camera path (blue), plans (coloured, dot = start)",
@@ -268,20 +266,16 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                                 "camera trajectory in the levelled frame (T_world_camera)");
   for (Status s : {set.write("objects.json", json::dump(objects)), set.write("run.json", json::dump(run_json)),
                    slam.octomap().write(set.path("octomap.bt")), slam.octomap().write(set.path("octomap.ot")),
-                   write_points_pcd(map_points, set.path("map.pcd")), write_points_ply(map_points, set.path("map.ply")),
+                   write_map_exports(set, slam.octomap(), slam.objects()),
                    set.write("trajectory.tum", tum), set.write("map.png", std::string(png.begin(), png.end())),
                    set.write("report.md", report.str()), set.write("config_used.yaml", cfg_used.str())})
     if (!s) return report_error(err, cmd, s);
-  set.path("objects/");
-  for (const auto& ob : slam.objects().objects())
-    if (Status s = write_points_ply(ob.points, set.path("objects/" + std::to_string(ob.id) + ".ply")); !s)
-      return report_error(err, cmd, s);
   if (Status s = (*output)->commit(); !s) return report_error(err, cmd, s);
   out << table.str() << "floor: tilt " << fixed(floor->tilt_deg, 2) << " deg, height " << fixed(floor->height_m, 3)
       << " m; " << slam.objects().objects().size() << " objects, " << plans->size() << " clusters, " << plan_rows.size()
       << " plans\nwrote " << o.out
       << "/: report.md, map.png, run.json, objects.json, plans/<cluster>/{plan.json,camera.tum,plan.png}, octomap.bt, "
-         "octomap.ot, map.pcd, map.ply, objects/<id>.ply, trajectory.tum, config_used.yaml\n";
+         "octomap.ot, map.pcd, map.ply, objects/<id>.ply, ellipsoids.ply, trajectory.tum, config_used.yaml\n";
   return 0;
 }
 

@@ -6,7 +6,49 @@
 #include <algorithm>
 #include <cmath>
 
+#include "opo/perception/cloud.h"
+
 namespace opo::apps {
+
+Status write_map_exports(const OutputSet& set, const OccupancyMap& occ, const ObjectMap& objects) {
+  std::vector<Eigen::Vector3f> points;
+  for (const auto& p : occ.occupied_centers()) points.push_back(p.cast<float>());
+  const std::vector<std::uint32_t> colours = occ.occupied_colours();
+  if (Status s = write_points_pcd(points, set.path("map.pcd"), &colours); !s) return s;
+  if (Status s = write_points_ply(points, set.path("map.ply"), &colours); !s) return s;
+  set.path("objects/");  // the folder, also when there are no objects
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<std::int32_t> ids;
+  std::vector<std::array<std::int32_t, 3>> triangles;
+  constexpr int kStacks = 12, kSlices = 24;
+  for (const auto& ob : objects.objects()) {
+    std::vector<std::uint32_t> rgb;
+    for (const auto& p : ob.points) rgb.push_back(occ.colour_at(p.cast<double>()));
+    if (Status s = write_points_ply(ob.points, set.path("objects/" + std::to_string(ob.id) + ".ply"), &rgb); !s) return s;
+    // UV sphere: the poles and kStacks - 1 rings of kSlices vertices.
+    const std::int32_t base = static_cast<std::int32_t>(vertices.size());
+    auto at = [&](double elevation, double azimuth) {
+      const Eigen::Vector3d u(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      vertices.push_back((ob.ellipsoid.center + ob.ellipsoid.rotation * ob.ellipsoid.radii.cwiseProduct(u)).cast<float>());
+      ids.push_back(ob.id);
+    };
+    at(-M_PI / 2, 0.0);
+    for (int i = 1; i < kStacks; ++i)
+      for (int j = 0; j < kSlices; ++j) at(-M_PI / 2 + M_PI * i / kStacks, 2 * M_PI * j / kSlices);
+    at(M_PI / 2, 0.0);
+    auto ring = [&](int i, int j) { return base + 1 + (i - 1) * kSlices + (j % kSlices); };
+    const std::int32_t top = base + 1 + (kStacks - 1) * kSlices;
+    for (int j = 0; j < kSlices; ++j) {
+      triangles.push_back({base, ring(1, j + 1), ring(1, j)});
+      triangles.push_back({top, ring(kStacks - 1, j), ring(kStacks - 1, j + 1)});
+      for (int i = 1; i + 1 < kStacks; ++i) {
+        triangles.push_back({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1)});
+        triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i + 1, j)});
+      }
+    }
+  }
+  return write_mesh_ply(vertices, ids, "object_id", triangles, set.path("ellipsoids.ply"));
+}
 
 json::Json object_map_json(const ObjectMap& objects) {
   json::Json j;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "opo/core/json.h"
+#include "opo/core/output_set.h"
 #include "opo/mapping/object_map.h"
 #include "opo/mapping/occupancy_map.h"
 
@@ -15,6 +16,12 @@ namespace opo::apps {
 // rotation_xyzw, radii}, n_observations, n_points}], "clusters": [{id, object_ids, center,
 // yaw_rad, extent}]}
 json::Json object_map_json(const ObjectMap& objects);
+
+// The map's exports, into the output set: map.pcd and map.ply (occupied voxel centres with their
+// fused colour), objects/<id>.ply (each object's points, coloured by the map's voxel there) and
+// ellipsoids.ply (every object's ellipsoid as a triangle mesh, its vertices carrying the object's
+// id as the int property object_id).
+Status write_map_exports(const OutputSet& set, const OccupancyMap& occ, const ObjectMap& objects);
 
 // A chassis path drawn over the map (a plan), labelled at its start.
 struct MapFigurePath {

@@ -15,6 +15,7 @@ void visit_octomap(C& c, V& v) {
   v("max_range_m", c.max_range_m, config::greater_than(0.1));
   v("discretize", c.discretize);
   v("pixel_stride", c.pixel_stride, at_least(1));
+  v("fuse_colour", c.fuse_colour);
 }
 
 template <class C, class V>

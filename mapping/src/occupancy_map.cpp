@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <array>
+#include <unordered_map>
 
 namespace opo {
 
@@ -75,6 +77,18 @@ struct OccupancyMap::Impl {
   bool dirty = false;  // inner nodes not yet updated after lazy insertions
   KeyBoxSet endpoints, free_cells, occupied_cells;
   octomap::KeyRay ray;
+  // The colours of the points that ended in each voxel, summed (r, g, b, count).
+  std::unordered_map<std::uint64_t, std::array<std::uint32_t, 4>> colours;
+  static std::uint64_t hash(const octomap::OcTreeKey& k) {
+    return (std::uint64_t(k[0]) << 32) | (std::uint64_t(k[1]) << 16) | std::uint64_t(k[2]);
+  }
+  std::uint32_t colour(const octomap::OcTreeKey& k) const {
+    const auto it = colours.find(hash(k));
+    if (it == colours.end() || it->second[3] == 0) return kNoColour;
+    const auto& c = it->second;
+    const std::uint32_t n = c[3];
+    return ((c[0] + n / 2) / n << 16) | ((c[1] + n / 2) / n << 8) | ((c[2] + n / 2) / n);
+  }
   explicit Impl(const OccupancyMapConfig& c) : config(c), tree(c.resolution_m) {}
 
   // OctoMap's discretized insertion (OccupancyOcTreeBase::insertPointCloud with discretize =
@@ -154,6 +168,14 @@ void OccupancyMap::insert(const PointCloud& cloud, const Eigen::Isometry3d& T_wc
     if (!p.allFinite()) continue;
     const Eigen::Vector3f w = R * p + t;
     pc.push_back(w.x(), w.y(), w.z());
+    if (impl_->config.fuse_colour && !cloud.rgba.empty() && (w - t).norm() <= impl_->config.max_range_m) {
+      auto& c = impl_->colours[Impl::hash(impl_->tree.coordToKey(octomap::point3d(w.x(), w.y(), w.z())))];
+      const std::uint32_t rgb = cloud.rgba[i];
+      c[0] += (rgb >> 16) & 0xFF;
+      c[1] += (rgb >> 8) & 0xFF;
+      c[2] += rgb & 0xFF;
+      ++c[3];
+    }
   }
   const octomap::point3d origin(t.x(), t.y(), t.z());
   // Lazy evaluation: inner nodes are updated once, before the next query or write.
@@ -177,6 +199,18 @@ std::vector<Eigen::Vector3d> OccupancyMap::occupied_centers() const {
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
     if (tree.isNodeOccupied(*it)) out.emplace_back(it.getX(), it.getY(), it.getZ());
   return out;
+}
+
+std::vector<std::uint32_t> OccupancyMap::occupied_colours() const {
+  octomap::OcTree& tree = impl_->updated();
+  std::vector<std::uint32_t> out;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it)
+    if (tree.isNodeOccupied(*it)) out.push_back(impl_->colour(it.getKey()));
+  return out;
+}
+
+std::uint32_t OccupancyMap::colour_at(const Eigen::Vector3d& p) const {
+  return impl_->colour(impl_->tree.coordToKey(octomap::point3d(p.x(), p.y(), p.z())));
 }
 
 int OccupancyMap::query(const Eigen::Vector3d& p) const {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "opo/core/io.h"
@@ -278,11 +279,27 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
 
 namespace opo {
 namespace {
-template <typename Write>
-Status write_points(const std::vector<Eigen::Vector3f>& pts, const std::string& path, const char* ext, Write&& w) {
-  pcl::PointCloud<pcl::PointXYZ> c;
+template <typename Point, typename Write>
+Status write_points(const std::vector<Eigen::Vector3f>& pts, const std::vector<std::uint32_t>* rgb, const std::string& path,
+                    const char* ext, Write&& w) {
+  if (rgb && rgb->size() != pts.size())
+    return Status::internal("write '" + path + "': " + std::to_string(rgb->size()) + " colours for " +
+                            std::to_string(pts.size()) + " points");
+  pcl::PointCloud<Point> c;
   c.reserve(pts.size());
-  for (const auto& p : pts) c.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    Point q;
+    q.x = pts[i].x();
+    q.y = pts[i].y();
+    q.z = pts[i].z();
+    if constexpr (std::is_same_v<Point, pcl::PointXYZRGB>) {
+      const std::uint32_t v = (*rgb)[i];
+      q.r = (v >> 16) & 0xFF;
+      q.g = (v >> 8) & 0xFF;
+      q.b = v & 0xFF;
+    }
+    c.push_back(q);
+  }
   c.width = static_cast<std::uint32_t>(c.size());
   c.height = 1;
   const std::string tmp = path + ".tmp" + ext;
@@ -294,15 +311,39 @@ Status write_points(const std::vector<Eigen::Vector3f>& pts, const std::string& 
 }
 }  // namespace
 
-Status write_points_pcd(const std::vector<Eigen::Vector3f>& pts, const std::string& path) {
-  return write_points(pts, path, ".pcd", [](const std::string& p, const pcl::PointCloud<pcl::PointXYZ>& c) {
-    return pcl::PCDWriter().writeBinary(p, c);
-  });
+Status write_points_pcd(const std::vector<Eigen::Vector3f>& pts, const std::string& path, const std::vector<std::uint32_t>* rgb) {
+  auto w = [](const std::string& p, const auto& c) { return pcl::PCDWriter().writeBinary(p, c); };
+  return rgb ? write_points<pcl::PointXYZRGB>(pts, rgb, path, ".pcd", w) : write_points<pcl::PointXYZ>(pts, rgb, path, ".pcd", w);
 }
 
-Status write_points_ply(const std::vector<Eigen::Vector3f>& pts, const std::string& path) {
-  return write_points(pts, path, ".ply", [](const std::string& p, const pcl::PointCloud<pcl::PointXYZ>& c) {
-    return pcl::PLYWriter().write(p, c, /*binary=*/true, /*use_camera=*/false);
-  });
+Status write_points_ply(const std::vector<Eigen::Vector3f>& pts, const std::string& path, const std::vector<std::uint32_t>* rgb) {
+  auto w = [](const std::string& p, const auto& c) { return pcl::PLYWriter().write(p, c, /*binary=*/true, /*use_camera=*/false); };
+  return rgb ? write_points<pcl::PointXYZRGB>(pts, rgb, path, ".ply", w) : write_points<pcl::PointXYZ>(pts, rgb, path, ".ply", w);
+}
+
+Status write_mesh_ply(const std::vector<Eigen::Vector3f>& vertices, const std::vector<std::int32_t>& vertex_values,
+                      const std::string& value_name, const std::vector<std::array<std::int32_t, 3>>& triangles,
+                      const std::string& path) {
+  if (vertex_values.size() != vertices.size())
+    return Status::internal("write '" + path + "': " + std::to_string(vertex_values.size()) + " values for " +
+                            std::to_string(vertices.size()) + " vertices");
+  std::ostringstream os(std::ios::binary);
+  os << "ply\nformat binary_little_endian 1.0\ncomment opo\nelement vertex " << vertices.size()
+     << "\nproperty float x\nproperty float y\nproperty float z\nproperty int " << value_name << "\nelement face "
+     << triangles.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  auto put = [&](const auto& v) {  // little-endian (x86_64)
+    os.write(reinterpret_cast<const char*>(&v), sizeof(v));
+  };
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    put(vertices[i].x());
+    put(vertices[i].y());
+    put(vertices[i].z());
+    put(vertex_values[i]);
+  }
+  for (const auto& t : triangles) {
+    put(static_cast<std::uint8_t>(3));
+    for (std::int32_t k : t) put(k);
+  }
+  return write_file_atomic(path, os.str());
 }
 }  // namespace opo

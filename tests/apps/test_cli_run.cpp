@@ -113,7 +113,7 @@ TEST(CliRun, CabinetWithMotionCapturePosesWritesEveryOutput) {
   const CliRun r = run({"run", "--dataset", kCabinet, "--use-groundtruth-poses", "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"report.md", "map.png", "run.json", "objects.json", "octomap.bt", "octomap.ot", "map.pcd", "map.ply",
-                        "trajectory.tum", "config_used.yaml", "objects/0.ply"})
+                        "trajectory.tum", "config_used.yaml", "objects/0.ply", "ellipsoids.ply"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const json::Json run_json = load(out / "run.json");
   // Motion-capture poses are gravity-aligned: only the floor's height is corrected, and the

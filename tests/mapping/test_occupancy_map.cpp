@@ -140,3 +140,37 @@ TEST(OccupancyMap, NewlyOccupiedVoxelsAreTheSetDifference) {
 
 }  // namespace
 }  // namespace opo
+
+namespace opo {
+namespace {
+
+// Two points in one voxel, one in another, one without colour; the camera at the origin.
+PointCloud coloured_points() {
+  PointCloud c;
+  c.points = {{1.01f, 0.01f, 0.01f}, {1.02f, 0.02f, 0.02f}, {1.01f, 1.01f, 0.01f}};
+  c.rgba = {0xFF102030u, 0xFF304050u, 0xFFFF0000u};
+  c.width = 3;
+  return c;
+}
+
+TEST(OccupancyMap, VoxelColourIsTheMeanOfItsPoints) {
+  OccupancyMapConfig cfg;
+  cfg.pixel_stride = 1;
+  OccupancyMap map(cfg);
+  map.insert(coloured_points(), Eigen::Isometry3d::Identity());
+  EXPECT_EQ(map.colour_at({1.01, 0.01, 0.01}), 0x203040u);  // (0x10 + 0x30) / 2, ...
+  EXPECT_EQ(map.colour_at({1.01, 1.01, 0.01}), 0xFF0000u);
+  EXPECT_EQ(map.colour_at({0.5, 0.0, 0.0}), OccupancyMap::kNoColour);  // free space, no endpoint
+  const auto centres = map.occupied_centers();
+  const auto colours = map.occupied_colours();
+  ASSERT_EQ(colours.size(), centres.size());
+  for (std::size_t i = 0; i < centres.size(); ++i) EXPECT_EQ(colours[i], map.colour_at(centres[i]));
+  cfg.fuse_colour = false;
+  OccupancyMap plain(cfg);
+  plain.insert(coloured_points(), Eigen::Isometry3d::Identity());
+  for (std::uint32_t c : plain.occupied_colours()) EXPECT_EQ(c, OccupancyMap::kNoColour);
+  EXPECT_EQ(plain.occupied_centers(), centres);  // colour does not change the occupancy
+}
+
+}  // namespace
+}  // namespace opo

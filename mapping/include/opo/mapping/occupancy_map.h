@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@ struct OccupancyMapConfig {
   double max_range_m = 5.0;       // rays are truncated here (free space up to it, no endpoint)
   bool discretize = true;         // OctoMap's discretized insertion: one ray per voxel endpoint
   int pixel_stride = 2;           // use every n-th pixel (and row) of organised clouds
+  bool fuse_colour = true;        // keep each voxel's mean colour (the coloured exports)
   Status validate() const;
 };
 void read_config(const yaml::Reader& r, OccupancyMapConfig* c);
@@ -36,6 +38,12 @@ class OccupancyMap {
   std::size_t num_leaves() const;
   std::size_t num_occupied() const;
   std::vector<Eigen::Vector3d> occupied_centers() const;
+  // The fused colour (0xRRGGBB, the mean of the coloured points that ended in the voxel) of each
+  // occupied voxel, in occupied_centers()' order; kNoColour where no coloured point ended.
+  static constexpr std::uint32_t kNoColour = 0x808080;
+  std::vector<std::uint32_t> occupied_colours() const;
+  // The fused colour of the voxel holding p (kNoColour when none).
+  std::uint32_t colour_at(const Eigen::Vector3d& p) const;
   // 1 occupied, 0 free, -1 unknown.
   int query(const Eigen::Vector3d& p_world) const;
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -44,8 +45,16 @@ inline long long voxel_cell_key(int x, int y, int z) {
 // order). Invalid points are dropped.
 std::vector<Eigen::Vector3f> voxel_downsample(const std::vector<Eigen::Vector3f>& points, double voxel_m);
 
-// Plain xyz (+ rgba when given) clouds: binary PCD, and standard binary PLY (no PCL camera
-// element, so MeshLab / Open3D / CloudCompare read it). Both atomic.
-Status write_points_pcd(const std::vector<Eigen::Vector3f>& points, const std::string& path);
-Status write_points_ply(const std::vector<Eigen::Vector3f>& points, const std::string& path);
+// Plain xyz clouds, with colour (0xRRGGBB per point: PCL's rgb field, PLY's red/green/blue
+// uchar properties) when given: binary PCD, and standard binary PLY (no PCL camera element, so
+// MeshLab / Open3D / CloudCompare read it). Both atomic.
+Status write_points_pcd(const std::vector<Eigen::Vector3f>& points, const std::string& path,
+                        const std::vector<std::uint32_t>* rgb = nullptr);
+Status write_points_ply(const std::vector<Eigen::Vector3f>& points, const std::string& path,
+                        const std::vector<std::uint32_t>* rgb = nullptr);
+// A triangle mesh as binary little-endian PLY: vertices x, y, z (float) and one int property
+// `value_name` each; faces as vertex_indices lists. Atomic.
+Status write_mesh_ply(const std::vector<Eigen::Vector3f>& vertices, const std::vector<std::int32_t>& vertex_values,
+                      const std::string& value_name, const std::vector<std::array<std::int32_t, 3>>& triangles,
+                      const std::string& path);
 }  // namespace opo
