@@ -116,7 +116,10 @@ void PrintTo(const BadPlan& b, std::ostream* os) {
 }
 
 TEST_P(CliPlanErrors, ClearMessageAndNothingWritten) {
-  const fs::path out = fresh_dir("plan_bad");
+  // One folder per case: ctest runs the cases in parallel.
+  std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::replace(name.begin(), name.end(), '/', '_');
+  const fs::path out = fresh_dir("plan_bad_" + name);
   std::vector<std::string> args = GetParam().args;
   args.push_back("--out");
   args.push_back(out.string());
@@ -125,7 +128,7 @@ TEST_P(CliPlanErrors, ClearMessageAndNothingWritten) {
   EXPECT_NE(r.err.find(GetParam().message), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out)) << "an empty output folder left behind";
   for (const auto& f : files_in(out.parent_path()))
-    if (f.rfind(".plan_bad.", 0) == 0) ADD_FAILURE() << "left behind: " << f;
+    if (f.rfind("." + out.filename().string() + ".", 0) == 0) ADD_FAILURE() << "left behind: " << f;
 }
 
 INSTANTIATE_TEST_SUITE_P(
