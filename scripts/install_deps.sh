@@ -20,6 +20,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libboost-dev
+  librosbag-dev libsensor-msgs-dev
   parallel
 )
 

@@ -28,6 +28,7 @@ struct MapOptions {
   std::string dataset, out, config, intrinsics;
   double depth_scale = 0.0;
   bool use_groundtruth = false;
+  BagTopics topics;
   double resolution = 0.0;  // 0: from the config (default 0.05)
   int stride = 0;            // 0: from the config (default 2)
 };
@@ -51,7 +52,8 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   if (o.resolution > 0) mcfg.octomap.resolution_m = o.resolution;
   if (o.stride > 0) mcfg.octomap.pixel_stride = o.stride;
   if (o.use_groundtruth) mcfg.track = false;
-  auto ds = open_tum_dataset(o.dataset, topt);
+  std::shared_ptr<void> scratch;  // a bag's frames, written out for the run
+  auto ds = open_recording(o.dataset, topt, o.topics, &scratch);
   if (!ds) return report_error(err, cmd, ds.status());
   if (o.use_groundtruth && !ds->has_groundtruth) {
     return report_error(err, cmd, Status::invalid_argument("--use-groundtruth-poses: '" + o.dataset + "' has no groundtruth.txt"));
@@ -154,14 +156,15 @@ Command make_map_command() {
   auto o = std::make_shared<MapOptions>();
   Command c;
   c.setup = [o](CLI::App& app) {
-    CLI::App* sub = app.add_subcommand("map", "Map a TUM RGB-D dataset: OctoMap + object map (boxes, ellipsoids, clusters)");
-    sub->add_option("--dataset", o->dataset, "TUM-layout folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml)")->required();
+    CLI::App* sub = app.add_subcommand("map", "Map an RGB-D recording (TUM layout or ROS bag): OctoMap + object map (boxes, ellipsoids, clusters)");
+    sub->add_option("--dataset", o->dataset, "recording: a folder in the TUM (rgb.txt, depth.txt, groundtruth.txt, camera.yaml), ICL-NUIM (associations.txt) or 7-Scenes/3DMatch (frame-*.color.png) layout, or a ROS bag (.bag)")->required();
     sub->add_option("--out", o->out, "output folder")->required();
     sub->add_option("--config", o->config, "config YAML over the recordings' preset (config/tum_rgbd.yaml): its slam section (octomap, objects, tracking); every run's config_used.yaml is a complete example");
     sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
     sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")
         ->check(finite_positive());
     sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses instead of tracking the camera");
+    add_bag_flags(sub, &o->topics);
     sub->add_option("--resolution", o->resolution, "OctoMap resolution (m), overrides the config (default 0.05)")->check(finite_in(0.01, 1.0));
     sub->add_option("--pixel-stride", o->stride, "use every n-th pixel for the OctoMap, overrides the config (default 2)")->check(CLI::Range(1, 16));
     return sub;

@@ -32,6 +32,7 @@ struct RunOptions {
   std::string method;
   double depth_scale = 0.0;
   bool use_groundtruth = false;
+  BagTopics topics;
 };
 
 json::Json isometry_json(const Eigen::Isometry3d& T) {
@@ -64,7 +65,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (!v) return report_error(err, cmd, v.status());
     start = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
   }
-  auto ds = open_tum_dataset(o.dataset, topt);
+  std::shared_ptr<void> scratch;  // a bag's frames, written out for the run
+  auto ds = open_recording(o.dataset, topt, o.topics, &scratch);
   if (!ds) return report_error(err, cmd, ds.status());
   // The recordings' preset; a robot's recording with odometry.txt also gets the wheeled robot's
   // tracking (odometry prior, structural references), as opo sim's recordings are made with.
@@ -287,7 +289,7 @@ Command make_run_command() {
   c.setup = [o](CLI::App& app) {
     CLI::App* sub = app.add_subcommand(
         "run", "From a recording to observation plans: map, level on the floor, score each object cluster, plan for the ones not observed well");
-    sub->add_option("--dataset", o->dataset, "TUM-layout folder (rgb.txt, depth.txt, optional groundtruth.txt, camera.yaml)")->required();
+    sub->add_option("--dataset", o->dataset, "recording: a folder in the TUM (rgb.txt, depth.txt, optional groundtruth.txt, camera.yaml), ICL-NUIM (associations.txt) or 7-Scenes/3DMatch (frame-*.color.png) layout, or a ROS bag (.bag)")->required();
     sub->add_option("--out", o->out, "output folder")->required();
     sub->add_option("--robot", o->robot, "robot YAML")->capture_default_str();
     sub->add_option("--start", o->start, "robot's chassis pose \"x y yaw\" in the levelled frame (default: under the last camera)");
@@ -296,6 +298,7 @@ Command make_run_command() {
     sub->add_option("--intrinsics", o->intrinsics, "\"fx fy cx cy\" (overrides camera.yaml)");
     sub->add_option("--depth-scale", o->depth_scale, "depth PNG units per metre (default: camera.yaml or 5000)")->check(finite_positive());
     sub->add_flag("--use-groundtruth-poses", o->use_groundtruth, "use groundtruth.txt as camera poses instead of tracking the camera");
+    add_bag_flags(sub, &o->topics);
     return sub;
   };
   c.run = [o](std::ostream& out, std::ostream& err) { return run_run(*o, out, err); };

@@ -1,6 +1,7 @@
 #include "commands.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -9,6 +10,8 @@
 #include <stdexcept>
 
 #include "opo/apps/cli.h"
+#include "opo/core/log.h"
+#include "opo/datasets/rosbag.h"
 #include "opo/sim/scene_generator.h"
 
 namespace opo::apps {
@@ -92,6 +95,61 @@ std::optional<Result<std::string>> generated_scene(const std::string& name) {
 
 Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfig& config) {
   return generate_scene_yaml(seed, config, OPO_DEFAULT_DATASETS_DIR, std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
+}
+
+void add_bag_flags(CLI::App* sub, BagTopics* t) {
+  sub->add_option("--depth-topic", t->depth, "ROS bag: the depth image topic (default: the Image topic named *depth*)");
+  sub->add_option("--color-topic", t->color, "ROS bag: the colour image topic (default: the other Image topic)");
+  sub->add_option("--camera-info-topic", t->camera_info, "ROS bag: the CameraInfo topic (default: the colour topic's)");
+}
+
+namespace {
+// A temporary folder, removed with everything in it when the last owner lets go.
+struct ScratchDir {
+  std::filesystem::path dir;
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
+}  // namespace
+
+Result<TumDataset> open_recording(const std::string& path, const TumOptions& options, const BagTopics& topics,
+                                  std::shared_ptr<void>* scratch) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool bag = fs::is_regular_file(path, ec) && fs::path(path).extension() == ".bag";
+  if (!bag) {
+    if (!topics.depth.empty() || !topics.color.empty() || !topics.camera_info.empty())
+      return Status::invalid_argument("--depth-topic, --color-topic and --camera-info-topic are for a ROS bag (.bag); '" +
+                                      path + "' is not one");
+    return open_dataset(path, options);
+  }
+  std::string pattern = (fs::temp_directory_path(ec) / "opo_bag_XXXXXX").string();
+  if (!mkdtemp(pattern.data())) return Status::io_error("cannot create a temporary folder for '" + path + "'");
+  auto dir = std::make_shared<ScratchDir>();
+  dir->dir = pattern;
+  BagOptions bo;
+  bo.depth_topic = topics.depth;
+  bo.color_topic = topics.color;
+  bo.camera_info_topic = topics.camera_info;
+  bo.intrinsics = options.intrinsics;
+  log::info("reading the ROS bag " + path);
+  auto sum = bag_to_tum(path, (dir->dir / "frames").string(), bo);
+  if (!sum) return sum.status();
+  log::info(log::cat("  ", sum->frames, " frames from ", sum->depth_topic, " (", sum->depth_messages, ") and ",
+                     sum->color_topic, " (", sum->color_messages, ")",
+                     sum->camera_info_topic.empty() ? "" : ", intrinsics from " + sum->camera_info_topic,
+                     sum->unpaired_depth ? log::cat(", ", sum->unpaired_depth, " depth images without colour") : ""));
+  TumOptions topt = options;
+  topt.intrinsics.reset();  // the extracted camera.yaml holds them
+  topt.depth_scale.reset();
+  auto ds = open_tum_dataset((dir->dir / "frames").string(), topt);
+  if (!ds) return ds.status();
+  TumDataset out = *ds;
+  out.root = path;
+  *scratch = dir;
+  return out;
 }
 
 int report_error(std::ostream& err, const std::string& command, const Status& status) {

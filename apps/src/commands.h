@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "opo/core/status.h"
+#include "opo/datasets/tum.h"
 #include "opo/sim/closed_loop.h"
 #include "opo/sim/scene_generator.h"
 
@@ -54,6 +55,18 @@ Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfi
 // "generated:N" -> the scene of seed N with the generator's defaults; nullopt when `name` is not
 // of that form.
 std::optional<Result<std::string>> generated_scene(const std::string& name);
+
+// Where a recording's images are in a ROS 1 bag (empty: chosen from the bag, rosbag.h).
+struct BagTopics {
+  std::string depth, color, camera_info;
+};
+// --depth-topic, --color-topic, --camera-info-topic.
+void add_bag_flags(CLI::App* sub, BagTopics* topics);
+// A recording: a TUM-layout folder, or a ROS 1 bag (a file ending in .bag), written out into a
+// temporary TUM folder that lives until *scratch is released. --intrinsics (options.intrinsics)
+// replaces the bag's camera info.
+Result<TumDataset> open_recording(const std::string& path, const TumOptions& options, const BagTopics& topics,
+                                  std::shared_ptr<void>* scratch);
 
 // Prints "opo CMD: message" and returns the exit code for the status (2 usage, 1 processing).
 int report_error(std::ostream& err, const std::string& command, const Status& status);

@@ -1,5 +1,6 @@
 #include "opo/datasets/tum.h"
 
+#include <Eigen/SVD>
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -135,7 +136,165 @@ Result<PinholeCamera> tum_preset(const std::string& name) {
   if (name == "tum2") return PinholeCamera{520.9, 521.0, 325.1, 249.7, 640, 480};
   if (name == "tum3") return PinholeCamera{535.4, 539.2, 320.1, 247.6, 640, 480};
   if (name == "kinect") return PinholeCamera{525.0, 525.0, 319.5, 239.5, 640, 480};
-  return Status::invalid_argument("unknown intrinsics preset '" + name + "' (tum1|tum2|tum3|kinect)");
+  // ICL-NUIM's renderer (its fy is -480 in its own convention; the images are upright).
+  if (name == "icl_nuim") return PinholeCamera{481.2, 480.0, 319.5, 239.5, 640, 480};
+  if (name == "7scenes") return PinholeCamera{585.0, 585.0, 320.0, 240.0, 640, 480};
+  return Status::invalid_argument("unknown intrinsics preset '" + name + "' (tum1|tum2|tum3|kinect|icl_nuim|7scenes)");
+}
+
+namespace {
+
+// Intrinsics and depth scale of a layout with a preset: flags, else the preset.
+void apply_options(TumDataset* ds, const PinholeCamera& preset, double preset_scale, const TumOptions& opt) {
+  ds->intrinsics = opt.intrinsics ? *opt.intrinsics : preset;
+  ds->depth_scale = opt.depth_scale ? *opt.depth_scale : preset_scale;
+}
+
+Status finish_layout(TumDataset* ds, const std::string& dir) {
+  if (Status s = ds->intrinsics.validate(); !s) return Status::invalid_argument("intrinsics: " + s.message());
+  if (!(ds->depth_scale > 0)) return Status::invalid_argument("depth scale must be positive");
+  for (const auto& w : ds->warnings) log::warn(w);
+  if (ds->frames.empty())
+    return Status::parse_error("dataset '" + dir + "' has no usable frames (" + std::to_string(ds->skipped_frames) +
+                               " skipped" + (ds->warnings.empty() ? std::string() : "; the first: " + ds->warnings.front()) + ")");
+  return Status::ok();
+}
+
+// ICL-NUIM's TUM-compatible release: associations.txt ("t_depth depth/N.png t_rgb rgb/N.png"),
+// the ground truth in *.gt.freiburg (TUM format, timestamps the frame numbers).
+Result<TumDataset> open_icl_nuim(const std::string& dir, const TumOptions& opt) {
+  TumDataset ds;
+  ds.root = fs::absolute(dir).string();
+  apply_options(&ds, *tum_preset("icl_nuim"), 5000.0, opt);
+  const std::string assoc = (fs::path(dir) / "associations.txt").string();
+  auto rows = read_rows(assoc);
+  if (!rows) return rows.status();
+  std::vector<StampedPose> poses;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 12 && name.substr(name.size() - 12) == ".gt.freiburg") {
+      auto p = read_poses(e.path().string());
+      if (!p) return p.status();
+      poses = *p;
+      ds.has_groundtruth = !poses.empty();
+      break;
+    }
+  }
+  for (const Row& r : *rows) {
+    double td = 0, tc = 0;
+    if (r.cols.size() != 4 || !to_double(r.cols[0], &td) || !to_double(r.cols[2], &tc))
+      return line_error(assoc, r.line, "expected 4 columns (t_depth depth_path t_rgb rgb_path)");
+    TumFrameRef f;
+    f.timestamp_s = tc;
+    f.depth_path = (fs::path(ds.root) / r.cols[1]).string();
+    f.rgb_path = (fs::path(ds.root) / r.cols[3]).string();
+    if (!fs::exists(f.rgb_path) || !fs::exists(f.depth_path)) {
+      ds.warnings.push_back("associations.txt:" + std::to_string(r.line) + ": missing image; frame skipped");
+      ++ds.skipped_frames;
+      continue;
+    }
+    if (const StampedPose* p = nearest(poses, tc, opt.max_time_difference_s)) f.T_world_camera = p->T;
+    ds.frames.push_back(std::move(f));
+  }
+  if (Status s = finish_layout(&ds, dir); !s) return s;
+  return ds;
+}
+
+// 7-Scenes and 3DMatch: frame-NNNNNN.{color,depth}.png (depth in mm) and frame-NNNNNN.pose.txt
+// (4 x 4 camera-to-world), in the folder itself (one sequence); 3DMatch adds
+// camera-intrinsics.txt (3 x 3) one level up or here. Frames are 1/30 s apart.
+Result<TumDataset> open_seven_scenes(const std::string& dir, const TumOptions& opt) {
+  TumDataset ds;
+  ds.root = fs::absolute(dir).string();
+  PinholeCamera K = *tum_preset("7scenes");
+  for (const fs::path& intr : {fs::path(dir) / "camera-intrinsics.txt", fs::path(dir).parent_path() / "camera-intrinsics.txt"}) {
+    if (!fs::exists(intr)) continue;
+    auto rows = read_rows(intr.string());
+    if (!rows) return rows.status();
+    std::vector<double> m;
+    for (const Row& r : *rows)
+      for (const auto& c : r.cols) {
+        double v = 0;
+        if (!to_double(c, &v)) return line_error(intr.string(), r.line, "'" + c + "' is not a number");
+        m.push_back(v);
+      }
+    if (m.size() != 9) return Status::parse_error(intr.string() + ": expected a 3 x 3 matrix, got " + std::to_string(m.size()) + " numbers");
+    K.fx = m[0];
+    K.fy = m[4];
+    K.cx = m[2];
+    K.cy = m[5];
+    break;
+  }
+  apply_options(&ds, K, 1000.0, opt);
+  std::vector<std::string> stems;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const std::string suffix = ".color.png";
+    if (name.rfind("frame-", 0) == 0 && name.size() > suffix.size() && name.substr(name.size() - suffix.size()) == suffix)
+      stems.push_back(name.substr(0, name.size() - suffix.size()));
+  }
+  std::sort(stems.begin(), stems.end());
+  for (const std::string& stem : stems) {
+    TumFrameRef f;
+    f.timestamp_s = std::stod(stem.substr(6)) / 30.0;
+    f.rgb_path = (fs::path(ds.root) / (stem + ".color.png")).string();
+    f.depth_path = (fs::path(ds.root) / (stem + ".depth.png")).string();
+    if (!fs::exists(f.depth_path)) {
+      ds.warnings.push_back(stem + ": no depth image; frame skipped");
+      ++ds.skipped_frames;
+      continue;
+    }
+    const std::string pose = (fs::path(ds.root) / (stem + ".pose.txt")).string();
+    if (fs::exists(pose)) {
+      auto rows = read_rows(pose);
+      if (!rows) return rows.status();
+      Eigen::Matrix4d M;
+      int k = 0;
+      for (const Row& r : *rows)
+        for (const auto& c : r.cols) {
+          double v = 0;
+          if (k >= 16 || !to_double(c, &v)) return line_error(pose, r.line, "expected a 4 x 4 matrix of numbers");
+          M(k / 4, k % 4) = v;
+          ++k;
+        }
+      if (k != 16) return Status::parse_error(pose + ": expected a 4 x 4 matrix, got " + std::to_string(k) + " numbers");
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+      T.linear() = svd.matrixU() * svd.matrixV().transpose();  // the nearest rotation (the files carry rounding)
+      if (!(T.linear().determinant() > 0) || !M.allFinite())
+        return Status::parse_error(pose + ": not a rigid transform");
+      T.translation() = M.topRightCorner<3, 1>();
+      f.T_world_camera = T;
+      ds.has_groundtruth = true;
+    }
+    ds.frames.push_back(std::move(f));
+  }
+  if (Status s = finish_layout(&ds, dir); !s) return s;
+  return ds;
+}
+
+}  // namespace
+
+Result<RecordingLayout> detect_layout(const std::string& dir) {
+  if (!fs::is_directory(dir)) return Status::not_found("dataset folder '" + dir + "' does not exist");
+  if (fs::exists(fs::path(dir) / "rgb.txt")) return RecordingLayout::kTum;
+  if (fs::exists(fs::path(dir) / "associations.txt")) return RecordingLayout::kIclNuim;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame-", 0) == 0 && name.find(".color.png") != std::string::npos) return RecordingLayout::kSevenScenes;
+  }
+  return RecordingLayout::kTum;  // its reader says what is missing
+}
+
+Result<TumDataset> open_dataset(const std::string& dir, const TumOptions& opt) {
+  auto layout = detect_layout(dir);
+  if (!layout) return layout.status();
+  switch (*layout) {
+    case RecordingLayout::kIclNuim: return open_icl_nuim(dir, opt);
+    case RecordingLayout::kSevenScenes: return open_seven_scenes(dir, opt);
+    case RecordingLayout::kTum: break;
+  }
+  return open_tum_dataset(dir, opt);
 }
 
 Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& opt) {

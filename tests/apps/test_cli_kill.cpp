@@ -138,6 +138,18 @@ TEST(CliKill, MapLeavesThePreviousOrTheCompleteNewSet) {
                          "config_used.yaml", 10);
 }
 
+TEST(CliKill, RunLeavesThePreviousOrTheCompleteNewSet) {
+  const std::string cabinet = std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet";
+  const fs::path dir = fs::path(::testing::TempDir()) / ("opo_kill_run_cfg_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "old.yaml") << "run:\n  max_plans: 9\n";
+  std::ofstream(dir / "new.yaml") << "run:\n  max_plans: 10\n";
+  kill_at_random_moments("run", {"run", "--dataset", cabinet, "--use-groundtruth-poses", "--config", (dir / "old.yaml").string()},
+                         {"run", "--dataset", cabinet, "--use-groundtruth-poses", "--config", (dir / "new.yaml").string()},
+                         "config_used.yaml", 10);
+  fs::remove_all(dir);
+}
+
 TEST(CliKill, SimLeavesThePreviousOrTheCompleteNewSet) {
   const fs::path scene = fs::path(::testing::TempDir()) / ("opo_kill_scene_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(scene) << "name: small\nroom: {min: [-3.5, -3.5], max: [3.5, 3.5], wall_height_m: 2.5}\nobjects:\n"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 
 #include "opo/core/geometry.h"
@@ -215,6 +216,88 @@ TEST(Tum, InstanceLabelsRoundTripAndABadLabelLineNamesItself) {
   auto zero = open_tum_dataset(out.string());
   ASSERT_FALSE(zero.is_ok());
   EXPECT_NE(zero.status().message().find("labels.txt:1: expected 'id label'"), std::string::npos) << zero.status().message();
+}
+
+}  // namespace
+}  // namespace opo
+
+namespace opo {
+namespace {
+
+// Copies the cabinet's first frames into another layout: file names per frame, and the depth
+// re-encoded at that layout's scale (TUM's 5000 per metre to 7-Scenes' mm) when asked.
+void copy_frames(const TumDataset& ds, std::size_t n, const std::function<std::pair<fs::path, fs::path>(std::size_t)>& names,
+                 double depth_scale) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [rgb, depth] = names(i);
+    fs::create_directories(rgb.parent_path());
+    fs::create_directories(depth.parent_path());
+    fs::copy_file(ds.frames[i].rgb_path, rgb, fs::copy_options::overwrite_existing);
+    if (depth_scale == ds.depth_scale) {
+      fs::copy_file(ds.frames[i].depth_path, depth, fs::copy_options::overwrite_existing);
+    } else {
+      // The depth at the new scale, through the writer of a one-frame TUM folder.
+      RgbdFrame f = load_tum_frame(ds, i).value();
+      const fs::path tmp = depth.parent_path() / "tmp_tum";
+      ASSERT_TRUE(write_tum_dataset(tmp.string(), {f}, ds.intrinsics, depth_scale).is_ok());
+      for (const auto& e : fs::directory_iterator(tmp / "depth")) fs::copy_file(e.path(), depth, fs::copy_options::overwrite_existing);
+      fs::remove_all(tmp);
+    }
+  }
+}
+
+TEST(Tum, IclNuimAndSevenScenesLayoutsReadAsTheirOwn) {
+  auto ds = open_tum_dataset(kCabinet);
+  ASSERT_TRUE(ds.is_ok());
+  const fs::path root = fs::path(::testing::TempDir()) / "layouts";
+  fs::remove_all(root);
+  // ICL-NUIM (TUM-compatible): associations.txt, a .gt.freiburg trajectory.
+  const fs::path icl = root / "living_room_traj0_frei_png";
+  copy_frames(*ds, 3, [&](std::size_t i) { return std::pair{icl / "rgb" / (std::to_string(i) + ".png"), icl / "depth" / (std::to_string(i) + ".png")}; },
+              ds->depth_scale);
+  {
+    std::ofstream a(icl / "associations.txt"), g(icl / "livingRoom0.gt.freiburg");
+    for (int i = 0; i < 3; ++i) {
+      a << i << " depth/" << i << ".png " << i << " rgb/" << i << ".png\n";
+      g << i << " " << 0.1 * i << " 0 1.5 0 0 0 1\n";
+    }
+  }
+  ASSERT_EQ(detect_layout(icl.string()).value(), RecordingLayout::kIclNuim);
+  auto a = open_dataset(icl.string());
+  ASSERT_TRUE(a.is_ok()) << a.status().message();
+  ASSERT_EQ(a->frames.size(), 3u);
+  EXPECT_DOUBLE_EQ(a->intrinsics.fx, 481.2);
+  EXPECT_DOUBLE_EQ(a->depth_scale, 5000.0);
+  ASSERT_TRUE(a->frames[2].T_world_camera.has_value());
+  EXPECT_NEAR(a->frames[2].T_world_camera->translation().x(), 0.2, 1e-12);
+  EXPECT_EQ(load_tum_frame(*a, 1).value().depth.depth_m, load_tum_frame(*ds, 1).value().depth.depth_m);
+  // 7-Scenes: frame-NNNNNN.{color,depth,pose}, depth in mm; 3DMatch's camera-intrinsics.txt.
+  const fs::path seven = root / "chess" / "seq-01";
+  copy_frames(*ds, 2, [&](std::size_t i) {
+    char stem[32];
+    std::snprintf(stem, sizeof(stem), "frame-%06zu", i);
+    return std::pair{seven / (std::string(stem) + ".color.png"), seven / (std::string(stem) + ".depth.png")};
+  }, 1000.0);
+  std::ofstream(seven / "frame-000000.pose.txt") << "1 0 0 0.5\n0 1 0 0\n0 0 1 1\n0 0 0 1\n";
+  std::ofstream(seven / "frame-000001.pose.txt") << "0 -1 0 0.6\n1 0 0 0\n0 0 1 1\n0 0 0 1\n";
+  ASSERT_EQ(detect_layout(seven.string()).value(), RecordingLayout::kSevenScenes);
+  auto b = open_dataset(seven.string());
+  ASSERT_TRUE(b.is_ok()) << b.status().message();
+  ASSERT_EQ(b->frames.size(), 2u);
+  EXPECT_DOUBLE_EQ(b->intrinsics.fx, 585.0);
+  EXPECT_DOUBLE_EQ(b->depth_scale, 1000.0);
+  EXPECT_NEAR(b->frames[1].timestamp_s, 1.0 / 30.0, 1e-12);
+  EXPECT_NEAR(b->frames[1].T_world_camera->linear()(1, 0), 1.0, 1e-12);
+  const auto d7 = load_tum_frame(*b, 0).value().depth.depth_m, dt = load_tum_frame(*ds, 0).value().depth.depth_m;
+  ASSERT_EQ(d7.size(), dt.size());
+  for (std::size_t k = 0; k < dt.size(); k += 97) EXPECT_NEAR(d7[k], dt[k], 0.0005 + 1e-6) << k;  // mm rounding
+  std::ofstream(root / "chess" / "camera-intrinsics.txt") << "570 0 321\n0 571 241\n0 0 1\n";
+  EXPECT_DOUBLE_EQ(open_dataset(seven.string()).value().intrinsics.fy, 571.0);
+  std::ofstream(seven / "frame-000001.pose.txt") << "1 0 0\n0 1 0\n";
+  auto bad = open_dataset(seven.string());
+  ASSERT_FALSE(bad.is_ok());
+  EXPECT_NE(bad.status().message().find("frame-000001.pose.txt: expected a 4 x 4 matrix, got 6 numbers"), std::string::npos)
+      << bad.status().message();
 }
 
 }  // namespace

@@ -47,7 +47,19 @@ struct TumDataset {
   std::vector<std::string> instance_labels;
 };
 
+// Intrinsics presets: tum1, tum2, tum3 (the benchmark's three Kinects), kinect (the nominal
+// 525 / 319.5), icl_nuim (ICL-NUIM's renderer), 7scenes (7-Scenes and 3DMatch's Kinect).
 Result<PinholeCamera> tum_preset(const std::string& name);
+
+// Recording folder layouts: TUM (rgb.txt), ICL-NUIM's TUM-compatible release (associations.txt,
+// *.gt.freiburg; intrinsics icl_nuim, depth 5000 per metre), 7-Scenes / 3DMatch
+// (frame-NNNNNN.{color,depth}.png and .pose.txt; intrinsics 7scenes or camera-intrinsics.txt,
+// depth in mm). Every layout is read into a TumDataset.
+enum class RecordingLayout { kTum, kIclNuim, kSevenScenes };
+Result<RecordingLayout> detect_layout(const std::string& dir);
+// The folder in its layout (detect_layout); --intrinsics and --depth-scale (options) override
+// a layout's preset.
+Result<TumDataset> open_dataset(const std::string& dir, const TumOptions& options = TumOptions());
 Result<TumDataset> open_tum_dataset(const std::string& dir, const TumOptions& options = TumOptions());
 // Loads images (JPEG or PNG colour, 16-bit PNG depth); a corrupt or wrongly sized image is an error.
 Result<RgbdFrame> load_tum_frame(const TumDataset& dataset, std::size_t index);
