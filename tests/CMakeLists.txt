@@ -71,3 +71,5 @@ add_test(NAME eval_processes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/eval_
 set_tests_properties(eval_processes PROPERTIES LABELS e2e)
 add_test(NAME module_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_modules.sh)
 set_tests_properties(module_graph PROPERTIES LABELS unit)
+add_test(NAME ceres_api COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_ceres_api.sh)
+set_tests_properties(ceres_api PROPERTIES LABELS unit)

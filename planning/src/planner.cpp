@@ -1239,12 +1239,9 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   opts.minimizer_type = ceres::TRUST_REGION;
   opts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   opts.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  // The fastest available sparse library for this block-banded system: CXSparse, then
-  // SuiteSparse, then Eigen (bench_planner compares them).
-  opts.sparse_linear_algebra_library_type =
-      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::CX_SPARSE)      ? ceres::CX_SPARSE
-      : ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
-                                                                              : ceres::EIGEN_SPARSE;
+  // Eigen's sparse Cholesky: in every Ceres build (2.1 and 2.2), so a plan is the same on every
+  // install, and on this block-banded system no slower than SuiteSparse (bench_planner).
+  opts.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   opts.max_num_iterations = cfg.max_iterations;
   opts.function_tolerance = cfg.function_tolerance;
   opts.num_threads = 1;
