@@ -20,6 +20,14 @@ if(OPO_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Warnings for everything opo compiles (libraries, the CLI, tests, benchmarks); OPO_WERROR makes
+# them errors (CI turns it on).
+option(OPO_WERROR "Treat compiler warnings as errors" OFF)
+set(OPO_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow)
+if(OPO_WERROR)
+  list(APPEND OPO_WARNING_FLAGS -Werror)
+endif()
+
 include(cmake/Dependencies.cmake)
 include(cmake/OpoModule.cmake)
 

@@ -4,7 +4,8 @@
 #   make bench  - run the benchmarks
 BUILD_DIR ?= build
 JOBS ?= 2
-CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+# CI (the CI variable set, as CI services set it) builds with warnings as errors.
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release $(if $(CI),-DOPO_WERROR=ON)
 
 .PHONY: deps configure build demo test bench clean
 

@@ -6,8 +6,9 @@ target_include_directories(opo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(opo_cli PUBLIC opo::eval PRIVATE CLI11::CLI11 opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(opo_cli PRIVATE OPO_DEFAULT_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
   OPO_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" OPO_VERSION="${PROJECT_VERSION}")
-target_compile_options(opo_cli PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(opo_cli PRIVATE ${OPO_WARNING_FLAGS})
 
 add_executable(opo src/main.cpp)
 target_link_libraries(opo PRIVATE opo_cli)
+target_compile_options(opo PRIVATE ${OPO_WARNING_FLAGS})
 set_target_properties(opo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -2,12 +2,14 @@
 function(opo_add_bench name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
+  target_compile_options(${name} PRIVATE ${OPO_WARNING_FLAGS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endfunction()
 
 # main() with opo's process allocator (bench_main.cpp), for the benchmarks that allocate frames.
 add_library(opo_bench_main STATIC bench_main.cpp)
 target_link_libraries(opo_bench_main PRIVATE opo::core benchmark::benchmark)
+target_compile_options(opo_bench_main PRIVATE ${OPO_WARNING_FLAGS})
 
 opo_add_bench(bench_kinematics kinematics_bench.cpp opo::robot)
 opo_add_bench(bench_planner planner_bench.cpp opo::planning opo_bench_main)

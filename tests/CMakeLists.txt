@@ -5,6 +5,7 @@ include(GoogleTest)
 function(opo_add_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${OPO_WARNING_FLAGS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/: shared test helpers
   target_compile_definitions(${name} PRIVATE
     OPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

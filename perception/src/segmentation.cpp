@@ -253,7 +253,7 @@ SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfi
       }
       if (count > best_count) {
         best_count = count;
-        best << nn, d;
+        best = Eigen::Vector4f(nn.x(), nn.y(), nn.z(), d);
       }
     }
     if (best_count * stride >= static_cast<std::size_t>(cfg.min_plane_points)) {

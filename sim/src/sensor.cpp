@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "opo/sim/robot_body.h"
@@ -110,7 +111,9 @@ int remove_robot_pixels(const RenderOutput& r, int pad, RgbdFrame* f) {
   const int W = r.width, H = r.height;
   if (f->depth.width != W || f->depth.height != H) return 0;
   // Separable dilation of the robot's label: rows first, then columns.
-  std::vector<std::uint8_t> row(static_cast<std::size_t>(W) * H, 0), grown(row.size(), 0);
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  // Plain arrays: GCC 12 at -O3 warns (-Wfree-nonheap-object, falsely) on two byte vectors here.
+  const std::unique_ptr<std::uint8_t[]> row(new std::uint8_t[n]()), grown(new std::uint8_t[n]());
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u)
       if (r.labels[static_cast<std::size_t>(v) * W + u] == kRobotLabel)
@@ -120,7 +123,7 @@ int remove_robot_pixels(const RenderOutput& r, int pad, RgbdFrame* f) {
       if (row[static_cast<std::size_t>(v) * W + u])
         for (int y = std::max(0, v - pad); y <= std::min(H - 1, v + pad); ++y) grown[static_cast<std::size_t>(y) * W + u] = 1;
   int cleared = 0;
-  for (std::size_t i = 0; i < grown.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (!grown[i]) continue;
     if (f->depth.depth_m[i] > 0) ++cleared;
     f->depth.depth_m[i] = 0.0f;

@@ -182,9 +182,9 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
         double backed_m = 0.0;
         back.states.push_back(make_state(frames.back().config_true, RobotConfig::Zero()));
         for (int j = static_cast<int>(frames.size()) - 2; j >= -1 && backed_m < cfg_.contact_back_off_m; --j) {
-          const RobotConfig& c = j >= 0 ? frames[j].config_true : current_;
-          backed_m += (c.head<2>() - state_config(back.states.back()).head<2>()).norm();
-          back.states.push_back(make_state(c, RobotConfig::Zero()));
+          const RobotConfig& cj = j >= 0 ? frames[j].config_true : current_;
+          backed_m += (cj.head<2>() - state_config(back.states.back()).head<2>()).norm();
+          back.states.push_back(make_state(cj, RobotConfig::Zero()));
         }
         if (back.states.size() > 1) {
           const TimedTrajectory back_timing = time_parameterize(*kin_, back);

@@ -106,7 +106,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{{"map", "--dataset", "d", "--out", "o", "--depth-scale", "-3"}, "--depth-scale: expected a finite number > 0, got '-3'"},
         BadArgs{{"sim", "--scene", "bedroom", "--seed", "-1"}, "--seed: expected a whole number >= 0 (at most 19 digits), got '-1'"},
         BadArgs{{"--log-level", "loud", "fk"}, "--log-level: unknown level 'loud'"}),
-    [](const ::testing::TestParamInfo<BadArgs>& info) { return "case" + std::to_string(info.index); });
+    [](const ::testing::TestParamInfo<BadArgs>& p) { return "case" + std::to_string(p.index); });
 
 TEST(Cli, MalformedRobotYamlIsExitTwo) {
   const std::string path = ::testing::TempDir() + "/bad_robot.yaml";

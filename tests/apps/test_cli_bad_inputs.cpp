@@ -386,7 +386,7 @@ TEST_P(CliBadInput, RejectedWithItsNameAndNothingWritten) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, CliBadInput, ::testing::ValuesIn(cases()),
-                         [](const ::testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+                         [](const ::testing::TestParamInfo<BadInput>& p) { return p.param.name; });
 
 // The corpus covers the classes with at least 3 rows each, and 100 rows in all.
 TEST(CliBadInput, TheCorpusCoversEveryClass) {

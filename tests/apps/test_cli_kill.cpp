@@ -97,7 +97,9 @@ void kill_at_random_moments(const std::string& name, const std::vector<std::stri
   int saw_old = 0, saw_new = 0;
   bool is_old = true;
   for (int k = 0; k < kills; ++k) {
-    if (!is_old) ASSERT_EQ(run_opo(with_out(old_args), -1), 0);  // back to the old set
+    if (!is_old) {
+      ASSERT_EQ(run_opo(with_out(old_args), -1), 0);  // back to the old set
+    }
     const double at = k % 2 == 0 ? anywhere(rng) : late(rng);
     run_opo(with_out(new_args), at);
     const auto now = snapshot(out);

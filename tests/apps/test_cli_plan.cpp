@@ -147,7 +147,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "--start-joints (7 joint angles, rad): expected 7 numbers, got 6"},
         BadPlan{{"plan", "--object", "0 0 0.5 0 1 1 1", "--start-joints", "1.57 0 0 0.3 0 0 9"}, 2,
                 "start joints are outside the joint limits"}),
-    [](const auto& info) { return "case" + std::to_string(info.index); });
+    [](const auto& p) { return "case" + std::to_string(p.index); });
 
 // A run into a folder that holds an earlier run replaces it whole; a failed run leaves it as it
 // was; a folder of other files is refused.

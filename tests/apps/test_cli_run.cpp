@@ -101,7 +101,9 @@ void expect_plans_clear_of(const fs::path& out, const json::Json& objects) {
           ASSERT_GT(d.norm(), r) << "plan of cluster " << c["id"] << ": sphere " << s << " at " << p.transpose()
                                  << " touches the voxel at " << v.transpose();
         }
-        if (robot->spheres[s].on_arm()) EXPECT_GT(p.z(), r) << "sphere " << s << " below the floor";
+        if (robot->spheres[s].on_arm()) {
+          EXPECT_GT(p.z(), r) << "sphere " << s << " below the floor";
+        }
       }
     }
   }

@@ -131,7 +131,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadPcd{"ascii_missing_rows", kHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n", "the header says 3 points, the data has 1"},
         BadPcd{"unknown_line", kHeader + "COLOUR red\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":6 is not a readable PCD file: unknown header line 'COLOUR'"},
         BadPcd{"bad_data", kHeader + "WIDTH 1\nPOINTS 1\nDATA zipped\n", "DATA must be ascii, binary or binary_compressed"}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& p) { return p.param.name; });
 
 }  // namespace
 }  // namespace opo

@@ -80,7 +80,9 @@ TEST(ApproachPath, RandomWallsMatchTheReference) {
     const Eigen::Vector2d start(-0.5, 4 * u(rng) - 2), goal(6.5, 4 * u(rng) - 2);
     const ApproachPath p = plan_approach_path(start, goal, target, &map, cfg);
     EXPECT_NEAR(p.cost, approach_path_reference_cost(start, goal, target, &map, cfg), kCostTol) << t;
-    if (!p.crosses_blocked) EXPECT_TRUE(path_is_free(p, target, &map, cfg)) << t;
+    if (!p.crosses_blocked) {
+      EXPECT_TRUE(path_is_free(p, target, &map, cfg)) << t;
+    }
     EXPECT_GE(p.length_m, (goal - start).norm() - 1e-9);
   }
 }

@@ -103,7 +103,7 @@ INSTANTIATE_TEST_SUITE_P(Objects, PlannerBeatsOrbit,
                          ::testing::Values(ObjectCase{"bed", 2.04, 2.00, 1.26, kMinCompleteness},
                                            ObjectCase{"suv", 5.0, 2.6, 2.2, kMinCompleteness},
                                            ObjectCase{"chair", 0.5, 0.5, 0.5, kMinCompleteness}),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& p) { return std::string(p.param.name); });
 
 // Per sample of the box's sides and top (a 10 x 10 grid per face), the smallest incidence (angle
 // between the face's normal and the ray to the camera, rad) at which a camera of the plan's

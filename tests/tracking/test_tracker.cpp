@@ -95,7 +95,9 @@ void run_sweep(bool noisy, double trans_tol, double rot_tol) {
     ASSERT_TRUE(r.ok()) << "frame " << i << ": " << r.failure;
     EXPECT_LT((r.T_world_camera.translation() - poses[i].translation()).norm(), trans_tol * std::max<double>(1, i)) << i;
     EXPECT_LT(rot_deg(r.T_world_camera, poses[i]), rot_tol * std::max<double>(1, i)) << i;
-    if (i > 0) EXPECT_GT(r.inlier_fraction, 0.5);
+    if (i > 0) {
+      EXPECT_GT(r.inlier_fraction, 0.5);
+    }
   }
   EXPECT_EQ(tracker.fallbacks(), 0);
 }
