@@ -164,10 +164,9 @@ TEST(CliRun, CabinetTrackedIsLevelledOnTheMotionCaptureFloor) {
   const double tilt_deg = std::acos(std::min(1.0, n.z())) * 180.0 / M_PI;
   EXPECT_LE(tilt_deg, kFloorTiltTolDeg);
   ::testing::Test::RecordProperty("levelled_floor_tilt_in_mocap_deg", std::to_string(tilt_deg));
-  // The floor's height is checked against the map's own content: the cabinet stands on it. In
-  // the motion-capture frame, through the same alignment, the plane under the cabinet is about
-  // 2 cm off as well, but that figure holds the aligned trajectory's own error (the tracker's
-  // ATE is 1.5 cm RMSE here), not only the floor's.
+  // The floor's height is checked against the map's own content: the cabinet stands on it.
+  // Through the trajectory's alignment the plane's height would also carry the aligned
+  // trajectory's own error (the tracker's drift), not only the floor's; it is recorded.
   const json::Json objects = load(out / "objects.json");
   ASSERT_GE(objects["clusters"].size(), 1u);
   const auto& cab = objects["clusters"][0];

@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 const std::string kCabinet = std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet";
 // The first keyframes only: without detections the objects come from geometric segmentation of
-// every full-resolution frame, about a second each.
+// every full-resolution frame, which is slow.
 constexpr std::size_t kFrames = 10;
 
 fs::path fresh(const std::string& name) {
