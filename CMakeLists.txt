@@ -28,6 +28,7 @@ if(OPO_WERROR)
   list(APPEND OPO_WARNING_FLAGS -Werror)
 endif()
 
+include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
 include(cmake/OpoModule.cmake)
 
@@ -35,6 +36,14 @@ include(cmake/OpoModule.cmake)
 foreach(module core robot perception datasets tracking mapping slam planning active sim eval apps)
   add_subdirectory(${module})
 endforeach()
+
+# `cmake --install`: the opo binary, the libraries and their headers (per module), and the data
+# the binary finds at run time in <prefix>/share/opo, laid out as in the source tree
+# (apps/src/commands.h, data_dirs()).
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/config)
+install(DIRECTORY robot/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/robot/config)
+install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/datasets
+        PATTERN include EXCLUDE PATTERN src EXCLUDE PATTERN CMakeLists.txt EXCLUDE)  # the module's code
 
 if(OPO_BUILD_TESTS)
   enable_testing()

@@ -70,6 +70,8 @@ target_compile_definitions(test_apps_cli_kill PRIVATE OPO_BINARY="$<TARGET_FILE:
 add_dependencies(test_apps_cli_kill opo)
 add_test(NAME eval_processes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/eval_processes.sh $<TARGET_FILE:opo> ${PROJECT_SOURCE_DIR})
 set_tests_properties(eval_processes PROPERTIES LABELS e2e)
+add_test(NAME install_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/install_check.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_tree PROPERTIES LABELS e2e)
 add_test(NAME module_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_modules.sh)
 set_tests_properties(module_graph PROPERTIES LABELS unit)
 add_test(NAME ceres_api COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_ceres_api.sh)

@@ -1,7 +1,9 @@
 #include "opo/apps/cli.h"
 
+#include <filesystem>
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <vector>
@@ -35,6 +37,9 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "debug|info|warn|error|off (logs go to stderr)")
       ->capture_default_str();
+  std::string data_dir;
+  app.add_option("--data-dir", data_dir,
+                 "opo's data folder (config/, robot/config/, datasets/); default: $OPO_DATA_DIR, the install's share/opo, the source tree");
 
   std::vector<Command> commands = all_commands();
   for (auto& c : commands) c.app = c.setup(app);
@@ -77,6 +82,11 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     return kExitUsage;
   }
   log::set_level(level);
+  if (!data_dir.empty() && !std::filesystem::is_directory(std::filesystem::path(data_dir) / "config")) {
+    err << "opo: --data-dir: '" << data_dir << "' has no config/ folder (expected config/, robot/config/, datasets/)\n";
+    return kExitUsage;
+  }
+  set_data_dir(data_dir);  // empty: the default lookup
   for (auto& c : commands) {
     if (c.app->parsed()) {
       try {

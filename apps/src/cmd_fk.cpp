@@ -13,7 +13,7 @@ namespace opo::apps {
 namespace {
 
 struct FkOptions {
-  std::string robot = std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml";
+  std::string robot;  // empty: the data folder's robot/config/wam_diffdrive.yaml
   std::string base = "0 0 0";
   std::string joints = "0 0 0 0 0 0 0";
   std::string out_file;
@@ -25,7 +25,7 @@ int run_fk(const FkOptions& o, std::ostream& out, std::ostream& err) {
   if (!base) return report_error(err, "fk", base.status());
   auto joints = parse_number_list(o.joints, "--joints (q1 ... q7)", kNumJoints);
   if (!joints) return report_error(err, "fk", joints.status());
-  auto robot = load_robot_yaml(o.robot);
+  auto robot = load_robot_yaml(o.robot.empty() ? default_robot_yaml() : o.robot);
   if (!robot) return report_error(err, "fk", robot.status());
 
   RobotConfig c;
@@ -90,7 +90,7 @@ Command make_fk_command() {
     CLI::App* sub = app.add_subcommand(
         "fk", "Forward kinematics: camera pose, every frame and every avoidance sphere (world "
               "frame) as JSON");
-    sub->add_option("--robot", o->robot, "robot YAML")->capture_default_str();
+    sub->add_option("--robot", o->robot, "robot YAML (default: wam_diffdrive.yaml of the data folder, see --data-dir)");
     sub->add_option("--base", o->base, "chassis pose \"x y yaw\" (m, m, rad)")
         ->capture_default_str();
     sub->add_option("--joints", o->joints, "arm joints \"q1 ... q7\" (rad)")->capture_default_str();

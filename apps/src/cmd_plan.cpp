@@ -43,7 +43,7 @@ std::string planner_section_yaml(const PlannerConfig& c) {
 }
 
 struct PlanOptions {
-  std::string robot = std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml";
+  std::string robot;  // empty: the data folder's robot/config/wam_diffdrive.yaml
   std::string object;
   std::string map;
   std::string objects;
@@ -104,7 +104,7 @@ int run_plan(const PlanOptions& o, std::ostream& out, std::ostream& err) {
   if (o.states != 0) cfg.num_states = o.states;
   if (!o.jacobians.empty()) cfg.jacobians = o.jacobians == "numeric" ? JacobianMode::kNumeric : JacobianMode::kAnalytic;
   if (Status s = cfg.validate(); !s) return report_error(err, cmd, Status::invalid_argument(s.message()));
-  auto robot = load_robot_yaml(o.robot);
+  auto robot = load_robot_yaml(o.robot.empty() ? default_robot_yaml() : o.robot);
   if (!robot) return report_error(err, cmd, robot.status());
   auto kin = std::make_shared<const Kinematics>(*robot);
   if (!o.map.empty()) {
@@ -176,7 +176,7 @@ Command make_plan_command() {
   Command c;
   c.setup = [o](CLI::App& app) {
     CLI::App* sub = app.add_subcommand("plan", "Plan where to look: whole-body observation trajectory for one object");
-    sub->add_option("--robot", o->robot, "robot YAML")->capture_default_str();
+    sub->add_option("--robot", o->robot, "robot YAML (default: wam_diffdrive.yaml of the data folder, see --data-dir)");
     sub->add_option("--object", o->object, "object box \"x y z yaw l w h\" (centre, yaw about +z, extent; m, rad)");
     sub->add_option("--objects", o->objects, "objects.json from opo map (use with --object-id)");
     sub->add_option("--object-id", o->object_id, "id of the object in --objects");

@@ -28,7 +28,7 @@ namespace {
 
 struct RunOptions {
   std::string dataset, out, config, intrinsics, start;
-  std::string robot = std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml";
+  std::string robot;  // empty: the data folder's robot/config/wam_diffdrive.yaml
   std::string method;
   double depth_scale = 0.0;
   bool use_groundtruth = false;
@@ -84,7 +84,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (Status s = load_config_file(o.config, &cfg); !s) return report_error(err, cmd, s);
   if (o.use_groundtruth) cfg.slam.track = false;
   if (!o.method.empty()) cfg.active.method = o.method == "orbit" ? PlanMethod::kOrbit : PlanMethod::kOpo;
-  auto robot = load_robot_yaml(o.robot);
+  auto robot = load_robot_yaml(o.robot.empty() ? default_robot_yaml() : o.robot);
   if (!robot) return report_error(err, cmd, robot.status());
   auto kin = std::make_shared<const Kinematics>(*robot);
   if (o.use_groundtruth && !ds->has_groundtruth)
@@ -291,7 +291,7 @@ Command make_run_command() {
         "run", "From a recording to observation plans: map, level on the floor, score each object cluster, plan for the ones not observed well");
     sub->add_option("--dataset", o->dataset, "recording: a folder in the TUM (rgb.txt, depth.txt, optional groundtruth.txt, camera.yaml), ICL-NUIM (associations.txt) or 7-Scenes/3DMatch (frame-*.color.png) layout, or a ROS bag (.bag)")->required();
     sub->add_option("--out", o->out, "output folder")->required();
-    sub->add_option("--robot", o->robot, "robot YAML")->capture_default_str();
+    sub->add_option("--robot", o->robot, "robot YAML (default: wam_diffdrive.yaml of the data folder, see --data-dir)");
     sub->add_option("--start", o->start, "robot's chassis pose \"x y yaw\" in the levelled frame (default: under the last camera)");
     sub->add_option("--config", o->config, "config YAML over config/tum_rgbd.yaml: sections slam, planner, active, run (see config_used.yaml of any run)");
     sub->add_option("--method", o->method, "opo (optimised, default) or orbit (baseline)")->check(CLI::IsMember({"opo", "orbit"}));

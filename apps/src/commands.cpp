@@ -64,13 +64,54 @@ CLI::Validator non_negative_integer() {
       "UINT");
 }
 
+namespace {
+std::optional<std::string>& data_dir_flag() {
+  static std::optional<std::string> dir;
+  return dir;
+}
+
+DataDirs layout_of(const std::filesystem::path& root, const std::string& from) {
+  return {(root / "config").string(), (root / "robot" / "config").string(), (root / "datasets").string(), from};
+}
+}  // namespace
+
+void set_data_dir(const std::string& dir) {
+  if (dir.empty()) data_dir_flag().reset();
+  else data_dir_flag() = dir;
+}
+
+const DataDirs& data_dirs() {
+  static DataDirs dirs;
+  static std::optional<std::string> resolved_for;
+  const std::string key = data_dir_flag().value_or("");
+  if (resolved_for && *resolved_for == key) return dirs;
+  resolved_for = key;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (data_dir_flag()) {
+    dirs = layout_of(*data_dir_flag(), "--data-dir");
+  } else if (const char* env = std::getenv("OPO_DATA_DIR"); env && *env) {
+    dirs = layout_of(env, "OPO_DATA_DIR");
+  } else if (const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+             !ec && fs::is_directory(exe.parent_path().parent_path() / "share" / "opo" / "config", ec)) {
+    dirs = layout_of(exe.parent_path().parent_path() / "share" / "opo", "install");
+  } else {
+    dirs = {OPO_CONFIG_DIR, OPO_ROBOT_CONFIG_DIR, OPO_DEFAULT_DATASETS_DIR, "source tree"};  // the same layout
+  }
+  log::debug("data from " + dirs.from + ": " + dirs.config + ", " + dirs.robots + ", " + dirs.datasets);
+  return dirs;
+}
+
+std::string default_robot_yaml() { return data_dirs().robots + "/wam_diffdrive.yaml"; }
+
 Result<std::string> find_preset(const std::string& preset) {
   std::error_code ec;
-  for (const std::filesystem::path& dir : {std::filesystem::path("config"), std::filesystem::path(OPO_CONFIG_DIR)}) {
+  for (const std::filesystem::path& dir : {std::filesystem::path("config"), std::filesystem::path(data_dirs().config)}) {
     const std::filesystem::path p = dir / preset;
     if (std::filesystem::is_regular_file(p, ec)) return p.string();
   }
-  return Status::not_found("preset config '" + preset + "' not found in ./config or " + OPO_CONFIG_DIR);
+  return Status::not_found("preset config '" + preset + "' not found in ./config or " + data_dirs().config + " (data from " +
+                           data_dirs().from + ")");
 }
 
 Result<SimConfig> load_run_config(const std::string& preset, const std::string& user_file) {
@@ -94,7 +135,7 @@ std::optional<Result<std::string>> generated_scene(const std::string& name) {
 }
 
 Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfig& config) {
-  return generate_scene_yaml(seed, config, OPO_DEFAULT_DATASETS_DIR, std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
+  return generate_scene_yaml(seed, config, data_dirs().datasets, default_robot_yaml());
 }
 
 void add_bag_flags(CLI::App* sub, BagTopics* t) {

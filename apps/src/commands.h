@@ -44,7 +44,20 @@ CLI::Validator non_negative_integer();
 // opo's version (CMake's project version), written into every config_used.yaml.
 extern const char* const kOpoVersion;
 
-// A preset's path: ./config/NAME, then the source tree's config/NAME.
+// Where opo's data is found at run time (presets, robot files, bundled datasets and scenes):
+// --data-dir, else $OPO_DATA_DIR, else the installed share/opo next to the binary
+// (<prefix>/bin/../share/opo), else the source tree this binary was built from. A data folder
+// has the source tree's layout: config/, robot/config/ and datasets/ (scene files name their
+// robot file relative to it).
+struct DataDirs {
+  std::string config, robots, datasets;
+  std::string from;  // "--data-dir", "OPO_DATA_DIR", "install" or "source tree"
+};
+const DataDirs& data_dirs();
+void set_data_dir(const std::string& dir);  // the --data-dir flag; empty: the default lookup
+std::string default_robot_yaml();          // robot/config/wam_diffdrive.yaml
+
+// A preset's path: ./config/NAME, then the data folder's config/NAME.
 Result<std::string> find_preset(const std::string& preset);
 // The configuration of a run: the named preset of config/ (the working directory's config/
 // first, then the source tree's), then the user's file over it (when not empty).

@@ -16,14 +16,14 @@ Result<Scene> load_sim_scene(const std::string& name, const std::string& flag, s
   if (source) *source = name;
   if (auto generated = generated_scene(name)) {
     if (!*generated) return Status::invalid_argument(flag + ": " + generated->status().message());
-    return parse_scene(**generated, name, OPO_DEFAULT_DATASETS_DIR);
+    return parse_scene(**generated, name, data_dirs().datasets);
   }
   std::error_code ec;
   std::string path;
   if (fs::is_regular_file(name, ec)) {
     path = name;
   } else {
-    for (const fs::path& dir : {fs::path("datasets"), fs::path(OPO_DEFAULT_DATASETS_DIR)}) {
+    for (const fs::path& dir : {fs::path("datasets"), fs::path(data_dirs().datasets)}) {
       const fs::path p = dir / "scenes" / (name + ".yaml");
       if (fs::is_regular_file(p, ec)) {
         path = p.string();
