@@ -29,6 +29,10 @@ if(OPO_WERROR)
 endif()
 
 include(GNUInstallDirs)
+option(BUILD_SHARED_LIBS "Build the module libraries as shared libraries" OFF)
+if(BUILD_SHARED_LIBS)
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")  # an installed opo finds its libraries
+endif()
 include(cmake/Dependencies.cmake)
 include(cmake/OpoModule.cmake)
 

@@ -1,4 +1,4 @@
-add_library(opo_cli STATIC src/cli.cpp src/commands.cpp src/cmd_fk.cpp src/cmd_project.cpp
+add_library(opo_cli src/cli.cpp src/commands.cpp src/cmd_fk.cpp src/cmd_project.cpp
   src/cmd_plan.cpp src/cmd_run.cpp src/plan_figure.cpp src/cmd_segment.cpp src/cmd_map.cpp src/map_outputs.cpp src/cmd_sim.cpp src/sim_report.cpp
   src/cmd_scene.cpp src/cmd_eval.cpp src/eval_figure.cpp src/sim_job.cpp)
 target_include_directories(opo_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

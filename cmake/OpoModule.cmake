@@ -1,8 +1,9 @@
 # opo_add_module(NAME SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
-# One static library per module, public headers under <module>/include/opo/<module>/.
+# One library per module (static; shared with -DBUILD_SHARED_LIBS=ON), public headers under
+# <module>/include/opo/<module>/.
 function(opo_add_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
-  add_library(opo_${name} STATIC ${ARG_SOURCES})
+  add_library(opo_${name} ${ARG_SOURCES})  # static, or shared with BUILD_SHARED_LIBS
   add_library(opo::${name} ALIAS opo_${name})
   target_include_directories(opo_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(opo_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})

@@ -7,7 +7,8 @@ build=$1
 prefix=$(mktemp -d /tmp/opo_install_XXXXXX)
 trap 'rm -rf "$prefix"' EXIT
 cmake --install "$build" --prefix "$prefix" > "$prefix/install.log"
-for f in bin/opo lib/libopo_core.a include/opo/core/status.h include/opo/apps/cli.h \
+compgen -G "$prefix/lib*/libopo_core.*" > /dev/null || { echo "install_check: libopo_core (static or shared) not installed" >&2; exit 1; }
+for f in bin/opo include/opo/core/status.h include/opo/apps/cli.h \
          share/opo/config/tum_rgbd.yaml share/opo/robot/config/wam_diffdrive.yaml \
          share/opo/datasets/scenes/bedroom.yaml share/opo/datasets/tum_fr3_cabinet/rgb.txt; do
   [ -e "$prefix/$f" ] || { echo "install_check: $f not installed" >&2; exit 1; }
