@@ -35,15 +35,9 @@ struct MapOptions {
 
 int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
   const char* cmd = "map";
-  TumOptions topt;
-  if (!o.intrinsics.empty()) {
-    auto k = parse_number_list(o.intrinsics, "--intrinsics (fx fy cx cy)", 4);
-    if (!k) return report_error(err, cmd, k.status());
-    topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
-    if (Status s = topt.intrinsics->validate(); !s)
-      return report_error(err, cmd, Status::invalid_argument("--intrinsics: " + s.message()));
-  }
-  if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
+  auto recording = recording_options(o.intrinsics, o.depth_scale);
+  if (!recording) return report_error(err, cmd, recording.status());
+  const TumOptions& topt = *recording;
   // The recordings' preset, then the user's file (the slam section is used), then the flags.
   auto loaded = load_run_config("tum_rgbd.yaml", o.config);
   if (!loaded) return report_error(err, cmd, loaded.status());
@@ -75,13 +69,7 @@ int run_map(const MapOptions& o, std::ostream& out, std::ostream& err) {
     log::info(log::cat("frame ", i, "/", n, " (", 100 * i / n, "%) ", static_cast<int>(fps * 10) / 10.0, " fps"));
   });
   if (!mapped) return report_error(err, cmd, mapped.status());
-  if (mapped->slam->counters().mapped == 0) {
-    const SlamCounters& c = mapped->slam->counters();
-    return report_error(err, cmd,
-                        Status::internal(log::cat("nothing was mapped: none of the ", ds->frames.size(), " frames got a pose (",
-                                                  c.without_pose, " without one, ", c.fallbacks,
-                                                  " tracking fallbacks); no output written")));
-  }
+  if (Status s = require_mapped(*ds, mapped->slam->counters()); !s) return report_error(err, cmd, s);
   const ObjectSlam& slam = *mapped->slam;
   const OccupancyMap& occ = slam.octomap();
   const ObjectMap& objects = slam.objects();

@@ -50,15 +50,9 @@ std::string fixed(double v, int digits) {
 int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const char* cmd = "run";
   // ---- inputs
-  TumOptions topt;
-  if (!o.intrinsics.empty()) {
-    auto k = parse_number_list(o.intrinsics, "--intrinsics (fx fy cx cy)", 4);
-    if (!k) return report_error(err, cmd, k.status());
-    topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
-    if (Status s = topt.intrinsics->validate(); !s)
-      return report_error(err, cmd, Status::invalid_argument("--intrinsics: " + s.message()));
-  }
-  if (o.depth_scale != 0.0) topt.depth_scale = o.depth_scale;
+  auto recording = recording_options(o.intrinsics, o.depth_scale);
+  if (!recording) return report_error(err, cmd, recording.status());
+  const TumOptions& topt = *recording;
   std::optional<Eigen::Vector3d> start;
   if (!o.start.empty()) {
     auto v = parse_number_list(o.start, "--start (x y yaw)", 3);
@@ -113,11 +107,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   auto first = map_recording(*ds, cfg.slam, progress);
   if (!first) return report_error(err, cmd, first.status());
   const SlamCounters& c1 = first->slam->counters();
-  if (c1.mapped == 0)
-    return report_error(err, cmd,
-                        Status::internal(log::cat("nothing was mapped: none of the ", ds->frames.size(), " frames got a pose (",
-                                                  c1.without_pose, " without one, ", c1.fallbacks,
-                                                  " tracking fallbacks); no output written")));
+  if (Status s = require_mapped(*ds, c1); !s) return report_error(err, cmd, s);
   json::Json tracking = nullptr;
   if (cfg.slam.track) {
     std::string warning;
@@ -162,7 +152,9 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   objects["clusters"] = json::Json::array();
   json::Json plan_rows = json::Json::array();
   std::vector<MapFigurePath> figure_paths;
-  for (const ClusterPlan& cp : *plans) {
+  std::vector<PlanMetrics> metrics(plans->size());  // per cluster with a plan, for the report
+  for (std::size_t i = 0; i < plans->size(); ++i) {
+    const ClusterPlan& cp = (*plans)[i];
     json::Json ids = json::Json::array();
     for (int id : cp.cluster.object_ids) ids.push_back(std::to_string(id));
     json::Json row = {{"id", cp.cluster.id},
@@ -177,7 +169,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       const Plan& plan = *cp.plan;
       const std::string dir = "plans/" + std::to_string(cp.cluster.id) + "/";
       const TimedTrajectory timing = time_parameterize(*kin, plan.trajectory);
-      const PlanMetrics m = evaluate_plan(*kin, plan.trajectory, timing, cp.target, cp.map.get(), plan.planning_time_s);
+      const PlanMetrics& m = metrics[i] = evaluate_plan(*kin, plan.trajectory, timing, cp.target, cp.map.get(), plan.planning_time_s);
       const PlanPhaseMetrics phases = evaluate_plan_phases(*kin, plan, cp.target, cp.map.get());
       const std::vector<unsigned char> png =
           render_plan_png(*kin, plan, cp.target, m, "opo run: cluster " + std::to_string(cp.cluster.id));
@@ -236,7 +228,8 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
             "|---|---|---|---|---|---|---|---|\n";
   std::ostringstream table;
   table << "cluster  objects  observed  status / plan\n";
-  for (const ClusterPlan& cp : *plans) {
+  for (std::size_t i = 0; i < plans->size(); ++i) {
+    const ClusterPlan& cp = (*plans)[i];
     std::string ids;
     for (int id : cp.cluster.object_ids) ids += (ids.empty() ? "" : ",") + std::to_string(id);
     const Eigen::Vector3d& e = cp.cluster.box.extent;
@@ -245,8 +238,7 @@ int run_run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     table << std::setw(7) << cp.cluster.id << "  " << std::setw(7) << ids << "  " << std::setw(6)
           << std::lround(100 * cp.coverage.share()) << " %  ";
     if (cp.plan) {
-      const TimedTrajectory timing = time_parameterize(*kin, cp.plan->trajectory);
-      const PlanMetrics m = evaluate_plan(*kin, cp.plan->trajectory, timing, cp.target, cp.map.get(), cp.plan->planning_time_s);
+      const PlanMetrics& m = metrics[i];
       const std::string verdict = cp.plan->complete ? "complete" : "incomplete";
       report << "[" << verdict << "](plans/" << cp.cluster.id << "/plan.png) | " << fixed(m.chassis_path_length_m, 1) << " | "
              << fixed(m.execution_time_s, 1) << " |\n";

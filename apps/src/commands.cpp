@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "opo/apps/cli.h"
+#include "opo/core/io.h"
 #include "opo/core/log.h"
 #include "opo/datasets/rosbag.h"
 #include "opo/sim/scene_generator.h"
@@ -136,6 +137,24 @@ std::optional<Result<std::string>> generated_scene(const std::string& name) {
 
 Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfig& config) {
   return generate_scene_yaml(seed, config, data_dirs().datasets, default_robot_yaml());
+}
+
+Result<TumOptions> recording_options(const std::string& intrinsics, double depth_scale) {
+  TumOptions topt;
+  if (!intrinsics.empty()) {
+    auto k = parse_number_list(intrinsics, "--intrinsics (fx fy cx cy)", 4);
+    if (!k) return k.status();
+    topt.intrinsics = PinholeCamera{(*k)[0], (*k)[1], (*k)[2], (*k)[3], 640, 480};
+    if (Status s = topt.intrinsics->validate(); !s) return Status::invalid_argument("--intrinsics: " + s.message());
+  }
+  if (depth_scale != 0.0) topt.depth_scale = depth_scale;
+  return topt;
+}
+
+Status require_mapped(const TumDataset& ds, const SlamCounters& c) {
+  if (c.mapped > 0) return Status::ok();
+  return Status::internal(log::cat("nothing was mapped: none of the ", ds.frames.size(), " frames got a pose (", c.without_pose,
+                                   " without one, ", c.fallbacks, " tracking fallbacks); no output written"));
 }
 
 void add_bag_flags(CLI::App* sub, BagTopics* t) {

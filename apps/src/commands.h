@@ -69,6 +69,12 @@ Result<std::string> generate_scene(std::uint64_t seed, const SceneGeneratorConfi
 // of that form.
 std::optional<Result<std::string>> generated_scene(const std::string& name);
 
+// The recording flags --intrinsics "fx fy cx cy" (empty: none) and --depth-scale (0: none) as
+// reader options.
+Result<TumOptions> recording_options(const std::string& intrinsics, double depth_scale);
+// A mapped recording where no frame got a pose: the error that says so (ok otherwise).
+Status require_mapped(const TumDataset& dataset, const SlamCounters& counters);
+
 // Where a recording's images are in a ROS 1 bag (empty: chosen from the bag, rosbag.h).
 struct BagTopics {
   std::string depth, color, camera_info;
