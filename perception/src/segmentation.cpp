@@ -159,7 +159,12 @@ std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const Seg
 }
 
 namespace {
-SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfig& cfg);
+// The three stages on one (organised or unorganised) cloud.
+SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfig& cfg) {
+  const std::vector<Eigen::Vector3f> normals = estimate_normals(cloud, cfg);
+  const SupportPlane plane = cfg.remove_support_plane ? fit_support_plane(cloud, normals, cfg) : SupportPlane{};
+  return segment_objects(cloud, normals, plane, cfg);
+}
 
 // An unorganised cloud seen from one sensor at the origin (a cropped or filtered RGB-D frame)
 // can be put back on a pixel grid; the organised path is then used. Returns false when the
@@ -212,78 +217,105 @@ SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConf
   return segment_impl(cloud, cfg);
 }
 
-namespace {
-SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfig& cfg) {
+SupportPlane fit_support_plane(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& normals,
+                               const SegmentationConfig& cfg) {
+  SupportPlane out;
+  const std::size_t n = cloud.size();
+  out.inlier.assign(n, 0);
+  out.excluded.assign(n, 0);
+  std::vector<int> valid;
+  for (std::size_t i = 0; i < n; ++i)
+    if (cloud.valid(i) && normals[i].allFinite()) valid.push_back(static_cast<int>(i));
+  if (static_cast<int>(valid.size()) < cfg.min_plane_points) return out;
+  // RANSAC on points with normals: an inlier is near the plane and its normal agrees.
+  std::mt19937 rng(cfg.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, valid.size() - 1);
+  const float cos_n = static_cast<float>(std::cos(cfg.plane_normal_angle_deg * M_PI / 180.0));
+  const float cos_g = static_cast<float>(std::cos(cfg.gravity_angle_deg * M_PI / 180.0));
+  const std::size_t stride = std::max<std::size_t>(1, valid.size() / 20000);
+  Eigen::Vector4f best = Eigen::Vector4f::Zero();
+  std::size_t best_count = 0;
+  for (int it = 0; it < cfg.plane_iterations; ++it) {
+    const Eigen::Vector3f a = cloud.points[valid[pick(rng)]], b = cloud.points[valid[pick(rng)]],
+                          c = cloud.points[valid[pick(rng)]];
+    Eigen::Vector3f nn = (b - a).cross(c - a);
+    if (nn.norm() < 1e-6f) continue;
+    nn.normalize();
+    if (cfg.gravity_up) {
+      const Eigen::Vector3f up = cfg.gravity_up->cast<float>().normalized();
+      if (std::abs(nn.dot(up)) < cos_g) continue;
+    }
+    const float d = -nn.dot(a);
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < valid.size(); k += stride) {
+      const int i = valid[k];
+      if (std::abs(nn.dot(cloud.points[i]) + d) < cfg.plane_distance_m && std::abs(nn.dot(normals[i])) > cos_n)
+        ++count;
+    }
+    if (count > best_count) {
+      best_count = count;
+      best = Eigen::Vector4f(nn.x(), nn.y(), nn.z(), d);
+    }
+  }
+  if (best_count * stride < static_cast<std::size_t>(cfg.min_plane_points)) return out;
+  // Refine by least squares on the inliers, orient towards the sensor (origin) or up.
+  std::vector<Eigen::Vector3f> in;
+  for (int i : valid)
+    if (std::abs(best.head<3>().dot(cloud.points[i]) + best[3]) < cfg.plane_distance_m &&
+        std::abs(best.head<3>().dot(normals[i])) > cos_n)
+      in.push_back(cloud.points[i]);
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (const auto& p : in) mean += p;
+  mean /= static_cast<float>(in.size());
+  Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
+  for (const auto& p : in) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es(C);
+  Eigen::Vector3f nn = es.eigenvectors().col(0);
+  const Eigen::Vector3f toward = cfg.gravity_up ? cfg.gravity_up->cast<float>() : Eigen::Vector3f(-mean);
+  if (nn.dot(toward) < 0) nn = -nn;
+  const float d = -nn.dot(mean);
+  out.found = true;
+  out.plane << nn.cast<double>(), d;
+  mark_support_plane(cloud, normals, cfg, &out);
+  return out;
+}
+
+void mark_support_plane(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& normals,
+                        const SegmentationConfig& cfg, SupportPlane* plane) {
+  plane->inlier.assign(cloud.size(), 0);
+  plane->excluded.assign(cloud.size(), 0);
+  if (!plane->found) return;
+  const Eigen::Vector3f nn = plane->plane.head<3>().cast<float>();
+  const float d = static_cast<float>(plane->plane[3]);
+  const float cos_n = static_cast<float>(std::cos(cfg.plane_normal_angle_deg * M_PI / 180.0));
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.valid(i) || !normals[i].allFinite()) continue;
+    const float dist = nn.dot(cloud.points[i]) + d;
+    if (std::abs(dist) < cfg.plane_distance_m && std::abs(nn.dot(normals[i])) > cos_n) {
+      plane->inlier[i] = 1;
+      plane->excluded[i] = 1;
+    } else if (dist < -cfg.plane_distance_m) {
+      plane->excluded[i] = 1;  // beyond the support plane: not an object on it
+    }
+  }
+}
+
+SegmentationResult segment_objects(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& normals,
+                                   const SupportPlane& plane, const SegmentationConfig& cfg) {
   SegmentationResult out;
   const std::size_t n = cloud.size();
   out.labels.assign(n, 0);
-  const std::vector<Eigen::Vector3f> normals = estimate_normals(cloud, cfg);
   std::vector<int> valid;
   for (std::size_t i = 0; i < n; ++i)
     if (cloud.valid(i) && normals[i].allFinite()) valid.push_back(static_cast<int>(i));
   if (valid.empty()) return out;
-
-  // ---- support plane (RANSAC on points with normals)
   std::vector<char> excluded(n, 0);  // plane or below it
-  if (cfg.remove_support_plane && static_cast<int>(valid.size()) >= cfg.min_plane_points) {
-    std::mt19937 rng(cfg.seed);
-    std::uniform_int_distribution<std::size_t> pick(0, valid.size() - 1);
-    const float cos_n = static_cast<float>(std::cos(cfg.plane_normal_angle_deg * M_PI / 180.0));
-    const float cos_g = static_cast<float>(std::cos(cfg.gravity_angle_deg * M_PI / 180.0));
-    const std::size_t stride = std::max<std::size_t>(1, valid.size() / 20000);
-    Eigen::Vector4f best = Eigen::Vector4f::Zero();
-    std::size_t best_count = 0;
-    for (int it = 0; it < cfg.plane_iterations; ++it) {
-      const Eigen::Vector3f a = cloud.points[valid[pick(rng)]], b = cloud.points[valid[pick(rng)]],
-                            c = cloud.points[valid[pick(rng)]];
-      Eigen::Vector3f nn = (b - a).cross(c - a);
-      if (nn.norm() < 1e-6f) continue;
-      nn.normalize();
-      if (cfg.gravity_up) {
-        const Eigen::Vector3f up = cfg.gravity_up->cast<float>().normalized();
-        if (std::abs(nn.dot(up)) < cos_g) continue;
-      }
-      const float d = -nn.dot(a);
-      std::size_t count = 0;
-      for (std::size_t k = 0; k < valid.size(); k += stride) {
-        const int i = valid[k];
-        if (std::abs(nn.dot(cloud.points[i]) + d) < cfg.plane_distance_m &&
-            std::abs(nn.dot(normals[i])) > cos_n)
-          ++count;
-      }
-      if (count > best_count) {
-        best_count = count;
-        best = Eigen::Vector4f(nn.x(), nn.y(), nn.z(), d);
-      }
-    }
-    if (best_count * stride >= static_cast<std::size_t>(cfg.min_plane_points)) {
-      // Refine by least squares on the inliers, orient towards the sensor (origin) or up.
-      std::vector<Eigen::Vector3f> in;
-      for (int i : valid)
-        if (std::abs(best.head<3>().dot(cloud.points[i]) + best[3]) < cfg.plane_distance_m &&
-            std::abs(best.head<3>().dot(normals[i])) > cos_n)
-          in.push_back(cloud.points[i]);
-      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-      for (const auto& p : in) mean += p;
-      mean /= static_cast<float>(in.size());
-      Eigen::Matrix3f C = Eigen::Matrix3f::Zero();
-      for (const auto& p : in) C += (p - mean) * (p - mean).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> es(C);
-      Eigen::Vector3f nn = es.eigenvectors().col(0);
-      const Eigen::Vector3f toward = cfg.gravity_up ? cfg.gravity_up->cast<float>() : Eigen::Vector3f(-mean);
-      if (nn.dot(toward) < 0) nn = -nn;
-      const float d = -nn.dot(mean);
-      out.plane_found = true;
-      out.plane << nn.cast<double>(), d;
-      for (int i : valid) {
-        const float dist = nn.dot(cloud.points[i]) + d;
-        if (std::abs(dist) < cfg.plane_distance_m && std::abs(nn.dot(normals[i])) > cos_n) {
-          out.labels[i] = 1;
-          excluded[i] = 1;
-        } else if (dist < -cfg.plane_distance_m) {
-          excluded[i] = 1;  // beyond the support plane: not an object on it
-        }
-      }
+  if (plane.found) {
+    out.plane_found = true;
+    out.plane = plane.plane;
+    for (std::size_t i = 0; i < n && i < plane.excluded.size(); ++i) {
+      excluded[i] = plane.excluded[i];
+      if (plane.inlier[i]) out.labels[i] = 1;
     }
   }
 
@@ -428,7 +460,6 @@ SegmentationResult segment_impl(const PointCloud& cloud, const SegmentationConfi
   return out;
 }
 
-}  // namespace
 
 double mean_best_match_iou(const std::vector<std::uint32_t>& truth,
                            const std::vector<std::uint32_t>& pred, std::uint32_t min_gt) {

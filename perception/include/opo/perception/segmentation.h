@@ -68,10 +68,31 @@ struct SegmentationResult {
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // n·x + d = 0, n towards the sensor side
 };
 
+// The whole segmentation: estimate_normals, fit_support_plane, segment_objects. An unorganised
+// cloud seen from one sensor at the origin is put back on a pixel grid first.
 SegmentationResult segment_cloud(const PointCloud& cloud, const SegmentationConfig& config);
 
+// The stages, each replaceable (bench/dependencies_bench.cpp measures PCL's against them).
 // Per-point normals (unit, facing the sensor at the origin; NaN where undefined).
 std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const SegmentationConfig& config);
+
+struct SupportPlane {
+  bool found = false;
+  Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // n·x + d = 0, n towards the sensor side
+  std::vector<char> inlier;    // per point: on the plane, with a normal that agrees
+  std::vector<char> excluded;  // per point: on the plane or beyond it (not on an object)
+};
+// RANSAC on points with normals (gravity-aware when config.gravity_up is set), refined by total
+// least squares on the inliers.
+SupportPlane fit_support_plane(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& normals,
+                               const SegmentationConfig& config);
+// Fills plane->inlier and plane->excluded for plane->plane (the classification fit_support_plane
+// applies, for a plane found some other way).
+void mark_support_plane(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& normals,
+                        const SegmentationConfig& config, SupportPlane* plane);
+// Region growing over the points not excluded by the plane (stages 1 and 2).
+SegmentationResult segment_objects(const PointCloud& cloud, const std::vector<Eigen::Vector3f>& normals,
+                                   const SupportPlane& plane, const SegmentationConfig& config);
 
 // Mean over ground-truth segments (labels >= min_gt_label) of the best-matching predicted
 // segment's point IoU (predicted labels >= 2).
