@@ -44,10 +44,25 @@ endforeach()
 # `cmake --install`: the opo binary, the libraries and their headers (per module), and the data
 # the binary finds at run time in <prefix>/share/opo, laid out as in the source tree
 # (apps/src/commands.h, data_dirs()).
-install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/config)
-install(DIRECTORY robot/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/robot/config)
-install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/datasets
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/config COMPONENT runtime)
+install(DIRECTORY robot/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/robot/config COMPONENT runtime)
+install(FILES LICENSE NOTICE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+install(DIRECTORY datasets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/opo/datasets COMPONENT runtime
         PATTERN include EXCLUDE PATTERN src EXCLUDE PATTERN CMakeLists.txt EXCLUDE)  # the module's code
+
+# find_package(opo): the exported targets (opo::<module>) and cmake/opoConfig.cmake.in.
+include(CMakePackageConfigHelpers)
+set(OPO_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/opo)
+set(OPO_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/opo)
+install(EXPORT opoTargets NAMESPACE opo:: DESTINATION ${OPO_INSTALL_CMAKEDIR} COMPONENT dev)
+configure_package_config_file(cmake/opoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/opoConfig.cmake
+                              INSTALL_DESTINATION ${OPO_INSTALL_CMAKEDIR} PATH_VARS OPO_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/opoConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/opoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/opoConfigVersion.cmake
+              cmake/opoFindRosbag.cmake
+        DESTINATION ${OPO_INSTALL_CMAKEDIR} COMPONENT dev)
+include(cmake/Packaging.cmake)  # cpack -G DEB
 
 if(OPO_BUILD_TESTS)
   enable_testing()

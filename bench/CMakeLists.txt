@@ -3,6 +3,7 @@ function(opo_add_bench name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
   target_compile_options(${name} PRIVATE ${OPO_WARNING_FLAGS})
+  target_compile_definitions(${name} PRIVATE OPO_ROBOT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/robot/config")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endfunction()
 
@@ -20,3 +21,4 @@ target_compile_definitions(bench_renderer PRIVATE OPO_DATASETS_DIR="${PROJECT_SO
 opo_add_bench(bench_tracking tracking_bench.cpp opo::sim opo_bench_main)
 target_compile_definitions(bench_tracking PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets"
   OPO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+

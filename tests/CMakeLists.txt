@@ -76,3 +76,5 @@ add_test(NAME module_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_modu
 set_tests_properties(module_graph PROPERTIES LABELS unit)
 add_test(NAME ceres_api COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_ceres_api.sh)
 set_tests_properties(ceres_api PROPERTIES LABELS unit)
+add_test(NAME package_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_check.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(package_consumer PROPERTIES LABELS e2e)

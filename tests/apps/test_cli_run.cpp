@@ -79,7 +79,7 @@ void expect_plans_clear_of(const fs::path& out, const json::Json& objects) {
   auto occ = load_octomap_occupied((out / "octomap.bt").string(), kObstacleMinHeightM, &res);
   ASSERT_TRUE(occ.is_ok()) << occ.status().message();
   ASSERT_GT(occ->size(), 1000u);
-  auto robot = load_robot_yaml(std::string(OPO_ROBOT_CONFIG_DIR) + "/wam_diffdrive.yaml");
+  auto robot = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
   ASSERT_TRUE(robot.is_ok());
   const Kinematics kin(*robot);
   int plans = 0;
