@@ -4,4 +4,4 @@ opo_add_module(planning
     src/distance_field.cpp src/octomap_io.cpp src/timing.cpp src/plan_metrics.cpp
     src/planner.cpp src/plan_io.cpp src/approach_path.cpp
   PUBLIC_DEPS opo::robot
-  PRIVATE_DEPS Ceres::ceres fcl ccd octomap)
+  PRIVATE_DEPS Ceres::ceres fcl octomap)

@@ -7,10 +7,10 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev
   libpcl-dev
-  liboctomap-dev libdynamicedt3d-dev
-  libopencv-dev libopencv-contrib-dev
+  liboctomap-dev
+  libopencv-dev
   libceres-dev
-  libfcl-dev libccd-dev
+  libfcl-dev
   libembree-dev
   libassimp-dev
   libyaml-cpp-dev
