@@ -26,7 +26,7 @@ target_compile_definitions(bench_tracking PRIVATE OPO_DATASETS_DIR="${PROJECT_SO
 # references opo does not otherwise need are measured when installed (libdynamicedt3d-dev,
 # libopencv-contrib-dev).
 find_package(PCL 1.10 REQUIRED COMPONENTS common io features filters sample_consensus search kdtree segmentation)
-opo_add_bench(bench_dependencies dependencies_bench.cpp opo::perception opo::planning octomap
+opo_add_bench(bench_dependencies dependencies_bench.cpp opo::perception opo::datasets opo::planning octomap
   pcl_common pcl_features pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 target_include_directories(bench_dependencies SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(bench_dependencies PRIVATE OPO_DATASETS_DIR="${PROJECT_SOURCE_DIR}/datasets")

@@ -4,8 +4,10 @@
 //  - normals on the four organised mOSD clouds: opo's PCA window against PCL's integral-image
 //    normals (and OpenCV's cv::rgbd::RgbdNormals when opencv_rgbd is installed); quality is
 //    the mean best-match IoU of opo's segmentation run on each set of normals;
-//  - the support plane: opo's normal-aware RANSAC against PCL's SACSegmentation, quality again
-//    through the segmentation that follows, plus the object points each plane swallows;
+//  - the support plane: opo's normal-aware RANSAC against PCL's SACSegmentation, on mOSD
+//    (quality through the segmentation that follows, and the object points each plane
+//    swallows) and on the real cabinet keyframes with gravity (the share of frames whose plane
+//    is the floor);
 //  - segmentation: opo's whole pipeline against PCL pipelines (SAC plane, then Euclidean
 //    clustering, or supervoxels + LCCP), mean best-match IoU against the mOSD ground truth;
 //  - voxel-grid downsampling: opo's against pcl::VoxelGrid at 1 cm (the same cells);
@@ -41,6 +43,7 @@
 #include <random>
 #include <set>
 
+#include "opo/datasets/tum.h"
 #include "opo/perception/cloud.h"
 #include "opo/perception/segmentation.h"
 #include "opo/planning/distance_field.h"
@@ -113,10 +116,13 @@ struct IouSum {
 
 // ---------------------------------------------------------------- normals
 
-std::vector<Eigen::Vector3f> normals_opo(const Mosd& m) { return opo::estimate_normals(m.cloud, opo::SegmentationConfig()); }
+std::vector<Eigen::Vector3f> normals_opo(const Mosd& m) {
+  return opo::estimate_normals(m.cloud, opo::SegmentationConfig());
+}
 
 // PCL's integral-image normals with the parameters of its organised-segmentation tutorial.
-std::vector<Eigen::Vector3f> normals_pcl(const Mosd& m, pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>::NormalEstimationMethod method) {
+std::vector<Eigen::Vector3f> normals_pcl(
+    const Mosd& m, pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>::NormalEstimationMethod method) {
   pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
   ne.setNormalEstimationMethod(method);
   ne.setMaxDepthChangeFactor(0.02f);
@@ -144,7 +150,8 @@ std::vector<Eigen::Vector3f> normals_opencv(const Mosd& m) {
       const Eigen::Vector3f& p = m.cloud.points[static_cast<std::size_t>(v) * m.cloud.width + u];
       points.at<cv::Vec3f>(v, u) = cv::Vec3f(p.x(), p.y(), p.z());
     }
-  cv::rgbd::RgbdNormals rn(m.cloud.height, m.cloud.width, CV_32F, K, 5, cv::rgbd::RgbdNormals::RGBD_NORMALS_METHOD_FALS);
+  cv::rgbd::RgbdNormals rn(m.cloud.height, m.cloud.width, CV_32F, K, 5,
+                           cv::rgbd::RgbdNormals::RGBD_NORMALS_METHOD_FALS);
   cv::Mat normals;
   rn(points, normals);
   std::vector<Eigen::Vector3f> out(m.cloud.size(), Eigen::Vector3f::Constant(kNaN));
@@ -161,38 +168,55 @@ std::vector<Eigen::Vector3f> normals_opencv(const Mosd& m) {
 }
 #endif
 
-// Quality of a normal set: opo's plane and region growing on it, and its coverage.
+// Quality of a normal set: opo's plane and region growing on it; the share of valid points
+// with a normal; and the noise on a known flat surface, the mean angle between the normals of
+// the points within 5 mm of the support plane (the table, away from its edges) and the plane's.
 void normals_quality(benchmark::State& state, const std::function<std::vector<Eigen::Vector3f>(const Mosd&)>& f) {
   const opo::SegmentationConfig cfg;
+  constexpr double kOnPlaneM = 0.005;
   IouSum iou;
-  double with = 0.0, valid = 0.0;
+  double with = 0.0, valid = 0.0, angle_sum = 0.0, on_plane = 0.0;
   for (const Mosd& m : mosd_organised()) {
     const auto n = f(m);
     for (std::size_t i = 0; i < n.size(); ++i) {
       valid += m.cloud.valid(i);
       with += m.cloud.valid(i) && n[i].allFinite();
     }
-    iou.add(m, opo::segment_objects(m.cloud, n, opo::fit_support_plane(m.cloud, n, cfg), cfg).labels);
+    const opo::SupportPlane plane = opo::fit_support_plane(m.cloud, n, cfg);
+    iou.add(m, opo::segment_objects(m.cloud, n, plane, cfg).labels);
+    if (!plane.found) continue;
+    const Eigen::Vector3f pn = plane.plane.head<3>().cast<float>();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      if (!m.cloud.valid(i) || !n[i].allFinite()) continue;
+      if (std::abs(pn.dot(m.cloud.points[i]) + plane.plane[3]) > kOnPlaneM) continue;
+      angle_sum += std::acos(std::min(1.0f, std::abs(pn.dot(n[i])))) * 180.0 / M_PI;
+      on_plane += 1.0;
+    }
   }
   state.counters["seg_iou"] = iou.mean();
   state.counters["coverage"] = with / valid;
+  state.counters["plane_err_deg"] = on_plane > 0 ? angle_sum / on_plane : 0.0;
 }
 
 void run_normals(benchmark::State& state, const std::function<std::vector<Eigen::Vector3f>(const Mosd&)>& f) {
   const auto& data = mosd_organised();
   for (auto _ : state)
     for (const Mosd& m : data) benchmark::DoNotOptimize(f(m));
-  state.counters["time_per_cloud"] =
-      benchmark::Counter(double(state.iterations()) * data.size(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_cloud"] = benchmark::Counter(double(state.iterations()) * data.size(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   normals_quality(state, f);
 }
 
 void BM_Normals_Opo(benchmark::State& s) { run_normals(s, normals_opo); }
 void BM_Normals_PclIntegralCovariance(benchmark::State& s) {
-  run_normals(s, [](const Mosd& m) { return normals_pcl(m, pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>::COVARIANCE_MATRIX); });
+  run_normals(s, [](const Mosd& m) {
+    return normals_pcl(m, pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>::COVARIANCE_MATRIX);
+  });
 }
 void BM_Normals_PclIntegralAverage3dGradient(benchmark::State& s) {
-  run_normals(s, [](const Mosd& m) { return normals_pcl(m, pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>::AVERAGE_3D_GRADIENT); });
+  run_normals(s, [](const Mosd& m) {
+    return normals_pcl(m, pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>::AVERAGE_3D_GRADIENT);
+  });
 }
 BENCHMARK(BM_Normals_Opo)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Normals_PclIntegralCovariance)->Unit(benchmark::kMillisecond);
@@ -204,16 +228,25 @@ BENCHMARK(BM_Normals_OpenCvRgbdFals)->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- support plane
 
-// PCL's RANSAC plane with opo's inlier distance and iterations, oriented towards the sensor.
-opo::SupportPlane plane_pcl(const Mosd& m, const std::vector<Eigen::Vector3f>& normals, const opo::SegmentationConfig& cfg) {
+// PCL's RANSAC plane with opo's inlier distance and iterations, oriented towards the sensor;
+// with config.gravity_up, SACMODEL_PERPENDICULAR_PLANE (normal within gravity_angle_deg of it).
+opo::SupportPlane plane_pcl(const opo::PointCloud& cloud, const pcl::PointCloud<PointT>::Ptr& pcl_cloud,
+                            const pcl::IndicesPtr& valid, const std::vector<Eigen::Vector3f>& normals,
+                            const opo::SegmentationConfig& cfg) {
   pcl::SACSegmentation<PointT> sac;
-  sac.setModelType(pcl::SACMODEL_PLANE);
+  if (cfg.gravity_up) {
+    sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    sac.setAxis(cfg.gravity_up->normalized().cast<float>());
+    sac.setEpsAngle(cfg.gravity_angle_deg * M_PI / 180.0);
+  } else {
+    sac.setModelType(pcl::SACMODEL_PLANE);
+  }
   sac.setMethodType(pcl::SAC_RANSAC);
   sac.setDistanceThreshold(cfg.plane_distance_m);
   sac.setMaxIterations(cfg.plane_iterations);
   sac.setOptimizeCoefficients(true);
-  sac.setInputCloud(m.pcl_cloud);
-  sac.setIndices(m.valid);
+  sac.setInputCloud(pcl_cloud);
+  sac.setIndices(valid);
   pcl::ModelCoefficients coef;
   pcl::PointIndices inliers;
   sac.segment(inliers, coef);
@@ -223,8 +256,13 @@ opo::SupportPlane plane_pcl(const Mosd& m, const std::vector<Eigen::Vector3f>& n
   plane.plane = Eigen::Vector4d(coef.values[0], coef.values[1], coef.values[2], coef.values[3]);
   plane.plane /= plane.plane.head<3>().norm();
   if (plane.plane[3] < 0) plane.plane = -plane.plane;  // the sensor (origin) on the positive side
-  opo::mark_support_plane(m.cloud, normals, cfg, &plane);
+  opo::mark_support_plane(cloud, normals, cfg, &plane);
   return plane;
+}
+
+opo::SupportPlane plane_pcl_mosd(const Mosd& m, const std::vector<Eigen::Vector3f>& normals,
+                                 const opo::SegmentationConfig& cfg) {
+  return plane_pcl(m.cloud, m.pcl_cloud, m.valid, normals, cfg);
 }
 
 template <class F>
@@ -235,8 +273,8 @@ void run_plane(benchmark::State& state, F fit) {
   for (const Mosd& m : data) normals.push_back(normals_opo(m));
   for (auto _ : state)
     for (std::size_t k = 0; k < data.size(); ++k) benchmark::DoNotOptimize(fit(data[k], normals[k], cfg));
-  state.counters["time_per_cloud"] =
-      benchmark::Counter(double(state.iterations()) * data.size(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_cloud"] = benchmark::Counter(double(state.iterations()) * data.size(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   IouSum iou;
   double object_points = 0.0, swallowed = 0.0;
   for (std::size_t k = 0; k < data.size(); ++k) {
@@ -252,14 +290,85 @@ void run_plane(benchmark::State& state, F fit) {
   state.counters["object_pts_on_plane"] = swallowed / object_points;
 }
 
-void BM_SupportPlane_Opo(benchmark::State& s) {
+void BM_SupportPlane_FitSupportPlane(benchmark::State& s) {
   run_plane(s, [](const Mosd& m, const std::vector<Eigen::Vector3f>& n, const opo::SegmentationConfig& c) {
     return opo::fit_support_plane(m.cloud, n, c);
   });
 }
-void BM_SupportPlane_PclSac(benchmark::State& s) { run_plane(s, plane_pcl); }
-BENCHMARK(BM_SupportPlane_Opo)->Unit(benchmark::kMillisecond);
+void BM_SupportPlane_PclSac(benchmark::State& s) { run_plane(s, plane_pcl_mosd); }
+BENCHMARK(BM_SupportPlane_FitSupportPlane)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SupportPlane_PclSac)->Unit(benchmark::kMillisecond);
+
+// The support plane where opo map uses it: the real cabinet keyframes (every fourth), in the
+// camera frame, with gravity from the motion-capture poses. Quality: the share of frames whose
+// plane is the floor (within 3 cm of the motion-capture frame's z = 0, where TUM's floor is).
+struct CabinetFrame {
+  opo::PointCloud cloud;
+  pcl::PointCloud<PointT>::Ptr pcl_cloud;
+  pcl::IndicesPtr valid;
+  std::vector<Eigen::Vector3f> normals;
+  Eigen::Isometry3d T_world_camera;
+};
+
+const std::vector<CabinetFrame>& cabinet() {
+  static const std::vector<CabinetFrame> frames = [] {
+    std::vector<CabinetFrame> out;
+    const opo::TumDataset ds = opo::open_tum_dataset(std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet").value();
+    for (std::size_t i = 0; i < ds.frames.size(); i += 4) {
+      const opo::RgbdFrame fr = opo::load_tum_frame(ds, i).value();
+      CabinetFrame f;
+      f.cloud = opo::depth_to_cloud(fr, ds.intrinsics);
+      f.T_world_camera = *fr.T_world_camera;
+      f.pcl_cloud.reset(new pcl::PointCloud<PointT>(f.cloud.width, f.cloud.height));
+      f.valid.reset(new pcl::Indices);
+      for (std::size_t k = 0; k < f.cloud.size(); ++k) {
+        (*f.pcl_cloud)[k].getVector3fMap() = f.cloud.points[k];
+        if (f.cloud.valid(k)) f.valid->push_back(static_cast<int>(k));
+      }
+      f.normals = opo::estimate_normals(f.cloud, opo::SegmentationConfig());
+      out.push_back(std::move(f));
+    }
+    return out;
+  }();
+  return frames;
+}
+
+template <class F>
+void run_plane_gravity(benchmark::State& state, F fit) {
+  const auto& data = cabinet();
+  auto config = [](const CabinetFrame& f) {
+    opo::SegmentationConfig c;
+    c.gravity_up = f.T_world_camera.linear().transpose() * Eigen::Vector3d::UnitZ();
+    return c;
+  };
+  for (auto _ : state)
+    for (const CabinetFrame& f : data) benchmark::DoNotOptimize(fit(f, config(f)));
+  state.counters["time_per_frame"] = benchmark::Counter(double(state.iterations()) * data.size(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  constexpr double kFloorTolM = 0.03;
+  int floor = 0;
+  for (const CabinetFrame& f : data) {
+    const opo::SupportPlane p = fit(f, config(f));
+    if (!p.found) continue;
+    const Eigen::Vector3d n_w = f.T_world_camera.linear() * p.plane.head<3>();
+    const double d_w = p.plane[3] - n_w.dot(f.T_world_camera.translation());
+    floor += std::abs(n_w.z()) > 0.9 && std::abs(d_w / n_w.z()) < kFloorTolM;
+  }
+  state.counters["floor_share"] = double(floor) / data.size();
+}
+
+void BM_SupportPlaneGravity_FitSupportPlane(benchmark::State& s) {
+  run_plane_gravity(s, [](const CabinetFrame& f, const opo::SegmentationConfig& c) {
+    return opo::fit_support_plane(f.cloud, f.normals, c);
+  });
+}
+void BM_SupportPlaneGravity_PclSacPerpendicular(benchmark::State& s) {
+  run_plane_gravity(s, [](const CabinetFrame& f, const opo::SegmentationConfig& c) {
+    return plane_pcl(f.cloud, f.pcl_cloud, f.valid, f.normals, c);
+  });
+}
+BENCHMARK(BM_SupportPlaneGravity_FitSupportPlane)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SupportPlaneGravity_PclSacPerpendicular)->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- segmentation
 
@@ -348,8 +457,8 @@ void run_segmentation(benchmark::State& state, F segment) {
   const auto& data = mosd();
   for (auto _ : state)
     for (const Mosd& m : data) benchmark::DoNotOptimize(segment(m));
-  state.counters["time_per_cloud"] =
-      benchmark::Counter(double(state.iterations()) * data.size(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_cloud"] = benchmark::Counter(double(state.iterations()) * data.size(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   IouSum iou;
   for (const Mosd& m : data) iou.add(m, segment(m));
   state.counters["seg_iou"] = iou.mean();
@@ -381,8 +490,8 @@ void BM_VoxelGrid_Opo(benchmark::State& state) {
     cells = 0;
     for (const Mosd& m : data) cells += opo::voxel_downsample(m.cloud.points, kVoxelM).size();
   }
-  state.counters["time_per_cloud"] =
-      benchmark::Counter(double(state.iterations()) * data.size(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_cloud"] = benchmark::Counter(double(state.iterations()) * data.size(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["cells"] = static_cast<double>(cells);
 }
 
@@ -400,8 +509,8 @@ void BM_VoxelGrid_Pcl(benchmark::State& state) {
       cells += out.size();
     }
   }
-  state.counters["time_per_cloud"] =
-      benchmark::Counter(double(state.iterations()) * data.size(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_per_cloud"] = benchmark::Counter(double(state.iterations()) * data.size(),
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["cells"] = static_cast<double>(cells);
 }
 BENCHMARK(BM_VoxelGrid_Opo)->Unit(benchmark::kMillisecond);
@@ -460,6 +569,7 @@ void BM_DistanceField_Opo(benchmark::State& state) {
     sum_err += err;
   }
   state.counters["cells"] = ((e.max - e.min) / e.resolution).prod();
+  state.counters["resolution_m"] = e.resolution;
   state.counters["max_err_cells"] = max_err / e.resolution;
   state.counters["mean_err_cells"] = sum_err / e.queries.size() / e.resolution;
 }
