@@ -249,8 +249,7 @@ SupportPlane fit_support_plane(const PointCloud& cloud, const std::vector<Eigen:
     std::size_t count = 0;
     for (std::size_t k = 0; k < valid.size(); k += stride) {
       const int i = valid[k];
-      if (std::abs(nn.dot(cloud.points[i]) + d) < cfg.plane_distance_m && std::abs(nn.dot(normals[i])) > cos_n)
-        ++count;
+      if (std::abs(nn.dot(cloud.points[i]) + d) < cfg.plane_distance_m && std::abs(nn.dot(normals[i])) > cos_n) ++count;
     }
     if (count > best_count) {
       best_count = count;
@@ -459,7 +458,6 @@ SegmentationResult segment_objects(const PointCloud& cloud, const std::vector<Ei
   out.num_segments = static_cast<int>(segs.size());
   return out;
 }
-
 
 double mean_best_match_iou(const std::vector<std::uint32_t>& truth,
                            const std::vector<std::uint32_t>& pred, std::uint32_t min_gt) {

@@ -9,8 +9,8 @@
 namespace opo {
 namespace {
 
-// The target over the five mOSD clouds together (plain RANSAC + Euclidean clustering scores
-// about 0.65 on them).
+// The target over the five mOSD clouds together; the plain Euclidean-clustering reference is
+// recorded beside it.
 constexpr double kMinMeanIou = 0.85;
 
 TEST(Segmentation, MosdBestMatchIou) {

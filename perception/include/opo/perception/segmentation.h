@@ -79,8 +79,8 @@ std::vector<Eigen::Vector3f> estimate_normals(const PointCloud& cloud, const Seg
 struct SupportPlane {
   bool found = false;
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  // n·x + d = 0, n towards the sensor side
-  std::vector<char> inlier;    // per point: on the plane, with a normal that agrees
-  std::vector<char> excluded;  // per point: on the plane or beyond it (not on an object)
+  std::vector<char> inlier;                         // per point: on the plane, with a normal that agrees
+  std::vector<char> excluded;                       // per point: on the plane or beyond it (not on an object)
 };
 // RANSAC on points with normals (gravity-aware when config.gravity_up is set), refined by total
 // least squares on the inliers.
