@@ -22,6 +22,7 @@ PACKAGES=(
   libboost-dev
   librosbag-dev libsensor-msgs-dev
   parallel
+  clang-format-14
 )
 
 missing=()

@@ -78,3 +78,5 @@ add_test(NAME ceres_api COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_ceres_a
 set_tests_properties(ceres_api PROPERTIES LABELS unit)
 add_test(NAME package_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_check.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(package_consumer PROPERTIES LABELS e2e)
+add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+set_tests_properties(format PROPERTIES LABELS unit)

@@ -34,6 +34,7 @@ int main() {
             << ", chassis path " << m.chassis_path_length_m << " m, execution " << m.execution_time_s << " s\n";
   // The bed from the default start is framed completely nearly everywhere (tests/planning).
   constexpr double kMinCompleteness = 0.9;
-  const bool ok = std::isfinite(m.execution_time_s) && m.completeness_rate >= kMinCompleteness && m.collision_count == 0;
+  const bool ok =
+      std::isfinite(m.execution_time_s) && m.completeness_rate >= kMinCompleteness && m.collision_count == 0;
   return ok ? 0 : 1;
 }
