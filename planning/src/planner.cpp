@@ -1238,10 +1238,18 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
   ceres::Solver::Options opts;
   opts.minimizer_type = ceres::TRUST_REGION;
   opts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  opts.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  // Eigen's sparse Cholesky: in every Ceres build (2.1 and 2.2), so a plan is the same on every
-  // install, and on this block-banded system no slower than SuiteSparse (bench_planner).
-  opts.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  // The sparse Cholesky the installed Ceres has: Eigen's first (on this block-banded system no
+  // slower than SuiteSparse in bench_planner, and in Ceres' default builds of 2.1 and 2.2), then
+  // SuiteSparse, else a dense solve.
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    opts.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    opts.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    opts.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    opts.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  } else {
+    opts.linear_solver_type = ceres::DENSE_QR;
+  }
   opts.max_num_iterations = cfg.max_iterations;
   opts.function_tolerance = cfg.function_tolerance;
   opts.num_threads = 1;
