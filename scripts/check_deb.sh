@@ -29,5 +29,9 @@ chroot "$root" sh -c 'apt-get update -q > /dev/null && DEBIAN_FRONTEND=nonintera
   || { tail -20 "$root/tmp/apt.log" >&2; exit 1; }
 echo "check_deb: $(chroot "$root" dpkg-query -W -f='${Package} ${Version}' opo) installed with $(chroot "$root" sh -c 'dpkg-query -W | wc -l') packages in all"
 chroot "$root" sh -c 'cd /tmp && rm -rf bedroom && opo --log-level debug sim --scene bedroom --out bedroom > sim.log 2>&1' || { tail -20 "$root/tmp/sim.log" >&2; exit 1; }
-chroot "$root" sh -c 'test -f /tmp/bedroom/metrics.json && grep -m1 "data from" /tmp/sim.log; tail -3 /tmp/sim.log'
+chroot "$root" sh -c 'test -f /tmp/bedroom/report.md && test -f /tmp/bedroom/opo/metrics.json' \
+  || { echo "check_deb: opo sim wrote no report.md or opo/metrics.json" >&2; exit 1; }
+grep -m1 "data from install: /usr/share/opo" "$root/tmp/sim.log" \
+  || { echo "check_deb: the installed opo did not read its data from /usr/share/opo" >&2; exit 1; }
+tail -3 "$root/tmp/sim.log"
 echo "check_deb: opo sim --scene bedroom ran from the installed package"
