@@ -40,6 +40,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -228,11 +229,11 @@ BENCHMARK(BM_Normals_OpenCvRgbdFals)->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------- support plane
 
-// PCL's RANSAC plane with opo's inlier distance and iterations, oriented towards the sensor;
-// with config.gravity_up, SACMODEL_PERPENDICULAR_PLANE (normal within gravity_angle_deg of it).
-opo::SupportPlane plane_pcl(const opo::PointCloud& cloud, const pcl::PointCloud<PointT>::Ptr& pcl_cloud,
-                            const pcl::IndicesPtr& valid, const std::vector<Eigen::Vector3f>& normals,
-                            const opo::SegmentationConfig& cfg) {
+// PCL's RANSAC plane with opo's inlier distance and iterations, unit normal, oriented towards
+// the sensor; with config.gravity_up, SACMODEL_PERPENDICULAR_PLANE (normal within
+// gravity_angle_deg of it). `inliers`: PCL's inlier count.
+std::optional<Eigen::Vector4d> sac_plane(const pcl::PointCloud<PointT>::Ptr& pcl_cloud, const pcl::IndicesPtr& valid,
+                                         const opo::SegmentationConfig& cfg, std::size_t* inliers) {
   pcl::SACSegmentation<PointT> sac;
   if (cfg.gravity_up) {
     sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
@@ -248,14 +249,26 @@ opo::SupportPlane plane_pcl(const opo::PointCloud& cloud, const pcl::PointCloud<
   sac.setInputCloud(pcl_cloud);
   sac.setIndices(valid);
   pcl::ModelCoefficients coef;
-  pcl::PointIndices inliers;
-  sac.segment(inliers, coef);
+  pcl::PointIndices in;
+  sac.segment(in, coef);
+  *inliers = in.indices.size();
+  if (coef.values.size() != 4) return std::nullopt;
+  Eigen::Vector4d plane(coef.values[0], coef.values[1], coef.values[2], coef.values[3]);
+  plane /= plane.head<3>().norm();
+  if (plane[3] < 0) plane = -plane;  // the sensor (origin) on the positive side
+  return plane;
+}
+
+// PCL's plane, its points classified as opo's are (mark_support_plane).
+opo::SupportPlane plane_pcl(const opo::PointCloud& cloud, const pcl::PointCloud<PointT>::Ptr& pcl_cloud,
+                            const pcl::IndicesPtr& valid, const std::vector<Eigen::Vector3f>& normals,
+                            const opo::SegmentationConfig& cfg) {
+  std::size_t inliers = 0;
+  const std::optional<Eigen::Vector4d> p = sac_plane(pcl_cloud, valid, cfg, &inliers);
   opo::SupportPlane plane;
-  if (coef.values.size() != 4 || static_cast<int>(inliers.indices.size()) < cfg.min_plane_points) return plane;
+  if (!p || static_cast<int>(inliers) < cfg.min_plane_points) return plane;
   plane.found = true;
-  plane.plane = Eigen::Vector4d(coef.values[0], coef.values[1], coef.values[2], coef.values[3]);
-  plane.plane /= plane.plane.head<3>().norm();
-  if (plane.plane[3] < 0) plane.plane = -plane.plane;  // the sensor (origin) on the positive side
+  plane.plane = *p;
   opo::mark_support_plane(cloud, normals, cfg, &plane);
   return plane;
 }
@@ -375,22 +388,11 @@ BENCHMARK(BM_SupportPlaneGravity_PclSacPerpendicular)->Unit(benchmark::kMillisec
 // The PCL front end of both PCL pipelines: SAC plane, then the points off it and above it.
 pcl::IndicesPtr points_above_pcl_plane(const Mosd& m, std::vector<std::uint32_t>* labels) {
   const opo::SegmentationConfig cfg;
-  pcl::SACSegmentation<PointT> sac;
-  sac.setModelType(pcl::SACMODEL_PLANE);
-  sac.setMethodType(pcl::SAC_RANSAC);
-  sac.setDistanceThreshold(cfg.plane_distance_m);
-  sac.setMaxIterations(cfg.plane_iterations);
-  sac.setOptimizeCoefficients(true);
-  sac.setInputCloud(m.pcl_cloud);
-  sac.setIndices(m.valid);
-  pcl::ModelCoefficients coef;
-  pcl::PointIndices inliers;
-  sac.segment(inliers, coef);
+  std::size_t inliers = 0;
+  const Eigen::Vector4f pl =
+      sac_plane(m.pcl_cloud, m.valid, cfg, &inliers).value_or(Eigen::Vector4d::Zero()).cast<float>();
   labels->assign(m.cloud.size(), 0);
   pcl::IndicesPtr rest(new pcl::Indices);
-  Eigen::Vector4f pl = Eigen::Vector4f::Zero();
-  if (coef.values.size() == 4) pl = Eigen::Vector4f(coef.values[0], coef.values[1], coef.values[2], coef.values[3]);
-  if (pl[3] < 0) pl = -pl;
   for (int i : *m.valid) {
     const float d = pl.head<3>().dot(m.cloud.points[i]) + pl[3];
     if (std::abs(d) < cfg.plane_distance_m)
