@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -35,6 +37,54 @@ void remove_stale_staging(const fs::path& dir) {
     if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running
     fs::remove_all(e.path(), ec);
   }
+}
+
+// The watchdog: a shell in its own session (a signal to this process's group does not reach
+// it), its stdin the read end of a pipe whose only write end this process holds (close-on-exec,
+// so no other child inherits it). The read returns at end of file, which comes when that write
+// end closes: at ~OutputSet, or when the kernel closes it because the process died. Then it
+// removes what an unfinished set leaves; after a commit none of it exists, and a parent folder
+// that holds the committed set is not empty, so rmdir keeps it. Arguments: the staging folder,
+// the output folder, the parents begin() created (innermost first).
+constexpr const char* kWatchdogScript =
+    "while read -r _; do :; done\n"
+    "if [ ! -e \"$2\" ] && [ -d \"$1.old\" ]; then mv -- \"$1.old\" \"$2\"; fi\n"
+    "rm -rf -- \"$1\" \"$1.old\"\n"
+    "shift 2\n"
+    "for p; do rmdir -- \"$p\" 2>/dev/null || break; done\n";
+
+// Spawns the watchdog; returns false (and leaves both out-values at -1) if it cannot.
+bool spawn_watchdog(const std::string& staging, const std::string& dir, const std::vector<std::string>& parents,
+                    int* write_fd, int* pid_out) {
+  *write_fd = *pid_out = -1;
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return false;
+  posix_spawn_file_actions_t actions;
+  posix_spawnattr_t attr;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawnattr_init(&attr);
+  posix_spawn_file_actions_adddup2(&actions, fds[0], 0);  // dup2 clears close-on-exec
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSID);
+  std::vector<std::string> args = {"sh", "-c", kWatchdogScript, "opo-output-watchdog", staging, dir};
+  args.insert(args.end(), parents.begin(), parents.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  char* empty_env[] = {nullptr};
+  const int rc = ::posix_spawn(&pid, "/bin/sh", &actions, &attr, argv.data(), empty_env);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  ::close(fds[0]);
+  if (rc != 0) {
+    ::close(fds[1]);
+    return false;
+  }
+  *write_fd = fds[1];
+  *pid_out = pid;
+  return true;
 }
 
 }  // namespace
@@ -72,16 +122,24 @@ Result<std::unique_ptr<OutputSet>> OutputSet::begin(const std::string& dir_text)
   if (!fs::create_directory(set->staging_, ec) || ec)
     return Status::io_error("cannot write output folder '" + dir_text + "': its staging folder '" + set->staging_ +
                             "' cannot be created: " + ec.message());
+  spawn_watchdog(set->staging_, set->dir_, set->created_parents_, &set->watchdog_fd_, &set->watchdog_pid_);
   if (Status s = set->write(kMarker, "opo output set: the next run with this --out replaces this folder whole\n"); !s)
     return s;
   return set;
 }
 
 OutputSet::~OutputSet() {
-  if (committed_ || staging_.empty()) return;
-  std::error_code ec;
-  fs::remove_all(staging_, ec);
-  for (const std::string& p : created_parents_) fs::remove(p, ec);  // only while empty
+  if (!committed_ && !staging_.empty()) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+    for (const std::string& p : created_parents_) fs::remove(p, ec);  // only while empty
+  }
+  if (watchdog_fd_ >= 0) {
+    ::close(watchdog_fd_);  // the watchdog finds nothing left to remove, and ends
+    int status = 0;
+    while (::waitpid(watchdog_pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
 }
 
 std::string OutputSet::path(const std::string& name) const {

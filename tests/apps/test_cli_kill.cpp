@@ -1,7 +1,7 @@
 // SIGKILL at random moments of opo plan, opo map and opo sim (the real binary, OPO_BINARY): the
 // output folder then holds either the previous run's set or the complete new one, nothing in
-// between, and nothing else appears beside it but a hidden staging folder, which the next run
-// removes (OutputSet).
+// between, and nothing else: the killed run's hidden staging folder is removed by its
+// watchdog (OutputSet) within kWatchdogTimeoutS.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <fcntl.h>
@@ -22,6 +22,19 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+constexpr double kWatchdogTimeoutS = 10.0;  // the watchdog removes a killed run's staging asynchronously
+
+// The names beside the output folder once the watchdog has had up to kWatchdogTimeoutS.
+std::vector<std::string> beside_output(const fs::path& parent) {
+  const auto end = Clock::now() + std::chrono::duration<double>(kWatchdogTimeoutS);
+  while (true) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(parent)) names.push_back(e.path().filename().string());
+    if ((names.size() == 1 && names[0] == "out") || Clock::now() > end) return names;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
 
 // Every regular file under dir (relative path -> contents).
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
@@ -113,15 +126,12 @@ void kill_at_random_moments(const std::string& name, const std::vector<std::stri
       EXPECT_EQ(file_names(now), file_names(new_set)) << name << ": an incomplete new set after a kill at " << at << " s";
       ++saw_new;
     }
-    for (const auto& e : fs::directory_iterator(parent)) {
-      const std::string f = e.path().filename().string();
-      EXPECT_TRUE(f == "out" || f.rfind(".out.staging.", 0) == 0) << name << ": left beside the output: " << f;
-    }
+    for (const std::string& f : beside_output(parent))
+      EXPECT_EQ(f, "out") << name << ": left beside the output after a kill at " << at << " s";
   }
   // The next complete run leaves nothing but its folder.
   ASSERT_EQ(run_opo(with_out(new_args), -1), 0);
-  for (const auto& e : fs::directory_iterator(parent))
-    EXPECT_EQ(e.path().filename().string(), "out") << name << ": a killed run's staging folder stayed";
+  for (const auto& e : fs::directory_iterator(parent)) EXPECT_EQ(e.path().filename().string(), "out") << name;
   EXPECT_GT(saw_old, 0) << name << ": no kill landed before the commit";
   ::testing::Test::RecordProperty(name + "_kills", std::to_string(kills) + " kills: " + std::to_string(saw_old) + " left the previous set, " +
                                       std::to_string(saw_new) + " the new one");

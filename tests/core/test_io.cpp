@@ -1,9 +1,14 @@
 #include "opo/core/io.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <vector>
 
 #include "opo/core/json.h"
@@ -137,6 +142,55 @@ TEST(OutputSet, AFailedRunLeavesThePreviousStateAsItWas) {
     ASSERT_TRUE(set.is_ok());
   }
   EXPECT_FALSE(fs::exists(stale));
+  fs::remove_all(root);
+}
+
+// Waits up to `timeout_s` for `path` to disappear (the watchdog removes it asynchronously).
+bool gone_within(const fs::path& path, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (fs::exists(path)) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+constexpr double kWatchdogTimeoutS = 10.0;  // generous: the watchdog is a shell started at begin()
+
+TEST(OutputSet, AKilledRunsStagingAndTheFoldersItCreatedAreRemovedByItsWatchdog) {
+  const fs::path root = fs::temp_directory_path() / ("opo_test_output_set_kill_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const fs::path out = root / "new" / "deeper" / "out";
+  const pid_t child = ::fork();
+  if (child == 0) {  // a run that dies by SIGKILL in its write phase: no destructor runs
+    auto set = OutputSet::begin(out.string());
+    if (!set.is_ok() || !(*set)->write("half.txt", std::string(1 << 16, 'x')).is_ok()) ::_exit(3);
+    ::raise(SIGKILL);
+    ::_exit(4);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the child did not get as far as its kill";
+  EXPECT_TRUE(gone_within(root / "new", kWatchdogTimeoutS)) << "the killed run left its staging or its parents";
+  EXPECT_TRUE(fs::is_empty(root));
+
+  // Into a folder holding a previous set: the kill leaves exactly that set.
+  fs::create_directories(out);
+  ASSERT_TRUE(write_file_atomic((out / ".opo_output").string(), "").is_ok());
+  ASSERT_TRUE(write_file_atomic((out / "kept.txt").string(), "k").is_ok());
+  const pid_t second = ::fork();
+  if (second == 0) {
+    auto set = OutputSet::begin(out.string());
+    if (!set.is_ok() || !(*set)->write("half.txt", "x").is_ok()) ::_exit(3);
+    ::raise(SIGKILL);
+    ::_exit(4);
+  }
+  ASSERT_EQ(::waitpid(second, &status, 0), second);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_TRUE(gone_within(out.parent_path() / (".out.staging." + std::to_string(second)), kWatchdogTimeoutS));
+  EXPECT_EQ(listing(out.parent_path()), (std::vector<std::string>{"out"}));
+  EXPECT_EQ(listing(out), (std::vector<std::string>{".opo_output", "kept.txt"}));
   fs::remove_all(root);
 }
 

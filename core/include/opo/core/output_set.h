@@ -14,8 +14,12 @@ namespace opo {
 // is swapped with it atomically (renameat2 RENAME_EXCHANGE) and the old set then removed, so a
 // reader (or a SIGKILL) sees the previous set or the complete new one. Without a commit (a
 // failed run) the destructor removes the staging folder and any parent folder begin() created:
-// the output folder is as it was. A killed run's staging folder stays hidden until the next
-// OutputSet for the same folder removes it. Every set holds a marker file (".opo_output"); an
+// the output folder is as it was. A run killed outright (SIGKILL, which no handler sees) is
+// cleaned up by a watchdog: begin() spawns a small process in its own session that waits on a
+// pipe only this process writes to; when the pipe closes (this process ended, however), it
+// removes what an unfinished set leaves (the staging folder, an old set moved aside, the parents
+// begin() created while still empty). If no watchdog can be spawned, the next OutputSet for the
+// same folder removes a dead run's staging folder. Every set holds a marker file (".opo_output"); an
 // existing folder is replaced only when it holds one (or an older run's config_used.yaml) or is
 // empty, so a mistyped --out never wipes someone's files.
 class OutputSet {
@@ -42,6 +46,8 @@ class OutputSet {
   std::string dir_, staging_;
   std::vector<std::string> created_parents_;  // innermost first
   bool committed_ = false;
+  int watchdog_fd_ = -1;  // write end of the watchdog's pipe
+  int watchdog_pid_ = -1;
 };
 
 }  // namespace opo
