@@ -2,12 +2,13 @@
 #   make demo   - run the main job on the bundled data
 #   make test   - run the whole test suite
 #   make bench  - run the benchmarks
+#   make sanitize - the unit and integration tests under ASan + UBSan (build-sanitize/; CI runs it)
 BUILD_DIR ?= build
 JOBS ?= 2
 # CI (the CI variable set, as CI services set it) builds with warnings as errors.
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release $(if $(CI),-DOPO_WERROR=ON)
 
-.PHONY: deps configure build demo test bench clean
+.PHONY: deps configure build demo test bench sanitize clean
 
 deps:
 	@bash scripts/install_deps.sh
@@ -26,6 +27,9 @@ test: build
 
 bench: build
 	@bash scripts/bench.sh $(BUILD_DIR)
+
+sanitize: deps
+	@JOBS=$(JOBS) bash scripts/sanitize.sh
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -9,8 +9,10 @@ BUILD_DIR=${BUILD_DIR:-build-sanitize}
 JOBS=${JOBS:-2}
 LABELS="unit|integration"
 bash scripts/install_deps.sh
+# -O1 keeps the sanitized tests quick enough; -g1 gives the reports' stack traces file:line at a
+# fraction of -g's compile time.
 test -f "$BUILD_DIR/CMakeCache.txt" ||
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
     -DOPO_SANITIZE=ON -DOPO_BUILD_BENCH=OFF
 if [ $# -gt 0 ]; then
   targets=("$@")
