@@ -206,10 +206,11 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
     for (const auto& [k, sn] : keys) s.method_means[method][k] = sn.first / sn.second;
   if (!methods.count("opo") || !methods.count("orbit")) return s;
 
-  // Per scene: the mean over its seeds where both methods finished.
+  // Per scene: the mean over its seeds where both methods finished (and, apart, where neither
+  // run had a contact).
   for (const std::string& scene : scene_order) {
-    EvalSceneResult sr;
-    sr.scene = scene;
+    EvalSceneResult sr, free;
+    sr.scene = free.scene = scene;
     std::set<std::uint64_t> seeds;
     for (const EvalJob& j : jobs)
       if (j.scene == scene) seeds.insert(j.seed);
@@ -218,12 +219,18 @@ EvalSummary summarize_batch(const std::vector<EvalJob>& jobs, const std::vector<
       const auto b = by_id.find(EvalJob{scene, seed, "orbit"}.id());
       if (a == by_id.end() || b == by_id.end() || !a->second->ok || !b->second->ok) continue;
       add_pair(a->second->metrics, b->second->metrics, &sr);
+      if (a->second->metrics.at("contacts") == 0 && b->second->metrics.at("contacts") == 0)
+        add_pair(a->second->metrics, b->second->metrics, &free);
     }
     if (sr.pairs == 0) continue;
     finish_scene(&sr);
     s.scenes.push_back(sr);
+    if (free.pairs == 0) continue;
+    finish_scene(&free);
+    s.scenes_contact_free.push_back(free);
   }
   s.stats = paired_stats(s.scenes);
+  s.stats_contact_free = paired_stats(s.scenes_contact_free);
   return s;
 }
 
@@ -253,6 +260,14 @@ json::Json summary_json(const EvalSummary& s) {
                            {"ties", st.ties},
                            {"losses", st.losses},
                            {"win_rate", number_or_null(st.win_rate)}});
+  j["paired_contact_free"] = json::Json::array();
+  for (const EvalPairedStat& st : s.stats_contact_free)
+    j["paired_contact_free"].push_back({{"metric", st.metric.key},
+                                        {"scenes", st.scenes},
+                                        {"mean_ours", number_or_null(st.mean_ours)},
+                                        {"mean_orbit", number_or_null(st.mean_orbit)},
+                                        {"mean_diff", number_or_null(st.mean_diff)},
+                                        {"ci95", {number_or_null(st.ci_low), number_or_null(st.ci_high)}}});
   j["scenes"] = json::Json::array();
   for (const EvalSceneResult& sr : s.scenes)
     j["scenes"].push_back({{"scene", sr.scene}, {"pairs", sr.pairs}, {"ours", sr.ours}, {"orbit", sr.orbit}, {"diff", sr.diff}});
@@ -299,6 +314,20 @@ std::string summary_markdown(const EvalSummary& s, const std::string& command, c
       os << "\n";
     }
     if (!figure.empty()) os << "\n![per-scene paired differences](" << figure << ")\n";
+    // Path and motion time again over the pairs where both methods drove every plan to its end.
+    std::vector<EvalPairedStat> whole_jobs;
+    for (const EvalPairedStat& st : s.stats_contact_free)
+      if (st.metric.key == "chassis_path_length_m" || st.metric.key == "motion_time_s" ||
+          st.metric.key == "mean_size_iou")
+        whole_jobs.push_back(st);
+    if (!whole_jobs.empty() && whole_jobs[0].scenes > 0) {
+      os << "\n## Pairs without a contact\n\nA plan the robot stops at a contact takes less path and time than "
+            "one driven to its end. Over the scenes' pairs where neither run stopped a plan at a contact ("
+         << whole_jobs[0].scenes << " of " << s.scenes.size() << " scenes):\n\n"
+         << "| metric | better | ours | orbiting | ours - orbiting [95 % CI] | win rate (W/T/L) |\n"
+         << "|---|---|---|---|---|---|\n";
+      stats_rows(whole_jobs, os);
+    }
   } else {
     os << "| metric |";
     for (const auto& [method, n] : s.ok_runs) os << " " << method << " (" << n << " runs) |";

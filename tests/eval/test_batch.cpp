@@ -162,6 +162,39 @@ TEST(EvalBatch, SummaryPairsPerSceneAndMatchesTheDefinition) {
   EXPECT_NE(quick.find("**Fidelity: quick.**"), std::string::npos);
 }
 
+TEST(EvalBatch, PairsWithoutAContactAreSummarisedApart) {
+  // Scene a: seed 1 without contacts (diff 2), seed 2 with an orbit contact (left out); scene b:
+  // an opo contact (left out whole); scene c: no contacts (diff -1).
+  auto jobs = make_jobs({{"a", {1, 2}}, {"b", {}}, {"c", {}}}, {1}, {"opo", "orbit"});
+  ASSERT_TRUE(jobs.is_ok());
+  auto run = [](const std::string& scene, std::uint64_t seed, const std::string& method, double v, double contacts) {
+    EvalRunRecord r = ok_run(scene, seed, method, v);
+    r.metrics["contacts"] = contacts;
+    return r;
+  };
+  const EvalSummary s = summarize_batch(
+      *jobs,
+      {run("a", 1, "opo", 12, 0), run("a", 1, "orbit", 10, 0), run("a", 2, "opo", 9, 0), run("a", 2, "orbit", 1, 2),
+       run("b", 1, "opo", 3, 1), run("b", 1, "orbit", 5, 0), run("c", 1, "opo", 4, 0), run("c", 1, "orbit", 5, 0)},
+      "full");
+  ASSERT_EQ(s.scenes.size(), 3u);
+  ASSERT_EQ(s.scenes_contact_free.size(), 2u);
+  EXPECT_EQ(s.scenes_contact_free[0].scene, "a");
+  EXPECT_EQ(s.scenes_contact_free[0].pairs, 1);
+  EXPECT_EQ(s.scenes_contact_free[1].scene, "c");
+  for (const EvalPairedStat& st : s.stats_contact_free) {
+    if (st.metric.key != "motion_time_s") continue;
+    EXPECT_EQ(st.scenes, 2);
+    EXPECT_NEAR(st.mean_diff, 0.5, kTightTol);  // (2 + -1) / 2
+    EXPECT_NEAR(st.mean_ours, 8.0, kTightTol);
+    EXPECT_NEAR(st.mean_orbit, 7.5, kTightTol);
+  }
+  const std::string md = summary_markdown(s, "x", "");
+  EXPECT_NE(md.find("## Pairs without a contact"), std::string::npos) << md;
+  EXPECT_NE(md.find("(2 of 3 scenes)"), std::string::npos) << md;
+  EXPECT_EQ(summary_json(s)["paired_contact_free"].size(), eval_metrics().size());
+}
+
 TEST(EvalBatch, TiesCountHalfAndLoneScenesHaveNoInterval) {
   auto jobs = make_jobs({{"a", {}}}, {1}, {"opo", "orbit"});
   ASSERT_TRUE(jobs.is_ok());

@@ -67,6 +67,11 @@ struct EvalSummary {
   std::vector<std::string> missing;        // jobs of the batch without a record
   std::vector<EvalPairedStat> stats;       // empty unless both methods ran
   std::vector<EvalSceneResult> scenes;     // scenes with pairs, in job order
+  // The same over the pairs where neither run stopped a plan at a contact: both methods drove
+  // every plan to its end, so path and motion time compare whole jobs (a plan that ends at a
+  // contact takes less time). Empty unless both methods ran.
+  std::vector<EvalPairedStat> stats_contact_free;
+  std::vector<EvalSceneResult> scenes_contact_free;
   std::map<std::string, std::map<std::string, double>> method_means;  // method -> key -> mean over its ok runs
   std::map<std::string, int> ok_runs;      // method -> ok runs
   // method -> fallback cause -> frames, summed over the method's ok runs (issue: why tracking
