@@ -25,5 +25,9 @@ slam:
     manhattan_sigma_rad: 0.005
     manhattan_walls_only: true
     manhattan_process_sigma_rad: 4e-4
+    # A wall's points do not err independently (the depth noise and the mesh's faces are
+    # correlated along the wall): its measurement counts as 1/16 of its points, for the yaw and
+    # the walls' offsets alike (docs/tracking.md).
+    manhattan_info_inflation: 16
     wall_position: true
     wall_position_process_floor_m: 1e-3   # per frame: the odometry's 2 % of a step of up to 5 cm
