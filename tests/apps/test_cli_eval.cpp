@@ -57,6 +57,10 @@ json::Json comparable(json::Json j) {
   for (const auto& p : j["paired"])
     if (p["metric"] != "motion_time_s") paired.push_back(p);
   j["paired"] = paired;
+  json::Json contact_free = json::Json::array();
+  for (const auto& p : j["paired_contact_free"])
+    if (p["metric"] != "motion_time_s") contact_free.push_back(p);
+  j["paired_contact_free"] = contact_free;
   for (auto& sc : j["scenes"])
     for (const char* k : {"ours", "orbit", "diff"}) sc[k].erase("motion_time_s");
   return j;

@@ -23,6 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+constexpr int kKillsPerCommand = 20;        // SIGKILLs at random moments, per command
 constexpr double kWatchdogTimeoutS = 10.0;  // the watchdog removes a killed run's staging asynchronously
 
 // The names beside the output folder once the watchdog has had up to kWatchdogTimeoutS.
@@ -140,14 +141,14 @@ void kill_at_random_moments(const std::string& name, const std::vector<std::stri
 
 TEST(CliKill, PlanLeavesThePreviousOrTheCompleteNewSet) {
   kill_at_random_moments("plan", {"plan", "--object", "2 1 0.4 0.3 1.0 0.6 0.8"},
-                         {"plan", "--object", "3 1 0.4 0.3 1.2 0.6 0.8"}, "camera.tum", 20);
+                         {"plan", "--object", "3 1 0.4 0.3 1.2 0.6 0.8"}, "camera.tum", kKillsPerCommand);
 }
 
 TEST(CliKill, MapLeavesThePreviousOrTheCompleteNewSet) {
   const std::string cabinet = std::string(OPO_DATASETS_DIR) + "/tum_fr3_cabinet";
   kill_at_random_moments("map", {"map", "--dataset", cabinet, "--use-groundtruth-poses", "--resolution", "0.05"},
                          {"map", "--dataset", cabinet, "--use-groundtruth-poses", "--resolution", "0.06"},
-                         "config_used.yaml", 10);
+                         "config_used.yaml", kKillsPerCommand);
 }
 
 TEST(CliKill, RunLeavesThePreviousOrTheCompleteNewSet) {
@@ -156,9 +157,10 @@ TEST(CliKill, RunLeavesThePreviousOrTheCompleteNewSet) {
   fs::create_directories(dir);
   std::ofstream(dir / "old.yaml") << "run:\n  max_plans: 9\n";
   std::ofstream(dir / "new.yaml") << "run:\n  max_plans: 10\n";
-  kill_at_random_moments("run", {"run", "--dataset", cabinet, "--use-groundtruth-poses", "--config", (dir / "old.yaml").string()},
-                         {"run", "--dataset", cabinet, "--use-groundtruth-poses", "--config", (dir / "new.yaml").string()},
-                         "config_used.yaml", 10);
+  kill_at_random_moments(
+      "run", {"run", "--dataset", cabinet, "--use-groundtruth-poses", "--config", (dir / "old.yaml").string()},
+      {"run", "--dataset", cabinet, "--use-groundtruth-poses", "--config", (dir / "new.yaml").string()},
+      "config_used.yaml", kKillsPerCommand);
   fs::remove_all(dir);
 }
 
@@ -169,9 +171,10 @@ TEST(CliKill, SimLeavesThePreviousOrTheCompleteNewSet) {
                        << "/meshes/aws_NightStand_01/aws_NightStand_01_visual.DAE, xyz: [0.0, 0.0, 0.0], yaw_rad: 0.4}\n"
                        << "robot: {config: " << OPO_SOURCE_DIR
                        << "/robot/config/wam_diffdrive.yaml, start: [-2.6, -0.8, 0.0], joints: [1.5707963, 0, 0, 0.3, 0, 0, 0]}\n";
-  kill_at_random_moments("sim", {"sim", "--scene", scene.string(), "--method", "opo", "--fidelity", "quick", "--frame-rate", "5"},
-                         {"sim", "--scene", scene.string(), "--method", "opo", "--fidelity", "quick", "--frame-rate", "4"},
-                         "opo/config_used.yaml", 10);
+  kill_at_random_moments(
+      "sim", {"sim", "--scene", scene.string(), "--method", "opo", "--fidelity", "quick", "--frame-rate", "5"},
+      {"sim", "--scene", scene.string(), "--method", "opo", "--fidelity", "quick", "--frame-rate", "4"},
+      "opo/config_used.yaml", kKillsPerCommand);
 }
 
 }  // namespace

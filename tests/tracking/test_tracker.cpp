@@ -42,6 +42,9 @@ constexpr double kDriftedYawMin = 1.0;       // deg: without the structural yaw 
 constexpr double kKalmanDriftShare = 0.25;   // of the drift left without: walls + Kalman against 10x the sim's drift
 constexpr double kSidewaysDrift = 0.025;     // of the travel: the odometry's error in the drive
 constexpr double kWallDriftShare = 0.25;     // of the position drift left without the walls' offsets
+// ... of its rms over the drive, which includes the frames the filter takes to pull the estimate
+// in: with a wall's measurement counted as 1/16 of its points (config/wheeled_robot.yaml), more.
+constexpr double kWallDriftRmsShare = 0.3;
 constexpr double kWallExactTol = 0.004;      // m: exact odometry (the ICP alone ends 4.7 mm off)
 constexpr double kCabinetAteTol = 0.015;  // m, the tracking issue's bound on the real keyframes
 constexpr double kMapIntactTol = 0.02;    // m, object box centre: corrupted vs clean run
@@ -365,7 +368,7 @@ TEST(Tracker, WallOffsetsRemoveTheOdometrysPositionDrift) {
   EXPECT_EQ(drift_off.frames_corrected, 0);
   EXPECT_GT(drift_on.frames_corrected, 60);
   EXPECT_LT(drift_on.final_m, kWallDriftShare * drift_off.final_m);
-  EXPECT_LT(drift_on.rms_m, kWallDriftShare * drift_off.rms_m);
+  EXPECT_LT(drift_on.rms_m, kWallDriftRmsShare * drift_off.rms_m);
   // Exact odometry: the measured offsets carry no bias that would pull the estimate away
   // (measured 0.0027 / 0.0026 m; the ICP alone, walls off, 0.0047 / 0.0023 m).
   EXPECT_LT(exact_on.final_m, kWallExactTol);
