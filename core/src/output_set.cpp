@@ -73,8 +73,9 @@ bool spawn_watchdog(const std::string& staging, const std::string& dir, const st
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = -1;
-  char* empty_env[] = {nullptr};
-  const int rc = ::posix_spawn(&pid, "/bin/sh", &actions, &attr, argv.data(), empty_env);
+  char path[] = "PATH=/usr/bin:/bin";  // rm, mv and rmdir, whatever the run's environment
+  char* env[] = {path, nullptr};
+  const int rc = ::posix_spawn(&pid, "/bin/sh", &actions, &attr, argv.data(), env);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   ::close(fds[0]);
