@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -55,7 +56,23 @@ Status write_label_png(const PointCloud& c, const std::vector<std::uint32_t>& la
   return write_file_atomic(path, std::string(buf.begin(), buf.end()));
 }
 
+// An output file's folder must exist and be writable (checked before any work).
+Status check_output_file(const std::string& flag, const std::string& path) {
+  if (path.empty()) return Status::ok();
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    return Status::invalid_argument(flag + " '" + path + "': the folder '" + dir.string() + "' does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    return Status::io_error(flag + " '" + path + "': the folder '" + dir.string() + "' is not writable");
+  return Status::ok();
+}
+
 int run_segment(const SegmentOptions& o, std::ostream& out, std::ostream& err) {
+  for (const auto& [flag, path] :
+       {std::pair<std::string, std::string>{"--out", o.out}, {"--png", o.png}, {"--truth-png", o.truth_png}})
+    if (Status s = check_output_file(flag, path); !s) return report_error(err, "segment", s);
   SegmentationConfig cfg;
   if (!o.config.empty()) {
     auto c = load_segmentation_config(o.config);

@@ -8,12 +8,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "opo/core/io.h"
+#include "opo/core/stderr_capture.h"
 #include "opo/perception/cloud.h"
 
 namespace opo {
@@ -29,6 +31,62 @@ int field_index(const pcl::PCLPointCloud2& blob, const std::string& name) {
 // to allocate.
 constexpr std::uint64_t kMaxPcdPoints = 50'000'000;
 constexpr std::size_t kMaxPcdFields = 64;
+
+// The size an LZF stream (liblzf's format, PCL's binary_compressed) unpacks to, walked without
+// unpacking it: a control byte below 32 is a run of ctrl + 1 literal bytes; above, a reference
+// of (ctrl >> 5) + 2 bytes (+ a length byte when ctrl >> 5 is 7) back into what came out before,
+// at an offset from ctrl's low 5 bits and the next byte. Empty for a malformed stream (a run past
+// its end, a reference before the output's start) or one that unpacks to more than `cap`.
+std::optional<std::uint64_t> lzf_unpacked_size(std::istream& in, std::uint64_t compressed, std::uint64_t cap) {
+  std::vector<char> buf(1 << 16);
+  std::size_t have = 0, at = 0;
+  std::uint64_t left = compressed, out = 0;
+  auto next = [&](std::uint8_t* b) {  // one byte of the stream
+    if (at == have) {
+      if (left == 0) return false;
+      have = static_cast<std::size_t>(std::min<std::uint64_t>(left, buf.size()));
+      if (!in.read(buf.data(), static_cast<std::streamsize>(have))) return false;
+      left -= have;
+      at = 0;
+    }
+    *b = static_cast<std::uint8_t>(buf[at++]);
+    return true;
+  };
+  auto skip = [&](std::uint64_t n) {  // literal bytes
+    while (n > 0) {
+      if (at == have) {
+        std::uint8_t b;
+        if (!next(&b)) return false;
+        --n;
+        continue;
+      }
+      const std::uint64_t k = std::min<std::uint64_t>(n, have - at);
+      at += static_cast<std::size_t>(k);
+      n -= k;
+    }
+    return true;
+  };
+  std::uint8_t ctrl;
+  while (next(&ctrl)) {
+    if (ctrl < 32) {
+      if (!skip(ctrl + 1u)) return std::nullopt;
+      out += ctrl + 1u;
+    } else {
+      std::uint64_t len = ctrl >> 5;
+      std::uint8_t b;
+      if (len == 7) {
+        if (!next(&b)) return std::nullopt;
+        len += b;
+      }
+      if (!next(&b)) return std::nullopt;
+      const std::uint64_t back = ((ctrl & 0x1fu) << 8) + b + 1u;
+      if (back > out) return std::nullopt;
+      out += len + 2;
+    }
+    if (out > cap) return std::nullopt;
+  }
+  return out;
+}
 
 // PCL's reader trusts the header (it allocates what WIDTH x HEIGHT or a compressed block's
 // stated size ask for, and reads non-numbers in ASCII data as 0): the header is parsed and
@@ -132,6 +190,11 @@ Status check_pcd(const std::string& path) {
     if (sizes_le[1] != data_bytes)
       return fail(0, "the compressed block unpacks to " + std::to_string(sizes_le[1]) + " bytes, the header's points need " +
                          std::to_string(data_bytes));
+    // The block itself, walked before PCL allocates the unpacked size for it.
+    const std::optional<std::uint64_t> unpacked = lzf_unpacked_size(in, sizes_le[0], data_bytes);
+    if (!unpacked || *unpacked != data_bytes)
+      return fail(0, "the compressed block's " + std::to_string(sizes_le[0]) + " bytes are not an LZF stream of the " +
+                         std::to_string(data_bytes) + " bytes its sizes claim");
   }
   if (data == "ascii") {
     in.clear();
@@ -161,7 +224,12 @@ Result<pcl::PCLPointCloud2> read_blob(const std::string& path) {
   if (Status s = check_pcd(path); !s) return s;
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
-  if (reader.read(path, blob) < 0) return Status::parse_error("cloud '" + path + "' is not a readable PCD file");
+  StderrCapture chatter;  // PCL says what is wrong on stderr; it goes into the message
+  const int rc = reader.read(path, blob);
+  const std::string said = chatter.text();
+  if (rc < 0)
+    return Status::parse_error("cloud '" + path + "' is not a readable PCD file" +
+                               (said.empty() ? "" : " (PCL: " + said + ")"));
   if (blob.width * blob.height == 0 || blob.data.size() < std::size_t(blob.width) * blob.height * blob.point_step) {
     return Status::parse_error("cloud '" + path + "' is not a readable PCD file (no points or truncated data)");
   }
@@ -265,9 +333,12 @@ Status write_pcd_with_labels(const std::string& input_path, const std::vector<st
   if (!pcl::concatenateFields(base, lab, out)) return Status::internal("could not append the label field");
   const std::string tmp = output_path + ".tmp.pcd";
   pcl::PCDWriter writer;
-  if (writer.writeBinaryCompressed(tmp, out) < 0) {
+  StderrCapture chatter;  // PCL says what went wrong on stderr; it goes into the message
+  const int rc = writer.writeBinaryCompressed(tmp, out);
+  const std::string said = chatter.text();
+  if (rc < 0) {
     std::filesystem::remove(tmp);
-    return Status::io_error("cannot write '" + output_path + "'");
+    return Status::io_error("cannot write '" + output_path + "'" + (said.empty() ? "" : " (PCL: " + said + ")"));
   }
   return commit_temp_file(tmp, output_path);
 }

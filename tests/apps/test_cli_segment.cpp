@@ -71,10 +71,13 @@ TEST(CliSegment, BadInputs) {
   std::ostringstream o3, e3;
   const fs::path cloud = fs::path(OPO_DATASETS_DIR) / "mosd" / "test1.pcd";
   ASSERT_TRUE(fs::exists(cloud)) << cloud;
-  EXPECT_EQ(apps::run_cli({"segment", "--cloud", cloud.string(), "--out", out.string(), "--png", "/nonexistent/labels.png"},
-                          o3, e3),
-            1);
-  EXPECT_NE(e3.str().find("/nonexistent/labels.png"), std::string::npos) << e3.str();
+  EXPECT_EQ(
+      apps::run_cli({"segment", "--cloud", cloud.string(), "--out", out.string(), "--png", "/nonexistent/labels.png"},
+                    o3, e3),
+      2);  // a folder that does not exist: refused before any work
+  EXPECT_NE(e3.str().find("--png '/nonexistent/labels.png': the folder '/nonexistent' does not exist"),
+            std::string::npos)
+      << e3.str();
   EXPECT_FALSE(fs::exists(out));
   for (const auto& f : fs::directory_iterator(out.parent_path()))
     EXPECT_EQ(f.path().filename().string().rfind("never.pcd", 0), std::string::npos) << f.path();
@@ -114,23 +117,39 @@ INSTANTIATE_TEST_SUITE_P(
     All, CliSegmentBadPcd,
     ::testing::Values(
         BadPcd{"lying_compressed", lying_compressed(), "unpacks to 2000000000 bytes, the header's points need 24"},
+        // Sizes that agree with the header and the file, over 16 bytes that are no LZF stream of
+        // the 24 claimed (a back reference before the start): refused before PCL unpacks it.
+        BadPcd{"compressed_not_lzf",
+               kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" +
+                   std::string("\x10\x00\x00\x00\x18\x00\x00\x00", 8) + std::string(16, '\xff'),
+               "the compressed block's 16 bytes are not an LZF stream of the 24 bytes its sizes claim"},
         BadPcd{"compressed_past_end",
-               kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" + std::string("\xff\xff\x00\x00\x18\x00\x00\x00", 8),
+               kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" +
+                   std::string("\xff\xff\x00\x00\x18\x00\x00\x00", 8),
                "the compressed block claims 65535 bytes"},
         BadPcd{"truncated_binary", kHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA binary\n" + std::string(20, '\0'),
                "need 36 bytes of data, the file has 20"},
-        BadPcd{"points_disagree", kHeader + "WIDTH 3\nHEIGHT 2\nPOINTS 5\nDATA ascii\n1 2 3\n", "and POINTS (5) disagree"},
-        BadPcd{"huge_width", kHeader + "WIDTH 99999999999\nHEIGHT 1\nDATA ascii\n1 2 3\n", ":6 is not a readable PCD file: WIDTH must be one count up to 50000000"},
+        BadPcd{"points_disagree", kHeader + "WIDTH 3\nHEIGHT 2\nPOINTS 5\nDATA ascii\n1 2 3\n",
+               "and POINTS (5) disagree"},
+        BadPcd{"huge_width", kHeader + "WIDTH 99999999999\nHEIGHT 1\nDATA ascii\n1 2 3\n",
+               ":6 is not a readable PCD file: WIDTH must be one count up to 50000000"},
         BadPcd{"zero_points", kHeader + "WIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n", "are 0 or over"},
         BadPcd{"fields_sizes", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
                "3 FIELDS but 2 SIZE, 3 TYPE and 3 COUNT values"},
-        BadPcd{"bad_size", "FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":2 is not a readable PCD file: SIZE value '3'"},
-        BadPcd{"bad_type", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":3 is not a readable PCD file: TYPE value 'Q'"},
-        BadPcd{"ascii_word", kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 five 6\n", ":11 is not a readable PCD file: 'five' is not a number"},
-        BadPcd{"ascii_short_row", kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n", "2 values where each point has 3"},
-        BadPcd{"ascii_missing_rows", kHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n", "the header says 3 points, the data has 1"},
-        BadPcd{"unknown_line", kHeader + "COLOUR red\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n", ":6 is not a readable PCD file: unknown header line 'COLOUR'"},
-        BadPcd{"bad_data", kHeader + "WIDTH 1\nPOINTS 1\nDATA zipped\n", "DATA must be ascii, binary or binary_compressed"}),
+        BadPcd{"bad_size", "FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+               ":2 is not a readable PCD file: SIZE value '3'"},
+        BadPcd{"bad_type", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+               ":3 is not a readable PCD file: TYPE value 'Q'"},
+        BadPcd{"ascii_word", kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 five 6\n",
+               ":11 is not a readable PCD file: 'five' is not a number"},
+        BadPcd{"ascii_short_row", kHeader + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n",
+               "2 values where each point has 3"},
+        BadPcd{"ascii_missing_rows", kHeader + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n",
+               "the header says 3 points, the data has 1"},
+        BadPcd{"unknown_line", kHeader + "COLOUR red\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+               ":6 is not a readable PCD file: unknown header line 'COLOUR'"},
+        BadPcd{"bad_data", kHeader + "WIDTH 1\nPOINTS 1\nDATA zipped\n",
+               "DATA must be ascii, binary or binary_compressed"}),
     [](const auto& p) { return p.param.name; });
 
 }  // namespace
