@@ -52,24 +52,12 @@ std::optional<std::uint64_t> lzf_unpacked_size(std::istream& in, std::uint64_t c
     *b = static_cast<std::uint8_t>(buf[at++]);
     return true;
   };
-  auto skip = [&](std::uint64_t n) {  // literal bytes
-    while (n > 0) {
-      if (at == have) {
-        std::uint8_t b;
-        if (!next(&b)) return false;
-        --n;
-        continue;
-      }
-      const std::uint64_t k = std::min<std::uint64_t>(n, have - at);
-      at += static_cast<std::size_t>(k);
-      n -= k;
-    }
-    return true;
-  };
   std::uint8_t ctrl;
   while (next(&ctrl)) {
-    if (ctrl < 32) {
-      if (!skip(ctrl + 1u)) return std::nullopt;
+    if (ctrl < 32) {  // at most 32 literal bytes
+      std::uint8_t b;
+      for (unsigned k = 0; k <= ctrl; ++k)
+        if (!next(&b)) return std::nullopt;
       out += ctrl + 1u;
     } else {
       std::uint64_t len = ctrl >> 5;
