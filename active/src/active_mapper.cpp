@@ -24,6 +24,7 @@ void visit_fields(C& c, V& v) {
   v("obstacle_min_height_m", c.obstacle_min_height_m, config::non_negative());
   v("obstacle_voxel_m", c.obstacle_voxel_m, config::in(0.01, 1.0));
   v("workspace_margin_m", c.workspace_margin_m, config::non_negative());
+  v("contact_patch_radius_m", c.contact_patch_radius_m, config::in(0.0, 5.0));
   v("cluster_min_observations", c.cluster_min_observations, config::non_negative());
   v("min_observations_for_target", c.min_observations_for_target, config::at_least(1));
   v("replan", c.replan);
@@ -38,6 +39,22 @@ Trajectory trajectory_from_configs(const std::vector<RobotConfig>& configs) {
   Trajectory t;
   for (const RobotConfig& c : configs) t.states.push_back(make_state(c, RobotConfig::Zero()));
   return t;
+}
+
+// Points on a disc of radius `radius` across `normal` at `point`, half a voxel behind it (inside
+// the obstacle), every half voxel: the voxels a contact there tells the map about.
+std::vector<Eigen::Vector3d> contact_patch(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double radius,
+                                           double voxel) {
+  const Eigen::Vector3d n = normal.normalized();
+  const Eigen::Vector3d a = n.unitOrthogonal(), b = n.cross(a);
+  const Eigen::Vector3d c = point - 0.5 * voxel * n;
+  const double step = 0.5 * voxel;
+  const int k = static_cast<int>(std::floor(radius / step));
+  std::vector<Eigen::Vector3d> out;
+  for (int i = -k; i <= k; ++i)
+    for (int j = -k; j <= k; ++j)
+      if (std::hypot(i * step, j * step) <= radius) out.push_back(c + i * step * a + j * step * b);
+  return out;
 }
 
 // The robot's clearance from the map's occupied space at `c`: the least sphere distance minus
@@ -199,6 +216,16 @@ Result<bool> ActiveMapper::observe_next(int round) {
       rec.contact = done->contact;
       rec.status = "contact: " + done->contact;
       say("  the robot stopped: " + done->contact + " after " + std::to_string(done->execution_time_s) + " s");
+      if (done->contact_point && done->contact_normal && cfg_.contact_patch_radius_m > 0) {
+        const std::vector<Eigen::Vector3d> patch = contact_patch(*done->contact_point, *done->contact_normal,
+                                                                 cfg_.contact_patch_radius_m, cfg_.obstacle_voxel_m);
+        slam_.shared_octomap()->mark_occupied(patch);
+        const Eigen::Vector3d& cp = *done->contact_point;
+        std::ostringstream ms;
+        ms << "  the contact is mapped: a " << cfg_.contact_patch_radius_m << " m disc at (" << cp.x() << ", " << cp.y()
+           << ", " << cp.z() << ")";
+        say(ms.str());
+      }
       if (done->contact_config) {
         std::ostringstream cs;
         cs << "  clearance there in the plan's map "

@@ -184,6 +184,13 @@ void OccupancyMap::insert(const PointCloud& cloud, const Eigen::Isometry3d& T_wc
   impl_->dirty = true;
 }
 
+void OccupancyMap::mark_occupied(const std::vector<Eigen::Vector3d>& points_world) {
+  octomap::OcTree& tree = impl_->tree;
+  for (const Eigen::Vector3d& p : points_world)
+    if (p.allFinite()) tree.setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), tree.getClampingThresMaxLog(), /*lazy_eval=*/true);
+  impl_->dirty = true;
+}
+
 std::size_t OccupancyMap::num_leaves() const { return impl_->updated().getNumLeafNodes(); }
 
 std::size_t OccupancyMap::num_occupied() const {

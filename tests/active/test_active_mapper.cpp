@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "opo/core/geometry.h"
 #include "opo/robot/robot_model.h"
@@ -61,6 +62,13 @@ class FakeRobot : public Robot {
         out.stopped = true;
         break;
       }
+      if (contact && executions.size() == contact->execution && out.frames == contact->after_frames) {
+        out.contact = "the arm into the wall";
+        out.contact_config = q;
+        out.contact_point = contact->point;
+        out.contact_normal = contact->normal;
+        break;
+      }
     }
     out.execution_time_s = 0.1 * out.frames;
     ends.push_back(current_.head<3>());
@@ -73,6 +81,12 @@ class FakeRobot : public Robot {
   std::vector<std::vector<RobotConfig>> executed_configs;  // per execution, what the robot did
   double yaw_offset_rad = 0.0;        // added to every executed yaw after the look-around
   std::vector<Box> appearing;         // boxes that stand in the world from the second execution on
+  struct Contact {
+    std::size_t execution;  // 1-based: the look-around is 1
+    int after_frames;
+    Eigen::Vector3d point, normal;
+  };
+  std::optional<Contact> contact;  // reported by that execution after that many frames
 
  private:
   static constexpr std::size_t kStride = 3;
@@ -302,6 +316,70 @@ TEST(ActiveMapper, WithNoReplansLeftAPlanStopsShortOfWhatItNewlyMapped) {
   for (const RobotConfig& q : robot.executed_configs[1]) executed = std::max(executed, deepest(q));
   EXPECT_GT(planned, 0.0);
   EXPECT_LT(executed, 0.0);
+}
+
+// A contact the robot reports (a wall behind the arm that the camera never saw) is mapped: its
+// patch is occupied in the OctoMap, and the next target's plan keeps every sphere out of it
+// where, without the contact, it passes through.
+TEST(ActiveMapper, AContactIsMappedAndTheNextPlanKeepsClearOfIt) {
+  auto model = load_robot_yaml(std::string(OPO_SOURCE_DIR) + "/robot/config/wam_diffdrive.yaml");
+  ASSERT_TRUE(model.is_ok()) << model.status().message();
+  const std::vector<Box> boxes = {{{1.7, -0.3, 0.0}, {2.3, 0.3, 0.8}, "near_box"},
+                                  {{-3.8, -0.3, 0.0}, {-3.2, 0.3, 0.8}, "far_box"}};
+  ActiveConfig cfg;
+  cfg.look_around_states = 37;
+  const PlannerConfig planner = quick_planner();
+  const Kinematics kin(*model);
+  struct Outcome {
+    std::vector<Trajectory> executions;
+    std::vector<Eigen::Vector3d> occupied;
+  };
+  auto run = [&](std::optional<FakeRobot::Contact> contact, ObjectSlam* slam) {
+    FakeRobot robot(*model, boxes, look_start());
+    robot.contact = contact;
+    ActiveMapper mapper(robot, *slam, cfg, planner, test_workspace());
+    auto r = mapper.run();
+    EXPECT_TRUE(r.is_ok()) << r.status().message();
+    return robot.executions;
+  };
+  // Without a contact: the far box's plan (the third execution), and a chassis state of its loop.
+  ObjectSlam slam_free(given_poses());
+  const std::vector<Trajectory> free_run = run(std::nullopt, &slam_free);
+  ASSERT_EQ(free_run.size(), 3u);
+  const Trajectory& far_plan = free_run[2];
+  const Eigen::Vector2d far_centre(-3.5, 0.0);
+  const StateVector& mid = far_plan.states[far_plan.states.size() / 2];
+  const Eigen::Vector2d on_loop(mid[0], mid[1]);
+  // The felt wall: a vertical patch across the loop there, facing the box.
+  const Eigen::Vector2d in2 = (far_centre - on_loop).normalized();
+  const Eigen::Vector3d normal(in2.x(), in2.y(), 0.0);
+  constexpr double kContactHeightM = 0.6;
+  const Eigen::Vector3d point(on_loop.x(), on_loop.y(), kContactHeightM);
+  // The patch's voxels, as the mapper marks them, for the clearance checks.
+  auto patch_clearance = [&](const Trajectory& t) {
+    double worst = 1e9;
+    const double r = cfg.contact_patch_radius_m, step = 0.025;
+    const Eigen::Vector3d a = normal.unitOrthogonal(), b = normal.cross(a);
+    for (const StateVector& st : t.states) {
+      const KinematicState ks = kin.compute(state_config(st));
+      for (std::size_t k = 0; k < ks.sphere_centers_world.size(); ++k)
+        for (double i = -r; i <= r; i += step)
+          for (double j = -r; j <= r; j += step) {
+            if (std::hypot(i, j) > r) continue;
+            const Eigen::Vector3d p = point + i * a + j * b;
+            worst = std::min(worst, (ks.sphere_centers_world[k] - p).norm() - model->spheres[k].radius_m);
+          }
+    }
+    return worst;
+  };
+  ASSERT_LT(patch_clearance(far_plan), 0.0) << "the test needs the free run's plan through the patch";
+  // The contact, reported three frames into the near box's plan.
+  ObjectSlam slam(given_poses());
+  const std::vector<Trajectory> touched = run(FakeRobot::Contact{2, 3, point, normal}, &slam);
+  const Eigen::Vector3d inside = point - 0.025 * normal;
+  EXPECT_EQ(slam.octomap().query(inside), 1);
+  ASSERT_EQ(touched.size(), 3u);
+  EXPECT_GT(patch_clearance(touched[2]), 0.0);
 }
 
 }  // namespace

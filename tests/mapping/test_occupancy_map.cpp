@@ -144,6 +144,31 @@ TEST(OccupancyMap, NewlyOccupiedVoxelsAreTheSetDifference) {
 namespace opo {
 namespace {
 
+// A contact marks its voxels occupied without a ray: each queries occupied, counts among the
+// occupied centres and is reported as newly occupied; a depth ray through one later frees it.
+TEST(OccupancyMap, MarkedVoxelsAreOccupiedUntilARaySeesThrough) {
+  OccupancyMapConfig cfg;
+  OccupancyMap map(cfg);
+  map.track_changes();
+  const std::vector<Eigen::Vector3d> felt = {{1.0, 0.0, 0.5}, {1.0, 0.1, 0.5}, {1.0, 0.2, 0.5}};
+  map.mark_occupied(felt);
+  EXPECT_EQ(map.num_occupied(), felt.size());
+  for (const Eigen::Vector3d& p : felt) EXPECT_EQ(map.query(p), 1);
+  EXPECT_EQ(map.take_newly_occupied().size(), felt.size());
+  // Rays from the origin along +x, ending 1 m behind the first marked voxel: it is freed after
+  // enough misses (the tree's clamping bound takes several).
+  PointCloud c;
+  c.points = {{2.0f, 0.0f, 1.0f}};
+  c.width = 1;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0.0, 0.0, 0.0);
+  const Eigen::Vector3d through(1.0, 0.0, 0.5);
+  constexpr int kRays = 20;
+  for (int k = 0; k < kRays; ++k) map.insert(c, T);
+  EXPECT_EQ(map.query(through), 0);
+  EXPECT_EQ(map.query(felt[2]), 1);
+}
+
 // Two points in one voxel, one in another, one without colour; the camera at the origin.
 PointCloud coloured_points() {
   PointCloud c;

@@ -65,6 +65,15 @@ TEST(SimPhysics, TheChassisStopsAtTheWall) {
   EXPECT_LT(stopped.frames, free_run.frames);
   EXPECT_LT(stopped.exec.execution_time_s, free_run.exec.execution_time_s);
   EXPECT_NEAR(free_run.final_pose.y(), -3.2, 1e-9);  // without physics it drives through
+  // Where it touched: the footprint's edge on the wall, at most a frame's step into it, and the
+  // wall's normal into the room (the plan's frame is the truth's here).
+  ASSERT_TRUE(stopped.exec.contact_point && stopped.exec.contact_normal);
+  constexpr double kNormalTol = 1e-6;
+  EXPECT_LE(stopped.exec.contact_point->y(), -2.5 + 1e-6);
+  EXPECT_GT(stopped.exec.contact_point->y(), -2.5 - kFrameStepM);
+  EXPECT_NEAR(stopped.exec.contact_point->x(), sc->start.x(), 1e-6);
+  EXPECT_NEAR((*stopped.exec.contact_normal - Eigen::Vector3d::UnitY()).norm(), 0.0, kNormalTol);
+  EXPECT_FALSE(free_run.exec.contact_point);
   // With the bumper recovery it backs out along the way it came, by the back-off distance (to
   // within a frame's step), and the frames of the way back are rendered too.
   constexpr double kBackOffM = 0.3;

@@ -35,6 +35,10 @@ struct ActiveConfig {
   double obstacle_min_height_m = 0.15;
   double obstacle_voxel_m = 0.05;            // the planner's distance field
   double workspace_margin_m = 0.5;           // distance field beyond the workspace's sides
+  // A contact (Execution::contact_point) is mapped as occupied space: a disc of this radius
+  // across the contact's normal, so that later plans keep clear of what the robot touched where
+  // the camera never looked (a wall behind the arm). 0: contacts are not mapped.
+  double contact_patch_radius_m = 0.3;
   int cluster_min_observations = 2;          // objects shaping the clusters
   int min_observations_for_target = 3;       // a target has one object seen this often
   // Replanning (the optimised method; the orbiting baseline runs as planned, as in the paper).

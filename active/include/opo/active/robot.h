@@ -44,6 +44,10 @@ struct Execution {
   // Where it touched: the configuration at the last free frame before the contact, in the frame
   // the trajectory was planned in (the robot may have backed off since).
   std::optional<RobotConfig> contact_config;
+  // The point of the touching body nearest the obstacle and the obstacle's surface normal there
+  // (pointing out of the obstacle, toward the body), in the same frame; where the robot can
+  // tell (a bumper, the arm's joint torques; the simulator knows).
+  std::optional<Eigen::Vector3d> contact_point, contact_normal;
   // The frame handler asked to stop (FrameReply::kStop): the robot stopped at that frame's pose.
   bool stopped = false;
 };

@@ -35,6 +35,11 @@ class OccupancyMap {
   // Inserts a cloud given in the camera frame, with its sensor origin at T_world_camera.
   void insert(const PointCloud& cloud_camera, const Eigen::Isometry3d& T_world_camera);
 
+  // Marks the voxels holding these world points occupied, at the tree's upper clamping bound,
+  // without a ray: space the robot found occupied by touching it (a contact), where no depth
+  // ray ended. A later ray through such a voxel frees it as it frees any other.
+  void mark_occupied(const std::vector<Eigen::Vector3d>& points_world);
+
   std::size_t num_leaves() const;
   std::size_t num_occupied() const;
   std::vector<Eigen::Vector3d> occupied_centers() const;

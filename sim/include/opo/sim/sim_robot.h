@@ -67,6 +67,9 @@ struct SimTruthFrame {
 struct SimContact {
   double depth_m = -1e9;
   std::string what;  // "the wall", "the chassis into the bed", ...
+  // The deepest sphere's point nearest the obstacle, and the obstacle's outward normal there
+  // (the negative gradient of that sphere's clearance, by central differences); world frame.
+  Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
 };
 SimContact sim_contact(const Scene& scene, const MeshCollider& objects, const Kinematics& kin, const RobotConfig& config);
 
