@@ -187,7 +187,8 @@ void OccupancyMap::insert(const PointCloud& cloud, const Eigen::Isometry3d& T_wc
 void OccupancyMap::mark_occupied(const std::vector<Eigen::Vector3d>& points_world) {
   octomap::OcTree& tree = impl_->tree;
   for (const Eigen::Vector3d& p : points_world)
-    if (p.allFinite()) tree.setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), tree.getClampingThresMaxLog(), /*lazy_eval=*/true);
+    if (p.allFinite())
+      tree.setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), tree.getClampingThresMaxLog(), /*lazy_eval=*/true);
   impl_->dirty = true;
 }
 
