@@ -1,7 +1,6 @@
 #include "opo/sim/sim_robot.h"
 
 #include <chrono>
-#include <functional>
 
 #include "opo/core/config_fields.h"
 #include "opo/planning/plan_metrics.h"
@@ -89,11 +88,16 @@ Trajectory SimRobot::moved_to_truth(Trajectory traj, const Eigen::Vector3d& plan
   return traj;
 }
 
+Eigen::Vector3d SimRobot::planned_point(const Eigen::Vector3d& truth, const Eigen::Vector3d& planned_from) const {
+  const Eigen::Rotation2Dd R(planned_from.z() - truth_start_.z());
+  Eigen::Vector3d out = truth;
+  out.head<2>() = R * (truth.head<2>() - truth_start_.head<2>()) + planned_from.head<2>();
+  return out;
+}
+
 RobotConfig SimRobot::planned_config(RobotConfig truth, const Eigen::Vector3d& planned_from) const {
-  const Eigen::Vector3d start = truth_start_;
-  const double dyaw = planned_from.z() - start.z();
-  truth.head<2>() = Eigen::Rotation2Dd(dyaw) * (truth.head<2>() - start.head<2>()) + planned_from.head<2>();
-  truth[2] += dyaw;
+  truth.head<2>() = planned_point(Eigen::Vector3d(truth.x(), truth.y(), 0.0), planned_from).head<2>();
+  truth[2] += planned_from.z() - truth_start_.z();
   return truth;
 }
 
@@ -115,17 +119,17 @@ SimTruthFrame SimRobot::truth_of(const ExecutedFrame& ef, const SensorStats& sta
 
 SimContact sim_contact(const Scene& scene, const MeshCollider& objects, const Kinematics& kin, const RobotConfig& c) {
   SimContact worst;
-  // The deepest contact's clearance as a function of the sphere's centre (or the chassis
-  // disc's), for its normal.
-  std::function<double(const Eigen::Vector3d&)> clearance;
+  // The deepest contact's sphere (or the chassis disc's centre), for its normal: against the
+  // walls, or against the objects' meshes.
+  bool into_wall = false;
   double radius = 0.0;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   auto consider = [&](double depth, const char* body, const std::string& what, const Eigen::Vector3d& at, double r,
-                      std::function<double(const Eigen::Vector3d&)> f) {
+                      bool wall) {
     if (!(depth > worst.depth_m)) return;
     worst.depth_m = depth;
     worst.what = std::string(body) + " into " + what;
-    clearance = std::move(f);
+    into_wall = wall;
     radius = r;
     centre = at;
   };
@@ -134,31 +138,31 @@ SimContact sim_contact(const Scene& scene, const MeshCollider& objects, const Ki
     const double d = scene.distance_to_walls(p);
     return scene.in_room(p) ? d : -d;
   };
-  auto wall_clearance = [&](const Eigen::Vector3d& p) { return wall_distance(p.head<2>()); };
   const bool walls = scene.room_polygon.size() >= 3;
   const double r = scene.robot.chassis.footprint_radius_m;
   const Eigen::Vector2d p = c.head<2>();
   constexpr double kChassisContactHeightM = 0.1;  // the footprint disc's edge, near the floor
   if (walls)
     consider(r - wall_distance(p), "the chassis", "the wall", Eigen::Vector3d(p.x(), p.y(), kChassisContactHeightM), r,
-             wall_clearance);
+             true);
   const KinematicState ks = kin.compute(c);
   for (std::size_t i = 0; i < scene.robot.spheres.size(); ++i) {
     const AvoidanceSphere& sp = scene.robot.spheres[i];
     const Eigen::Vector3d& w = ks.sphere_centers_world[i];
     const char* body = sp.on_arm() ? "the arm" : "the chassis";
     if (walls && sp.on_arm() && w.z() - sp.radius_m < scene.wall_height_m)
-      consider(sp.radius_m - wall_distance(w.head<2>()), body, "the wall", w, sp.radius_m, wall_clearance);
-    if (const auto hit = objects.nearest(w, sp.radius_m)) {
-      const double reach = 2.0 * sp.radius_m;
+      consider(sp.radius_m - wall_distance(w.head<2>()), body, "the wall", w, sp.radius_m, true);
+    if (const auto hit = objects.nearest(w, sp.radius_m))
       consider(sp.radius_m - hit->distance_m, body, "the " + scene.objects[static_cast<std::size_t>(hit->object)].label,
-               w, sp.radius_m, [&objects, reach](const Eigen::Vector3d& q) {
-                 const auto h = objects.nearest(q, reach);
-                 return h ? h->distance_m : reach;
-               });
-    }
+               w, sp.radius_m, false);
   }
-  if (clearance && worst.depth_m > 0.0) {  // a contact: where, and which way out
+  if (worst.depth_m > 0.0) {  // a contact: where, and which way out
+    const double reach = 2.0 * radius;
+    auto clearance = [&](const Eigen::Vector3d& q) {
+      if (into_wall) return wall_distance(q.head<2>());
+      const auto h = objects.nearest(q, reach);
+      return h ? h->distance_m : reach;
+    };
     constexpr double kStepM = 0.01;
     Eigen::Vector3d g;
     for (int k = 0; k < 3; ++k) {
@@ -201,12 +205,9 @@ Result<Execution> SimRobot::execute(const Trajectory& trajectory, const Eigen::V
       if (c.depth_m <= allowed) continue;
       out.contact = c.what;
       out.contact_config = planned_config(k > 0 ? frames[k - 1].config_true : current_, planned_from);
-      const double dyaw = planned_from.z() - truth_start_.z();
-      const Eigen::Rotation2Dd to_plan(dyaw);
-      Eigen::Vector3d point = c.point, normal = c.normal;
-      point.head<2>() = to_plan * (c.point.head<2>() - truth_start_.head<2>()) + planned_from.head<2>();
-      normal.head<2>() = to_plan * c.normal.head<2>();
-      out.contact_point = point;
+      out.contact_point = planned_point(c.point, planned_from);
+      Eigen::Vector3d normal = c.normal;
+      normal.head<2>() = Eigen::Rotation2Dd(planned_from.z() - truth_start_.z()) * c.normal.head<2>();
       out.contact_normal = normal;
       next_frame_t_ = frames[k].t_s;
       frames.resize(k);

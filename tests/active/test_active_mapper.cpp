@@ -330,10 +330,6 @@ TEST(ActiveMapper, AContactIsMappedAndTheNextPlanKeepsClearOfIt) {
   cfg.look_around_states = 37;
   const PlannerConfig planner = quick_planner();
   const Kinematics kin(*model);
-  struct Outcome {
-    std::vector<Trajectory> executions;
-    std::vector<Eigen::Vector3d> occupied;
-  };
   auto run = [&](std::optional<FakeRobot::Contact> contact, ObjectSlam* slam) {
     FakeRobot robot(*model, boxes, look_start());
     robot.contact = contact;

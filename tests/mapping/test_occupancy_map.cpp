@@ -160,8 +160,7 @@ TEST(OccupancyMap, MarkedVoxelsAreOccupiedUntilARaySeesThrough) {
   PointCloud c;
   c.points = {{2.0f, 0.0f, 1.0f}};
   c.width = 1;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(0.0, 0.0, 0.0);
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d through(1.0, 0.0, 0.5);
   constexpr int kRays = 20;
   for (int k = 0; k < kRays; ++k) map.insert(c, T);

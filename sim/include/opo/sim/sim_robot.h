@@ -96,6 +96,8 @@ class SimRobot : public Robot {
   Trajectory moved_to_truth(Trajectory traj, const Eigen::Vector3d& planned_from) const;
   // The inverse: a true configuration of the current execution in the plan's frame.
   RobotConfig planned_config(RobotConfig truth, const Eigen::Vector3d& planned_from) const;
+  // A true world point in the plan's frame (the same move as planned_config's).
+  Eigen::Vector3d planned_point(const Eigen::Vector3d& truth, const Eigen::Vector3d& planned_from) const;
   SimTruthFrame truth_of(const ExecutedFrame& ef, const SensorStats& stats) const;
 
   const Scene& scene_;
