@@ -1036,38 +1036,90 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
                        " directions: the observation phase is an arc of ", std::abs(opo_arc.span) * 180 / kPi,
                        " degrees over the longest free sector, driven ", opo_arc.span > 0 ? "forward" : "backward"));
   }
-  if (opo_circle && cfg.observation_arc) {
-    const double needed = observation_span(*kin, box, *opo_circle, opo_arc.entry_phi, opo_arc.span,
-                                           cfg.coverage_incidence_deg * kPi / 180, cfg.coverage_slack_deg * kPi / 180,
-                                           cfg.arc_margin_deg * kPi / 180);
-    opo_arc.span = std::copysign(std::min(needed, std::abs(opo_arc.span)), opo_arc.span);
+  // The optimised method's observation arc and approach for an arc's entry: the arc cut to what
+  // covers the object (observation_span), the approach a path search from the start to the
+  // entry around the map's obstacles and the target (approach_path.h), and the initial guess.
+  struct OpoGuess {
+    ObservationArc arc;
+    bool approach_blocked = false;
+    double approach_length_m = 0.0;
+    int n_approach = 0;
+    Trajectory init;
+    int colliding_approach_states = 0;  // of the initial guess's approach, the start excluded
+  };
+  auto opo_guess = [&](ObservationArc arc) {
+    OpoGuess g;
+    if (cfg.observation_arc) {
+      const double needed =
+          observation_span(*kin, box, *opo_circle, arc.entry_phi, arc.span, cfg.coverage_incidence_deg * kPi / 180,
+                           cfg.coverage_slack_deg * kPi / 180, cfg.arc_margin_deg * kPi / 180);
+      arc.span = std::copysign(std::min(needed, std::abs(arc.span)), arc.span);
+    }
+    g.arc = arc;
+    std::vector<Eigen::Vector2d> approach;
+    if (req.start_pose) {
+      const Eigen::Vector3d entry = circle_pose(box, opo_circle->radius_at(arc.entry_phi), arc.entry_phi);
+      ApproachGridConfig grid;
+      grid.chassis_clearance_m = robot.chassis.footprint_radius_m + cfg.obstacle_safety_m;
+      // The loop keeps footprint + object safety from the box's faces; half the safety here, so
+      // the loop's own entry is not a blocked cell.
+      grid.object_clearance_m = robot.chassis.footprint_radius_m + 0.5 * cfg.object_safety_m;
+      const ApproachPath path =
+          plan_approach_path(req.start_pose->head<2>(), entry.head<2>(), box, req.map.get(), grid);
+      approach = path.points;
+      g.approach_blocked = path.crosses_blocked;
+      g.approach_length_m = path.length_m;
+    }
+    g.init = initial_trajectory(*kin, req, *opo_circle, arc, cfg.num_states, &g.n_approach,
+                                approach.empty() ? nullptr : &approach);
+    if (req.map)
+      for (int i = 1; i <= std::min(g.n_approach, g.init.size() - 1); ++i)
+        g.colliding_approach_states +=
+            !configuration_collision(*kin, kin->compute(state_config(g.init.states[i])), box, req.map.get()).empty();
+    return g;
+  };
+  OpoGuess guess;
+  if (opo_circle) {
+    guess = opo_guess(opo_arc);
+    // Where the approach's guess runs the robot into the map (typically the turn on the spot onto
+    // the loop next to an obstacle, the arm sweeping through it), the entry moves along the loop:
+    // into the free sector from its end, or either way round on a whole loop. The first entry
+    // whose approach is free is taken, else the one with the fewest colliding states.
+    const double step = 2 * kPi / kLoopSamples;
+    const int max_shift = static_cast<int>(std::floor(cfg.entry_shift_max_deg * kPi / 180 / step + 1e-9));
+    const bool whole_loop = free_sector.second >= kLoopSamples;
+    for (int k = 1; guess.colliding_approach_states > 0 && k <= max_shift; ++k) {
+      for (const int side : {1, -1}) {
+        if (!whole_loop && side < 0) continue;
+        ObservationArc shifted = opo_arc;
+        if (whole_loop) {
+          shifted.entry_phi += side * k * step;
+        } else {  // toward the sector's far end, shortening the arc by as much
+          if (std::abs(opo_arc.span) <= (k + kMinArcSamples) * step) continue;
+          shifted.entry_phi += std::copysign(k * step, opo_arc.span);
+          shifted.span -= std::copysign(k * step, opo_arc.span);
+        }
+        OpoGuess g = opo_guess(shifted);
+        if (g.colliding_approach_states < guess.colliding_approach_states) {
+          log::info(log::cat("the approach's guess collides in ", guess.colliding_approach_states,
+                             " states; the loop's entry moves ", side * k * step * 180 / kPi,
+                             " degrees: ", g.colliding_approach_states));
+          guess = std::move(g);
+        }
+        if (guess.colliding_approach_states == 0) break;
+      }
+    }
+    opo_arc = guess.arc;
     log::debug(log::cat("observation arc: ", opo_arc.span * 180 / kPi, " degrees from azimuth ",
                         opo_arc.entry_phi * 180 / kPi));
+    if (guess.approach_blocked)
+      log::info(log::cat("the approach path (", guess.approach_length_m,
+                         " m) crosses cells where the chassis does not clear the map"));
   }
-
-  // The optimised method's approach: a path search from the start to the observation phase's
-  // entry around the map's obstacles and the target (approach_path.h).
-  std::vector<Eigen::Vector2d> approach;
-  bool approach_blocked = false;
-  if (opo_circle && req.start_pose) {
-    const double phi = opo_arc.entry_phi;
-    const Eigen::Vector3d entry = circle_pose(box, opo_circle->radius_at(phi), phi);
-    ApproachGridConfig grid;
-    grid.chassis_clearance_m = robot.chassis.footprint_radius_m + cfg.obstacle_safety_m;
-    // The loop keeps footprint + object safety from the box's faces; half the safety here, so
-    // the loop's own entry is not a blocked cell.
-    grid.object_clearance_m = robot.chassis.footprint_radius_m + 0.5 * cfg.object_safety_m;
-    const ApproachPath path = plan_approach_path(req.start_pose->head<2>(), entry.head<2>(), box, req.map.get(), grid);
-    approach = path.points;
-    approach_blocked = path.crosses_blocked;
-    if (approach_blocked)
-      log::info(log::cat("the approach path (", path.length_m, " m) crosses cells where the chassis does not clear the map"));
-  }
-  int n_approach_orbit = 0, n_approach_opo = 0;
+  const bool approach_blocked = guess.approach_blocked;
+  int n_approach_orbit = 0, n_approach_opo = guess.n_approach;
   Trajectory init_orbit = initial_trajectory(*kin, req, *orbit_circle, orbit_arc, cfg.num_states, &n_approach_orbit);
-  Trajectory init_opo = opo_circle ? initial_trajectory(*kin, req, *opo_circle, opo_arc, cfg.num_states, &n_approach_opo,
-                                                        approach.empty() ? nullptr : &approach)
-                                   : init_orbit;
+  Trajectory init_opo = opo_circle ? guess.init : init_orbit;
   // Both are timed with the target's distance setting the camera's speed limit.
   init_opo.view_target = box;
   init_orbit.view_target = box;

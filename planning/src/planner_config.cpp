@@ -23,6 +23,7 @@ void visit_planner(C& c, V& v) {
   v("coverage_incidence_deg", c.coverage_incidence_deg, Range{0.0, 90.0, true, true});
   v("coverage_slack_deg", c.coverage_slack_deg, in(0.0, 90.0));
   v("arc_margin_deg", c.arc_margin_deg, in(0.0, 360.0));
+  v("entry_shift_max_deg", c.entry_shift_max_deg, in(0.0, 180.0));
   v.choice("completeness_mode", c.completeness_mode, {"aspect_fit", "hinge"});
   v("sigma_completeness_px", c.sigma_completeness_px, positive());
   v("hinge_fill_ratio", c.hinge_fill_ratio, Range{0.0, 1.0, true, false});

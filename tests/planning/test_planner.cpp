@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "opo/core/geometry.h"
 #include "opo/planning/plan_metrics.h"
@@ -471,6 +473,59 @@ TEST(Planner, AnEntryBehindTheRobotIsReachedBackward) {
 // Problem 43 of RandomProblems (a 5.2 x 2.6 m low object with the wall segment beside it): LM
 // and its repair rounds leave an arm sphere in the wall. The plan ends before the collision,
 // is incomplete and says where; what is left collides nowhere.
+// Two nightstands side by side, a gap narrower than the chassis between them (the pair of the
+// generated scene 18, its map as the simulator's run had it when it planned): the smaller one's
+// loop is an arc whose end lies beside the other. Entered there, the approach's turn on the spot
+// onto the loop sweeps the arm through the neighbour and the optimiser leaves it there, so the
+// plan is cut short before its observation phase. The entry moved into the arc gives a free
+// approach and a complete plan.
+TEST(Planner, AnEntryBesideAnObstacleMovesAlongTheLoop) {
+  auto kin = test::bundled_kinematics();
+  std::vector<Eigen::Vector3d> occupied;
+  {
+    std::ifstream in(std::string(OPO_SOURCE_DIR) + "/tests/planning/data/nightstand_pair_map.xyz");
+    ASSERT_TRUE(in.good());
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      Eigen::Vector3d p;
+      ASSERT_TRUE(static_cast<bool>(ls >> p.x() >> p.y() >> p.z())) << line;
+      occupied.push_back(p);
+    }
+  }
+  constexpr std::size_t kMapVoxels = 446;
+  ASSERT_EQ(occupied.size(), kMapVoxels);
+  GravityBox target;  // the cluster's box when it was planned for
+  target.center = {-0.5224, 5.0944, 0.3126};
+  target.extent = {0.6759, 0.4534, 0.6166};
+  target.yaw_rad = 0.6916;
+  PlanRequest req;
+  req.target = ObservationTarget::from_box(target);
+  req.map =
+      std::make_shared<DistanceField>(occupied, Eigen::Vector3d(-3.5, 2, -0.2), Eigen::Vector3d(2.5, 8, 2.5), 0.05);
+  req.start_pose = Eigen::Vector3d(1.8052, 1.9010, 8.5059);
+  JointVector q;
+  q << -0.1795, -1.1372, 0.0175, 1.9710, 0.0072, -0.4000, 0.0131;
+  req.start_joints = q;
+  PlannerConfig fixed_entry;
+  fixed_entry.entry_shift_max_deg = 0.0;
+  auto before = plan_observation(kin, req, fixed_entry, PlanMethod::kOpo);
+  ASSERT_TRUE(before.is_ok()) << before.status().message();
+  // The premise: at the arc's end the plan collides and is cut before it observes.
+  ASSERT_NE(before->cut_short, "");
+  EXPECT_FALSE(before->complete);
+  auto plan = plan_observation(kin, req, PlannerConfig(), PlanMethod::kOpo);
+  ASSERT_TRUE(plan.is_ok()) << plan.status().message();
+  EXPECT_EQ(plan->cut_short, "");
+  EXPECT_TRUE(plan->complete) << plan->incomplete_reason;
+  const PlanMetrics m =
+      evaluate_plan(*kin, plan->trajectory, time_parameterize(*kin, plan->trajectory), req.target, req.map.get(), 0.0);
+  EXPECT_EQ(m.collision_count, 0);
+  EXPECT_EQ(m.self_observation_rate, 0.0);
+  EXPECT_GE(plan->observation_complete_rate, kMinCompleteness);
+}
+
 TEST(Planner, APlanThatStillCollidesIsCutShort) {
   auto kin = test::bundled_kinematics();
   const PlanRequest req = random_problems(*kin)[43];

@@ -33,6 +33,10 @@ struct PlannerConfig {
   double coverage_incidence_deg = 60.0;
   double coverage_slack_deg = 10.0;
   double arc_margin_deg = 10.0;
+  // Where the initial guess's approach collides with the map (the turn on the spot onto the loop
+  // beside an obstacle sweeps the arm through it), the loop's entry moves along the loop by up
+  // to this, in 5 degree steps, to the first entry whose approach is free (0 = off).
+  double entry_shift_max_deg = 30.0;
 
   // Object completeness (paper eq. 19).
   CompletenessMode completeness_mode = CompletenessMode::kAspectFit;
