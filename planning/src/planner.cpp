@@ -1085,8 +1085,12 @@ Result<Plan> plan_observation(std::shared_ptr<const Kinematics> kin, const PlanR
     // the loop next to an obstacle, the arm sweeping through it), the entry moves along the loop:
     // into the free sector from its end, or either way round on a whole loop. The first entry
     // whose approach is free is taken, else the one with the fewest colliding states.
+    // Only for the optimised method's own plans: the orbit shares the guess's Δt, and its plans
+    // stay what they were, independent of where the opo entry would lie.
     const double step = 2 * kPi / kLoopSamples;
-    const int max_shift = static_cast<int>(std::floor(cfg.entry_shift_max_deg * kPi / 180 / step + 1e-9));
+    const int max_shift = method == PlanMethod::kOpo
+                              ? static_cast<int>(std::floor(cfg.entry_shift_max_deg * kPi / 180 / step + 1e-9))
+                              : 0;
     const bool whole_loop = free_sector.second >= kLoopSamples;
     for (int k = 1; guess.colliding_approach_states > 0 && k <= max_shift; ++k) {
       for (const int side : {1, -1}) {
