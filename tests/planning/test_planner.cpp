@@ -502,8 +502,10 @@ TEST(Planner, AnEntryBesideAnObstacleMovesAlongTheLoop) {
   target.yaw_rad = 0.6916;
   PlanRequest req;
   req.target = ObservationTarget::from_box(target);
-  req.map =
-      std::make_shared<DistanceField>(occupied, Eigen::Vector3d(-3.5, 2, -0.2), Eigen::Vector3d(2.5, 8, 2.5), 0.05);
+  // The simulator's grid: the room's corner (-7.10732, -9.32405) less the 0.5 m margin, to
+  // within whole cells (the distances depend on where the voxels fall in the cells).
+  req.map = std::make_shared<DistanceField>(occupied, Eigen::Vector3d(-3.45732, 2.02595, -0.2),
+                                            Eigen::Vector3d(2.54268, 8.02595, 2.5), 0.05);
   req.start_pose = Eigen::Vector3d(1.8052, 1.9010, 8.5059);
   JointVector q;
   q << -0.1795, -1.1372, 0.0175, 1.9710, 0.0072, -0.4000, 0.0131;
